@@ -1,0 +1,146 @@
+#version 450
+// GL polygon rasterization modes (glPolygonMode) done the way GL defines them, one triangle of
+// a polygon at a time: facing from the window-space area after near-plane clipping, then per
+// face fill, boundary edges as lines, or boundary vertices as points, in primitive order.
+// Lines are emitted as rectangles of the line width and points as squares of the point size,
+// which is how Vulkan rasterizes rectangular lines and points, so no wideLines, largePoints or
+// fillModeNonSolid is needed. Input triangles come with the GL provoking vertex last.
+#include "common.glsl"
+
+layout(triangles) in;
+layout(triangle_strip, max_vertices = 16) out;
+
+layout(constant_id = 0) const bool FLAT = false;
+
+layout(location = 0) in vec4 v_color[];
+layout(location = 1) flat in uint v_flags[];
+
+layout(location = 0) out vec4 f_color;
+
+vec4 poly_clip[4];
+vec4 poly_color[4];
+uint poly_flags[4];
+int poly_count = 0;
+
+void push_vertex(vec4 clip, vec4 color, uint flags) {
+    poly_clip[poly_count] = clip;
+    poly_color[poly_count] = color;
+    poly_flags[poly_count] = flags;
+    poly_count += 1;
+}
+
+// Sutherland–Hodgman against the near plane z >= 0 of Vulkan clip space. A vertex made by the
+// clip starts the remainder of the cut edge (it keeps that edge's flag) or the new edge along
+// the plane (never drawn); it is never drawn as a point.
+void clip_near() {
+    for (int i = 0; i < 3; ++i) {
+        int j = (i + 1) % 3;
+        vec4 a = gl_in[i].gl_Position;
+        vec4 b = gl_in[j].gl_Position;
+        bool a_in = a.z >= 0.0;
+        bool b_in = b.z >= 0.0;
+        if (a_in) {
+            push_vertex(a, v_color[i], v_flags[i]);
+        }
+        if (a_in != b_in) {
+            float t = a.z / (a.z - b.z);
+            vec4 p = mix(a, b, t);
+            vec4 c = mix(v_color[i], v_color[j], t);
+            // Entering: the new vertex starts the inside part of edge i; leaving: it starts
+            // the edge along the clip plane.
+            uint flags = a_in ? 0u : (v_flags[i] & FLAG_EDGE);
+            push_vertex(p, c, flags);
+        }
+    }
+}
+
+vec2 to_window(vec4 clip) {
+    vec2 ndc = clip.xy / clip.w;
+    return pc.viewport.xy + (ndc * 0.5 + 0.5) * pc.viewport.zw;
+}
+
+// A window-space offset in pixels, as a clip-space offset at the depth of `clip`.
+vec4 offset_clip(vec4 clip, vec2 pixels) {
+    return clip + vec4(pixels * 2.0 / pc.viewport.zw * clip.w, 0.0, 0.0);
+}
+
+void emit(vec4 clip, vec4 color) {
+    gl_Position = clip;
+    f_color = color;
+    EmitVertex();
+}
+
+void main() {
+    clip_near();
+    if (poly_count < 3) {
+        return;
+    }
+    vec2 win[4];
+    float twice_area = 0.0;
+    for (int i = 0; i < poly_count; ++i) {
+        win[i] = to_window(poly_clip[i]);
+    }
+    for (int i = 0; i < poly_count; ++i) {
+        vec2 p = win[i];
+        vec2 q = win[(i + 1) % poly_count];
+        twice_area += p.x * q.y - q.x * p.y;
+    }
+    // Vulkan's facing rule: a = -1/2 Σ (x_i y_{i+1} - x_{i+1} y_i) in framebuffer coordinates;
+    // a > 0 is counter-clockwise.
+    bool ccw = -twice_area > 0.0;
+    bool front_is_ccw = (pc.face_modes & 16u) != 0u;
+    bool front = ccw == front_is_ccw;
+    uint mode = front ? (pc.face_modes & 3u) : ((pc.face_modes >> 2) & 3u);
+    if (mode == MODE_CULLED) {
+        return;
+    }
+    vec4 provoking = v_color[2];
+    if (FLAT) {
+        for (int i = 0; i < poly_count; ++i) {
+            poly_color[i] = provoking;
+        }
+    }
+
+    if (mode == MODE_FILL) {
+        emit(poly_clip[0], poly_color[0]);
+        emit(poly_clip[1], poly_color[1]);
+        if (poly_count == 4) {
+            emit(poly_clip[3], poly_color[3]);
+        }
+        emit(poly_clip[2], poly_color[2]);
+        EndPrimitive();
+    } else if (mode == MODE_LINE) {
+        for (int i = 0; i < poly_count; ++i) {
+            if ((poly_flags[i] & FLAG_EDGE) == 0u) {
+                continue;
+            }
+            int j = (i + 1) % poly_count;
+            vec2 d = win[j] - win[i];
+            float len = length(d);
+            if (len < 1e-6) {
+                continue;
+            }
+            vec2 n = vec2(-d.y, d.x) / len * (pc.line_width * 0.5);
+            emit(offset_clip(poly_clip[i], -n), poly_color[i]);
+            emit(offset_clip(poly_clip[i], n), poly_color[i]);
+            emit(offset_clip(poly_clip[j], -n), poly_color[j]);
+            emit(offset_clip(poly_clip[j], n), poly_color[j]);
+            EndPrimitive();
+        }
+    } else {
+        float h = pc.point_size * 0.5;
+        for (int i = 0; i < poly_count; ++i) {
+            vec4 c = poly_clip[i];
+            // GL discards a point whose centre is outside the clip volume.
+            bool inside = all(lessThanEqual(abs(c.xy), vec2(c.w))) && c.z <= c.w;
+            if ((poly_flags[i] & FLAG_POINT) == 0u || !inside) {
+                continue;
+            }
+            emit(offset_clip(c, vec2(-h, -h)), poly_color[i]);
+            emit(offset_clip(c, vec2(h, -h)), poly_color[i]);
+            emit(offset_clip(c, vec2(-h, h)), poly_color[i]);
+            emit(offset_clip(c, vec2(h, h)), poly_color[i]);
+            EndPrimitive();
+        }
+    }
+}

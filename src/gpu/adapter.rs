@@ -1,0 +1,355 @@
+//! Physical devices: what each offers, and the choice of one.
+
+use std::ffi::CStr;
+
+use ash::vk;
+use serde::Serialize;
+
+use super::error::{Error, Result, VkResultExt};
+use super::instance::Instance;
+
+/// `major.minor.patch` of a Vulkan version number.
+pub fn version_string(version: u32) -> String {
+    format!(
+        "{}.{}.{}",
+        vk::api_version_major(version),
+        vk::api_version_minor(version),
+        vk::api_version_patch(version)
+    )
+}
+
+/// Kind of physical device, in the order Ashlar prefers them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DeviceKind {
+    /// A discrete GPU.
+    Discrete,
+    /// A GPU sharing memory with the CPU.
+    Integrated,
+    /// A virtualised GPU.
+    Virtual,
+    /// A CPU implementation such as lavapipe.
+    Cpu,
+    /// Anything else.
+    Other,
+}
+
+impl DeviceKind {
+    fn from_vk(kind: vk::PhysicalDeviceType) -> Self {
+        match kind {
+            vk::PhysicalDeviceType::DISCRETE_GPU => Self::Discrete,
+            vk::PhysicalDeviceType::INTEGRATED_GPU => Self::Integrated,
+            vk::PhysicalDeviceType::VIRTUAL_GPU => Self::Virtual,
+            vk::PhysicalDeviceType::CPU => Self::Cpu,
+            _ => Self::Other,
+        }
+    }
+}
+
+/// Optional device features Ashlar uses, each enabled only when the device has it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct Features {
+    /// `wideLines`: native lines wider than one pixel (GL: glLineWidth > 1).
+    pub wide_lines: bool,
+    /// `largePoints`: native points larger than one pixel (GL: glPointSize > 1).
+    pub large_points: bool,
+    /// `fillModeNonSolid`: native polygon modes line and point (GL: glPolygonMode).
+    pub fill_mode_non_solid: bool,
+    /// `geometryShader`: the per-face polygon-mode path.
+    pub geometry_shader: bool,
+    /// `multiDrawIndirect`.
+    pub multi_draw_indirect: bool,
+    /// `drawIndirectFirstInstance`.
+    pub draw_indirect_first_instance: bool,
+    /// `pipelineStatisticsQuery`.
+    pub pipeline_statistics_query: bool,
+    /// `depthClamp`.
+    pub depth_clamp: bool,
+    /// `independentBlend`.
+    pub independent_blend: bool,
+    /// `samplerAnisotropy`.
+    pub sampler_anisotropy: bool,
+    /// `VK_EXT_provoking_vertex` with `provokingVertexLast`: GL's last-vertex flat shading.
+    pub provoking_vertex_last: bool,
+    /// `VK_EXT_index_type_uint8` with `indexTypeUint8`.
+    pub index_type_uint8: bool,
+    /// `VK_EXT_line_rasterization` with `stippledRectangularLines` (GL: glLineStipple).
+    pub stippled_rectangular_lines: bool,
+    /// `VK_EXT_line_rasterization` with `bresenhamLines`.
+    pub bresenham_lines: bool,
+    /// Timestamps on the graphics queue (`timestampComputeAndGraphics` and valid bits).
+    pub timestamps: bool,
+}
+
+/// Limits Ashlar checks requests against.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Limits {
+    /// `maxImageDimension2D`.
+    pub max_image_dimension_2d: u32,
+    /// `maxFramebufferWidth`.
+    pub max_framebuffer_width: u32,
+    /// `maxFramebufferHeight`.
+    pub max_framebuffer_height: u32,
+    /// `maxViewportDimensions`.
+    pub max_viewport_dimensions: [u32; 2],
+    /// `lineWidthRange` (only [1, 1] is usable without `wideLines`).
+    pub line_width_range: [f32; 2],
+    /// `lineWidthGranularity`.
+    pub line_width_granularity: f32,
+    /// `pointSizeRange` (only [1, 1] is usable without `largePoints`).
+    pub point_size_range: [f32; 2],
+    /// `pointSizeGranularity`.
+    pub point_size_granularity: f32,
+    /// `strictLines`: lines rasterize as rectangles.
+    pub strict_lines: bool,
+    /// `maxPushConstantsSize`.
+    pub max_push_constants_size: u32,
+    /// `maxDrawIndirectCount`.
+    pub max_draw_indirect_count: u32,
+    /// `maxGeometryOutputVertices`.
+    pub max_geometry_output_vertices: u32,
+    /// `timestampPeriod`: nanoseconds per timestamp tick.
+    pub timestamp_period: f32,
+    /// `maxMemoryAllocationCount`.
+    pub max_memory_allocation_count: u32,
+    /// `nonCoherentAtomSize`.
+    pub non_coherent_atom_size: u64,
+}
+
+/// Everything Ashlar knows about one physical device.
+#[derive(Clone, Debug, Serialize)]
+pub struct AdapterInfo {
+    /// Position in `vkEnumeratePhysicalDevices`.
+    pub index: usize,
+    /// `deviceName`.
+    pub name: String,
+    /// `deviceType`.
+    pub kind: DeviceKind,
+    /// `apiVersion` as `major.minor.patch`.
+    pub api_version: String,
+    /// `driverVersion`, raw (its encoding is vendor-specific).
+    pub driver_version: u32,
+    /// `driverName` from `VkPhysicalDeviceDriverProperties`, when known.
+    pub driver_name: String,
+    /// `driverInfo` from `VkPhysicalDeviceDriverProperties`, when known.
+    pub driver_info: String,
+    /// `vendorID`.
+    pub vendor_id: u32,
+    /// `deviceID`.
+    pub device_id: u32,
+    /// The graphics queue family Ashlar uses.
+    pub queue_family: u32,
+    /// The depth/stencil attachment format Ashlar renders with.
+    pub depth_stencil_format: String,
+    /// Supported optional features.
+    pub features: Features,
+    /// Limits.
+    pub limits: Limits,
+    #[serde(skip)]
+    pub(crate) depth_stencil_vk: vk::Format,
+}
+
+/// Depth/stencil formats in order of preference; every device supports at least one of the
+/// two stencil-capable 32- or 24-bit ones as an attachment.
+const DEPTH_STENCIL_CANDIDATES: [vk::Format; 3] = [
+    vk::Format::D24_UNORM_S8_UINT,
+    vk::Format::D32_SFLOAT_S8_UINT,
+    vk::Format::D16_UNORM_S8_UINT,
+];
+
+/// A physical device with its description.
+#[derive(Clone)]
+pub struct Adapter {
+    pub(crate) raw: vk::PhysicalDevice,
+    /// What it offers.
+    pub info: AdapterInfo,
+}
+
+fn c_chars_to_string(chars: &[std::ffi::c_char]) -> String {
+    let bytes: Vec<u8> = chars
+        .iter()
+        .take_while(|&&c| c != 0)
+        .map(|&c| c as u8)
+        .collect();
+    String::from_utf8_lossy(&bytes).into_owned()
+}
+
+fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Result<Option<Adapter>> {
+    let vki = instance.handle();
+    // SAFETY: `raw` was returned by vkEnumeratePhysicalDevices on this instance.
+    let properties = unsafe { vki.get_physical_device_properties(raw) };
+    if properties.api_version < vk::API_VERSION_1_1 {
+        return Ok(None);
+    }
+    // SAFETY: as above.
+    let queues = unsafe { vki.get_physical_device_queue_family_properties(raw) };
+    let Some((queue_family, queue)) = queues
+        .iter()
+        .enumerate()
+        .find(|(_, q)| q.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+    else {
+        return Ok(None);
+    };
+    // SAFETY: as above.
+    let extensions = unsafe { vki.enumerate_device_extension_properties(raw) }
+        .vk("vkEnumerateDeviceExtensionProperties")?;
+    let has = |name: &CStr| {
+        extensions
+            .iter()
+            .any(|e| e.extension_name_as_c_str().ok() == Some(name))
+    };
+    let has_provoking = has(ash::ext::provoking_vertex::NAME);
+    let has_uint8 = has(ash::ext::index_type_uint8::NAME);
+    let has_lines = has(ash::ext::line_rasterization::NAME);
+
+    let mut provoking = vk::PhysicalDeviceProvokingVertexFeaturesEXT::default();
+    let mut uint8 = vk::PhysicalDeviceIndexTypeUint8FeaturesEXT::default();
+    let mut lines = vk::PhysicalDeviceLineRasterizationFeaturesEXT::default();
+    let mut features2 = vk::PhysicalDeviceFeatures2::default();
+    if has_provoking {
+        features2 = features2.push_next(&mut provoking);
+    }
+    if has_uint8 {
+        features2 = features2.push_next(&mut uint8);
+    }
+    if has_lines {
+        features2 = features2.push_next(&mut lines);
+    }
+    // SAFETY: the chain holds only structures of extensions the device lists; Vulkan 1.1 core.
+    unsafe { vki.get_physical_device_features2(raw, &mut features2) };
+    let core = features2.features;
+
+    let mut driver = vk::PhysicalDeviceDriverProperties::default();
+    let (driver_name, driver_info) = if properties.api_version >= vk::API_VERSION_1_2 {
+        let mut properties2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+        // SAFETY: VkPhysicalDeviceDriverProperties is core in 1.2, which the device reports.
+        unsafe { vki.get_physical_device_properties2(raw, &mut properties2) };
+        (
+            c_chars_to_string(&driver.driver_name),
+            c_chars_to_string(&driver.driver_info),
+        )
+    } else {
+        (String::new(), String::new())
+    };
+
+    let required =
+        vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT | vk::FormatFeatureFlags::TRANSFER_SRC;
+    let depth_stencil = DEPTH_STENCIL_CANDIDATES.into_iter().find(|&format| {
+        // SAFETY: plain query on a valid physical device.
+        let props = unsafe { vki.get_physical_device_format_properties(raw, format) };
+        props.optimal_tiling_features.contains(required)
+    });
+    let Some(depth_stencil) = depth_stencil else {
+        return Ok(None);
+    };
+
+    let limits = &properties.limits;
+    let features = Features {
+        wide_lines: core.wide_lines == vk::TRUE,
+        large_points: core.large_points == vk::TRUE,
+        fill_mode_non_solid: core.fill_mode_non_solid == vk::TRUE,
+        geometry_shader: core.geometry_shader == vk::TRUE,
+        multi_draw_indirect: core.multi_draw_indirect == vk::TRUE,
+        draw_indirect_first_instance: core.draw_indirect_first_instance == vk::TRUE,
+        pipeline_statistics_query: core.pipeline_statistics_query == vk::TRUE,
+        depth_clamp: core.depth_clamp == vk::TRUE,
+        independent_blend: core.independent_blend == vk::TRUE,
+        sampler_anisotropy: core.sampler_anisotropy == vk::TRUE,
+        provoking_vertex_last: has_provoking && provoking.provoking_vertex_last == vk::TRUE,
+        index_type_uint8: has_uint8 && uint8.index_type_uint8 == vk::TRUE,
+        stippled_rectangular_lines: has_lines && lines.stippled_rectangular_lines == vk::TRUE,
+        bresenham_lines: has_lines && lines.bresenham_lines == vk::TRUE,
+        timestamps: limits.timestamp_compute_and_graphics == vk::TRUE
+            && queue.timestamp_valid_bits > 0,
+    };
+    let info = AdapterInfo {
+        index,
+        name: c_chars_to_string(&properties.device_name),
+        kind: DeviceKind::from_vk(properties.device_type),
+        api_version: version_string(properties.api_version),
+        driver_version: properties.driver_version,
+        driver_name,
+        driver_info,
+        vendor_id: properties.vendor_id,
+        device_id: properties.device_id,
+        queue_family: queue_family as u32,
+        depth_stencil_format: format!("{depth_stencil:?}"),
+        features,
+        limits: Limits {
+            max_image_dimension_2d: limits.max_image_dimension2_d,
+            max_framebuffer_width: limits.max_framebuffer_width,
+            max_framebuffer_height: limits.max_framebuffer_height,
+            max_viewport_dimensions: limits.max_viewport_dimensions,
+            line_width_range: limits.line_width_range,
+            line_width_granularity: limits.line_width_granularity,
+            point_size_range: limits.point_size_range,
+            point_size_granularity: limits.point_size_granularity,
+            strict_lines: limits.strict_lines == vk::TRUE,
+            max_push_constants_size: limits.max_push_constants_size,
+            max_draw_indirect_count: limits.max_draw_indirect_count,
+            max_geometry_output_vertices: limits.max_geometry_output_vertices,
+            timestamp_period: limits.timestamp_period,
+            max_memory_allocation_count: limits.max_memory_allocation_count,
+            non_coherent_atom_size: limits.non_coherent_atom_size,
+        },
+        depth_stencil_vk: depth_stencil,
+    };
+    Ok(Some(Adapter { raw, info }))
+}
+
+/// Every physical device Ashlar can render with, in enumeration order.
+pub fn enumerate(instance: &Instance) -> Result<Vec<Adapter>> {
+    // SAFETY: instance-level query on a live instance.
+    let devices = unsafe { instance.handle().enumerate_physical_devices() }
+        .vk("vkEnumeratePhysicalDevices")?;
+    let mut adapters = Vec::new();
+    for (index, raw) in devices.into_iter().enumerate() {
+        if let Some(adapter) = describe(instance, index, raw)? {
+            adapters.push(adapter);
+        }
+    }
+    Ok(adapters)
+}
+
+/// Picks a device: the selector (an index or a case-insensitive name substring) when given,
+/// else `ASHLAR_DEVICE` when set, else discrete > integrated > virtual > CPU.
+pub fn select(instance: &Instance, selector: Option<&str>) -> Result<Adapter> {
+    let adapters = enumerate(instance)?;
+    if adapters.is_empty() {
+        return Err(Error::NoDevice(
+            "no physical device with a graphics queue, Vulkan 1.1 and a depth/stencil format \
+             (on a machine without a GPU, scripts/install-deps.sh installs lavapipe)"
+                .into(),
+        ));
+    }
+    let from_env = std::env::var("ASHLAR_DEVICE")
+        .ok()
+        .filter(|s| !s.is_empty());
+    let selector = selector.map(str::to_owned).or(from_env);
+    match selector {
+        Some(selector) => {
+            let found = match selector.trim().parse::<usize>() {
+                Ok(index) => adapters.iter().find(|a| a.info.index == index),
+                Err(_) => {
+                    let needle = selector.to_lowercase();
+                    adapters
+                        .iter()
+                        .find(|a| a.info.name.to_lowercase().contains(&needle))
+                }
+            };
+            found.cloned().ok_or_else(|| Error::DeviceNotFound {
+                available: adapters
+                    .iter()
+                    .map(|a| format!("{}: {}", a.info.index, a.info.name))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                selector,
+            })
+        }
+        None => adapters
+            .iter()
+            .min_by_key(|a| (a.info.kind, a.info.index))
+            .cloned()
+            .ok_or_else(|| Error::NoDevice("no device".into())),
+    }
+}

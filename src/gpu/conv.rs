@@ -1,0 +1,290 @@
+//! Pure mappings from Ashlar's (GL's) state values and from image layouts to Vulkan. No device
+//! needed, so all of it is unit-tested.
+
+use ash::vk;
+
+use super::state::{
+    BlendEquation, BlendFactor, CompareFunc, CullFace, FrontFace, PolygonMode, StencilFace,
+    StencilOp, Topology,
+};
+
+/// GL topology → Vulkan topology.
+pub fn map_topology(topology: Topology) -> vk::PrimitiveTopology {
+    match topology {
+        Topology::PointList => vk::PrimitiveTopology::POINT_LIST,
+        Topology::LineList => vk::PrimitiveTopology::LINE_LIST,
+        Topology::LineStrip => vk::PrimitiveTopology::LINE_STRIP,
+        Topology::TriangleList => vk::PrimitiveTopology::TRIANGLE_LIST,
+        Topology::TriangleStrip => vk::PrimitiveTopology::TRIANGLE_STRIP,
+        Topology::TriangleFan => vk::PrimitiveTopology::TRIANGLE_FAN,
+    }
+}
+
+/// glDepthFunc/glStencilFunc → VkCompareOp.
+pub fn map_compare(func: CompareFunc) -> vk::CompareOp {
+    match func {
+        CompareFunc::Never => vk::CompareOp::NEVER,
+        CompareFunc::Less => vk::CompareOp::LESS,
+        CompareFunc::Equal => vk::CompareOp::EQUAL,
+        CompareFunc::Lequal => vk::CompareOp::LESS_OR_EQUAL,
+        CompareFunc::Greater => vk::CompareOp::GREATER,
+        CompareFunc::Notequal => vk::CompareOp::NOT_EQUAL,
+        CompareFunc::Gequal => vk::CompareOp::GREATER_OR_EQUAL,
+        CompareFunc::Always => vk::CompareOp::ALWAYS,
+    }
+}
+
+/// glCullFace → VkCullModeFlags.
+pub fn map_cull(cull: CullFace) -> vk::CullModeFlags {
+    match cull {
+        CullFace::None => vk::CullModeFlags::NONE,
+        CullFace::Front => vk::CullModeFlags::FRONT,
+        CullFace::Back => vk::CullModeFlags::BACK,
+        CullFace::FrontAndBack => vk::CullModeFlags::FRONT_AND_BACK,
+    }
+}
+
+/// glFrontFace → VkFrontFace. The projection's y flip (see `math::projection`) keeps the
+/// picture upright, so GL's window-space winding is Vulkan's framebuffer-space winding.
+pub fn map_front_face(front: FrontFace) -> vk::FrontFace {
+    match front {
+        FrontFace::Ccw => vk::FrontFace::COUNTER_CLOCKWISE,
+        FrontFace::Cw => vk::FrontFace::CLOCKWISE,
+    }
+}
+
+/// glPolygonMode → VkPolygonMode.
+pub fn map_polygon_mode(mode: PolygonMode) -> vk::PolygonMode {
+    match mode {
+        PolygonMode::Fill => vk::PolygonMode::FILL,
+        PolygonMode::Line => vk::PolygonMode::LINE,
+        PolygonMode::Point => vk::PolygonMode::POINT,
+    }
+}
+
+/// glBlendFunc factor → VkBlendFactor.
+pub fn map_blend_factor(factor: BlendFactor) -> vk::BlendFactor {
+    match factor {
+        BlendFactor::Zero => vk::BlendFactor::ZERO,
+        BlendFactor::One => vk::BlendFactor::ONE,
+        BlendFactor::SrcColor => vk::BlendFactor::SRC_COLOR,
+        BlendFactor::OneMinusSrcColor => vk::BlendFactor::ONE_MINUS_SRC_COLOR,
+        BlendFactor::DstColor => vk::BlendFactor::DST_COLOR,
+        BlendFactor::OneMinusDstColor => vk::BlendFactor::ONE_MINUS_DST_COLOR,
+        BlendFactor::SrcAlpha => vk::BlendFactor::SRC_ALPHA,
+        BlendFactor::OneMinusSrcAlpha => vk::BlendFactor::ONE_MINUS_SRC_ALPHA,
+        BlendFactor::DstAlpha => vk::BlendFactor::DST_ALPHA,
+        BlendFactor::OneMinusDstAlpha => vk::BlendFactor::ONE_MINUS_DST_ALPHA,
+        BlendFactor::ConstantColor => vk::BlendFactor::CONSTANT_COLOR,
+        BlendFactor::OneMinusConstantColor => vk::BlendFactor::ONE_MINUS_CONSTANT_COLOR,
+        BlendFactor::ConstantAlpha => vk::BlendFactor::CONSTANT_ALPHA,
+        BlendFactor::OneMinusConstantAlpha => vk::BlendFactor::ONE_MINUS_CONSTANT_ALPHA,
+        BlendFactor::SrcAlphaSaturate => vk::BlendFactor::SRC_ALPHA_SATURATE,
+    }
+}
+
+/// glBlendEquation → VkBlendOp.
+pub fn map_blend_equation(equation: BlendEquation) -> vk::BlendOp {
+    match equation {
+        BlendEquation::Add => vk::BlendOp::ADD,
+        BlendEquation::Subtract => vk::BlendOp::SUBTRACT,
+        BlendEquation::ReverseSubtract => vk::BlendOp::REVERSE_SUBTRACT,
+        BlendEquation::Min => vk::BlendOp::MIN,
+        BlendEquation::Max => vk::BlendOp::MAX,
+    }
+}
+
+/// glStencilOp → VkStencilOp. GL_INCR/GL_DECR clamp, as Vulkan's *_AND_CLAMP.
+pub fn map_stencil_op(op: StencilOp) -> vk::StencilOp {
+    match op {
+        StencilOp::Keep => vk::StencilOp::KEEP,
+        StencilOp::Zero => vk::StencilOp::ZERO,
+        StencilOp::Replace => vk::StencilOp::REPLACE,
+        StencilOp::Incr => vk::StencilOp::INCREMENT_AND_CLAMP,
+        StencilOp::Decr => vk::StencilOp::DECREMENT_AND_CLAMP,
+        StencilOp::Invert => vk::StencilOp::INVERT,
+        StencilOp::IncrWrap => vk::StencilOp::INCREMENT_AND_WRAP,
+        StencilOp::DecrWrap => vk::StencilOp::DECREMENT_AND_WRAP,
+    }
+}
+
+/// One face of glStencilFunc/glStencilOp/glStencilMask → VkStencilOpState.
+pub fn map_stencil_face(face: &StencilFace) -> vk::StencilOpState {
+    vk::StencilOpState {
+        fail_op: map_stencil_op(face.fail),
+        pass_op: map_stencil_op(face.pass),
+        depth_fail_op: map_stencil_op(face.depth_fail),
+        compare_op: map_compare(face.func),
+        compare_mask: face.value_mask,
+        write_mask: face.write_mask,
+        reference: face.reference,
+    }
+}
+
+/// glColorMask → VkColorComponentFlags.
+pub fn map_color_mask(mask: [bool; 4]) -> vk::ColorComponentFlags {
+    let bits = [
+        vk::ColorComponentFlags::R,
+        vk::ColorComponentFlags::G,
+        vk::ColorComponentFlags::B,
+        vk::ColorComponentFlags::A,
+    ];
+    mask.iter()
+        .zip(bits)
+        .filter(|(on, _)| **on)
+        .fold(vk::ColorComponentFlags::empty(), |acc, (_, bit)| acc | bit)
+}
+
+/// The aspects a format has.
+pub fn format_aspect(format: vk::Format) -> vk::ImageAspectFlags {
+    match format {
+        vk::Format::D16_UNORM | vk::Format::D32_SFLOAT | vk::Format::X8_D24_UNORM_PACK32 => {
+            vk::ImageAspectFlags::DEPTH
+        }
+        vk::Format::S8_UINT => vk::ImageAspectFlags::STENCIL,
+        vk::Format::D16_UNORM_S8_UINT
+        | vk::Format::D24_UNORM_S8_UINT
+        | vk::Format::D32_SFLOAT_S8_UINT => {
+            vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL
+        }
+        _ => vk::ImageAspectFlags::COLOR,
+    }
+}
+
+/// Bytes per texel of one aspect of `format` as vkCmdCopyImageToBuffer writes it.
+pub fn copy_texel_size(format: vk::Format, aspect: vk::ImageAspectFlags) -> Option<u32> {
+    if aspect == vk::ImageAspectFlags::STENCIL {
+        return Some(1);
+    }
+    Some(match format {
+        vk::Format::R8G8B8A8_UNORM
+        | vk::Format::R8G8B8A8_SRGB
+        | vk::Format::B8G8R8A8_UNORM
+        | vk::Format::B8G8R8A8_SRGB
+        | vk::Format::R32_SFLOAT => 4,
+        vk::Format::R16G16B16A16_SFLOAT => 8,
+        vk::Format::R32G32B32A32_SFLOAT => 16,
+        vk::Format::D16_UNORM | vk::Format::D16_UNORM_S8_UINT => 2,
+        vk::Format::D24_UNORM_S8_UINT | vk::Format::X8_D24_UNORM_PACK32 => 4,
+        vk::Format::D32_SFLOAT | vk::Format::D32_SFLOAT_S8_UINT => 4,
+        _ => return None,
+    })
+}
+
+/// The single mip level and layer of an image, every aspect given.
+pub fn full_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange {
+        aspect_mask: aspect,
+        base_mip_level: 0,
+        level_count: 1,
+        base_array_layer: 0,
+        layer_count: 1,
+    }
+}
+
+/// The stages and accesses an image in `layout` is used with, as the source or destination
+/// scope of a barrier.
+pub fn layout_sync(layout: vk::ImageLayout) -> (vk::PipelineStageFlags, vk::AccessFlags) {
+    match layout {
+        vk::ImageLayout::UNDEFINED => (
+            vk::PipelineStageFlags::TOP_OF_PIPE,
+            vk::AccessFlags::empty(),
+        ),
+        vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL => (
+            vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT,
+            vk::AccessFlags::COLOR_ATTACHMENT_READ | vk::AccessFlags::COLOR_ATTACHMENT_WRITE,
+        ),
+        vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL => (
+            vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
+                | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS,
+            vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ
+                | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE,
+        ),
+        vk::ImageLayout::TRANSFER_SRC_OPTIMAL => (
+            vk::PipelineStageFlags::TRANSFER,
+            vk::AccessFlags::TRANSFER_READ,
+        ),
+        vk::ImageLayout::TRANSFER_DST_OPTIMAL => (
+            vk::PipelineStageFlags::TRANSFER,
+            vk::AccessFlags::TRANSFER_WRITE,
+        ),
+        vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL => (
+            vk::PipelineStageFlags::VERTEX_SHADER | vk::PipelineStageFlags::FRAGMENT_SHADER,
+            vk::AccessFlags::SHADER_READ,
+        ),
+        _ => (
+            vk::PipelineStageFlags::ALL_COMMANDS,
+            vk::AccessFlags::MEMORY_READ | vk::AccessFlags::MEMORY_WRITE,
+        ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_compare_func_maps_to_a_distinct_op() {
+        let ops: std::collections::HashSet<_> =
+            CompareFunc::ALL.iter().map(|&f| map_compare(f)).collect();
+        assert_eq!(ops.len(), 8);
+        assert_eq!(
+            map_compare(CompareFunc::Lequal),
+            vk::CompareOp::LESS_OR_EQUAL
+        );
+        assert_eq!(map_compare(CompareFunc::Notequal), vk::CompareOp::NOT_EQUAL);
+    }
+
+    #[test]
+    fn gl_incr_and_decr_clamp() {
+        assert_eq!(
+            map_stencil_op(StencilOp::Incr),
+            vk::StencilOp::INCREMENT_AND_CLAMP
+        );
+        assert_eq!(
+            map_stencil_op(StencilOp::DecrWrap),
+            vk::StencilOp::DECREMENT_AND_WRAP
+        );
+        assert_eq!(StencilOp::Incr.apply(255, 0, 0xff), 255);
+        assert_eq!(StencilOp::IncrWrap.apply(255, 0, 0xff), 0);
+        assert_eq!(StencilOp::Invert.apply(0b1010_0000, 0, 0x0f), 0b1010_1111);
+    }
+
+    #[test]
+    fn color_mask_bits() {
+        assert_eq!(
+            map_color_mask([true, false, true, false]),
+            vk::ColorComponentFlags::R | vk::ColorComponentFlags::B
+        );
+        assert_eq!(map_color_mask([false; 4]), vk::ColorComponentFlags::empty());
+    }
+
+    #[test]
+    fn aspects_of_depth_stencil_formats() {
+        assert_eq!(
+            format_aspect(vk::Format::D24_UNORM_S8_UINT),
+            vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL
+        );
+        assert_eq!(
+            format_aspect(vk::Format::R8G8B8A8_UNORM),
+            vk::ImageAspectFlags::COLOR
+        );
+        assert_eq!(
+            copy_texel_size(
+                vk::Format::D32_SFLOAT_S8_UINT,
+                vk::ImageAspectFlags::STENCIL
+            ),
+            Some(1)
+        );
+    }
+
+    #[test]
+    fn attachment_layouts_sync_with_their_stages() {
+        let (stage, access) = layout_sync(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL);
+        assert_eq!(stage, vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT);
+        assert!(access.contains(vk::AccessFlags::COLOR_ATTACHMENT_WRITE));
+        let (stage, access) = layout_sync(vk::ImageLayout::UNDEFINED);
+        assert_eq!(stage, vk::PipelineStageFlags::TOP_OF_PIPE);
+        assert!(access.is_empty());
+    }
+}

@@ -1,0 +1,28 @@
+//! The Vulkan layer: one file per object kind, over raw `ash`. Nothing here knows about GL
+//! semantics beyond the state values of [`state`]; `render` builds the techniques on top.
+
+pub mod adapter;
+pub mod buffer;
+pub mod command;
+pub mod conv;
+pub mod device;
+pub mod error;
+pub mod image;
+pub mod instance;
+pub mod pipeline;
+pub mod render_pass;
+pub mod shader;
+pub mod state;
+pub mod transfer;
+pub mod vertex;
+
+pub use adapter::{Adapter, AdapterInfo, DeviceKind, Features, Limits};
+pub use buffer::{Buffer, BufferDesc, MemoryKind};
+pub use command::{Commands, Serial};
+pub use device::{Device, MemoryUsage};
+pub use error::{Error, Result};
+pub use image::{Image, ImageDesc};
+pub use instance::{Instance, Validation, ValidationLog};
+pub use pipeline::{CacheStats, DrawState, PipelineCache, PipelineDesc, Program};
+pub use render_pass::{Framebuffer, Load, RenderPass, RenderPassDesc};
+pub use vertex::ColorVertex;

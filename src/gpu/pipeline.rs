@@ -1,0 +1,500 @@
+//! Pipeline descriptions as hashable values, and the cache that makes equal descriptions share
+//! one `VkPipeline`.
+//!
+//! A [`PipelineDesc`] holds every fixed-function state that is baked into a pipeline. Viewport
+//! (with the depth range, GL glDepthRange), scissor (GL glScissor) and point size (GL
+//! glPointSize, a push constant) are set per draw instead, so they do not multiply pipelines;
+//! [`DrawState`] carries them next to the description.
+
+use std::collections::HashMap;
+use std::ffi::CStr;
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::conv;
+use super::device::Device;
+use super::error::{Error, Result, VkResultExt};
+use super::render_pass::{RenderPass, RenderPassDesc};
+use super::shader::{spirv, PushConstants, ShaderModule};
+use super::state::{
+    BlendState, ColorMask, CompareFunc, CullFace, F32Bits, FrontFace, PolygonMode, StencilState,
+    Topology,
+};
+use super::vertex::ColorVertex;
+
+/// The shaders of a pipeline and the vertex layout they read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Program {
+    /// Per-vertex colour, interpolated (GL_SMOOTH).
+    Color,
+    /// Per-vertex colour of the provoking vertex (GL_FLAT).
+    ColorFlat,
+    /// GL polygon modes per face with edge flags, through `shaders/polygon_modes.geom`;
+    /// needs `geometryShader`.
+    PolygonModes {
+        /// GL_FLAT: the colour of each triangle's last vertex.
+        flat: bool,
+    },
+}
+
+impl Program {
+    fn stages(self) -> &'static [(vk::ShaderStageFlags, &'static str, &'static [u8])] {
+        const COLOR: &[(vk::ShaderStageFlags, &str, &[u8])] = &[
+            (
+                vk::ShaderStageFlags::VERTEX,
+                "color.vert",
+                spirv::COLOR_VERT,
+            ),
+            (
+                vk::ShaderStageFlags::FRAGMENT,
+                "color.frag",
+                spirv::COLOR_FRAG,
+            ),
+        ];
+        const COLOR_FLAT: &[(vk::ShaderStageFlags, &str, &[u8])] = &[
+            (
+                vk::ShaderStageFlags::VERTEX,
+                "color_flat.vert",
+                spirv::COLOR_FLAT_VERT,
+            ),
+            (
+                vk::ShaderStageFlags::FRAGMENT,
+                "color_flat.frag",
+                spirv::COLOR_FLAT_FRAG,
+            ),
+        ];
+        const POLYGON_MODES: &[(vk::ShaderStageFlags, &str, &[u8])] = &[
+            (
+                vk::ShaderStageFlags::VERTEX,
+                "polygon_modes.vert",
+                spirv::POLYGON_MODES_VERT,
+            ),
+            (
+                vk::ShaderStageFlags::GEOMETRY,
+                "polygon_modes.geom",
+                spirv::POLYGON_MODES_GEOM,
+            ),
+            (
+                vk::ShaderStageFlags::FRAGMENT,
+                "color.frag",
+                spirv::COLOR_FRAG,
+            ),
+        ];
+        match self {
+            Self::Color => COLOR,
+            Self::ColorFlat => COLOR_FLAT,
+            Self::PolygonModes { .. } => POLYGON_MODES,
+        }
+    }
+
+    fn reads_flags(self) -> bool {
+        matches!(self, Self::PolygonModes { .. })
+    }
+
+    /// Whether the program has a geometry stage.
+    pub fn uses_geometry_shader(self) -> bool {
+        matches!(self, Self::PolygonModes { .. })
+    }
+}
+
+/// Every baked fixed-function state of a graphics pipeline. `Hash + Eq`: the cache key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PipelineDesc {
+    /// Shaders and vertex layout.
+    pub program: Program,
+    /// Native topology.
+    pub topology: Topology,
+    /// Primitive restart for strip topologies with an index buffer.
+    pub primitive_restart: bool,
+    /// Vulkan polygon mode (both faces).
+    pub polygon_mode: PolygonMode,
+    /// Culled faces.
+    pub cull_face: CullFace,
+    /// Front-face winding.
+    pub front_face: FrontFace,
+    /// GL_DEPTH_TEST.
+    pub depth_test: bool,
+    /// glDepthMask.
+    pub depth_write: bool,
+    /// glDepthFunc.
+    pub depth_func: CompareFunc,
+    /// GL_STENCIL_TEST and its state.
+    pub stencil: StencilState,
+    /// GL_BLEND and glBlendFunc/glBlendEquation, when enabled.
+    pub blend: Option<BlendState>,
+    /// glColorMask.
+    pub color_mask: ColorMask,
+    /// glLineWidth for native lines.
+    pub line_width: F32Bits,
+    /// GL's last-vertex provoking rule (VK_EXT_provoking_vertex).
+    pub provoking_last: bool,
+    /// Attachment formats (load operations ignored).
+    pub targets: RenderPassDesc,
+}
+
+impl PipelineDesc {
+    /// GL's initial state for `program`/`topology` rendering into `targets`.
+    pub fn new(program: Program, topology: Topology, targets: RenderPassDesc) -> Self {
+        Self {
+            program,
+            topology,
+            primitive_restart: false,
+            polygon_mode: PolygonMode::Fill,
+            cull_face: CullFace::None,
+            front_face: FrontFace::Ccw,
+            depth_test: false,
+            depth_write: true,
+            depth_func: CompareFunc::Less,
+            stencil: StencilState::default(),
+            blend: None,
+            color_mask: ColorMask::default(),
+            line_width: F32Bits::new(1.0),
+            provoking_last: false,
+            targets: targets.compatible(),
+        }
+    }
+}
+
+/// Per-draw state that is not baked into the pipeline.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DrawState {
+    /// The pipeline.
+    pub pipeline: PipelineDesc,
+    /// glDepthRange(near, far) → viewport minDepth/maxDepth.
+    pub depth_range: [f32; 2],
+    /// glScissor in GL window coordinates (origin bottom-left), when GL_SCISSOR_TEST is on.
+    pub scissor: Option<[i32; 4]>,
+    /// glPointSize.
+    pub point_size: f32,
+}
+
+/// Counters of the cache, for tests and benchmarks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CacheStats {
+    /// `VkPipeline`s created.
+    pub created: u64,
+    /// Lookups answered from the cache.
+    pub hits: u64,
+}
+
+/// Owner of pipelines, their layout and shader modules. It must outlive every command buffer
+/// that binds its pipelines: `render::Renderer` waits for its submissions before dropping it.
+pub struct PipelineCache {
+    device: Arc<Device>,
+    layout: vk::PipelineLayout,
+    vk_cache: vk::PipelineCache,
+    modules: HashMap<&'static str, ShaderModule>,
+    passes: HashMap<RenderPassDesc, RenderPass>,
+    pipelines: HashMap<PipelineDesc, vk::Pipeline>,
+    stats: CacheStats,
+}
+
+const ENTRY: &CStr = c"main";
+
+impl PipelineCache {
+    /// Creates the shared pipeline layout (push constants only).
+    pub fn new(device: &Arc<Device>) -> Result<Self> {
+        let mut stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+        if device.features().geometry_shader {
+            stages |= vk::ShaderStageFlags::GEOMETRY;
+        }
+        let range = vk::PushConstantRange {
+            stage_flags: stages,
+            offset: 0,
+            size: std::mem::size_of::<PushConstants>() as u32,
+        };
+        let info = vk::PipelineLayoutCreateInfo::default()
+            .push_constant_ranges(std::slice::from_ref(&range));
+        let vkd = device.handle();
+        // SAFETY: the range fits the 128 bytes every device supports.
+        let layout =
+            unsafe { vkd.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")?;
+        // SAFETY: an empty pipeline cache, owned by `Self`.
+        let vk_cache = match unsafe {
+            vkd.create_pipeline_cache(&vk::PipelineCacheCreateInfo::default(), None)
+        } {
+            Ok(cache) => cache,
+            Err(result) => {
+                // SAFETY: unused.
+                unsafe { vkd.destroy_pipeline_layout(layout, None) };
+                return Err(Error::Vulkan {
+                    call: "vkCreatePipelineCache",
+                    result,
+                });
+            }
+        };
+        Ok(Self {
+            device: Arc::clone(device),
+            layout,
+            vk_cache,
+            modules: HashMap::new(),
+            passes: HashMap::new(),
+            pipelines: HashMap::new(),
+            stats: CacheStats::default(),
+        })
+    }
+
+    /// The layout every pipeline of this cache uses.
+    pub fn layout(&self) -> vk::PipelineLayout {
+        self.layout
+    }
+
+    /// Push-constant stages of the layout.
+    pub fn push_constant_stages(&self) -> vk::ShaderStageFlags {
+        let mut stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+        if self.device.features().geometry_shader {
+            stages |= vk::ShaderStageFlags::GEOMETRY;
+        }
+        stages
+    }
+
+    /// Counters.
+    pub fn stats(&self) -> CacheStats {
+        self.stats
+    }
+
+    /// Number of distinct pipelines.
+    pub fn len(&self) -> usize {
+        self.pipelines.len()
+    }
+
+    /// Whether no pipeline was created yet.
+    pub fn is_empty(&self) -> bool {
+        self.pipelines.is_empty()
+    }
+
+    /// Checks `desc` against the device's features and limits.
+    pub fn check(&self, desc: &PipelineDesc) -> Result<()> {
+        let features = self.device.features();
+        let limits = &self.device.info().limits;
+        let width = desc.line_width.get();
+        let draws_native_lines = matches!(desc.topology, Topology::LineList | Topology::LineStrip)
+            || (desc.topology.is_triangles() && desc.polygon_mode == PolygonMode::Line);
+        if !(width.is_finite() && width > 0.0) {
+            return Err(Error::OutOfRange {
+                what: "line_width".into(),
+                value: width.to_string(),
+                expected: "a finite width greater than 0".into(),
+            });
+        }
+        if draws_native_lines && !desc.program.uses_geometry_shader() && width != 1.0 {
+            if !features.wide_lines {
+                return Err(self
+                    .device
+                    .unsupported("wideLines", format!("line_width = {width}")));
+            }
+            let [lo, hi] = limits.line_width_range;
+            if width < lo || width > hi {
+                return Err(Error::OutOfRange {
+                    what: "line_width".into(),
+                    value: width.to_string(),
+                    expected: format!(
+                        "{lo}..={hi} (lineWidthRange of {})",
+                        self.device.info().name
+                    ),
+                });
+            }
+        }
+        if desc.topology.is_triangles()
+            && desc.polygon_mode != PolygonMode::Fill
+            && !features.fill_mode_non_solid
+        {
+            return Err(self.device.unsupported(
+                "fillModeNonSolid",
+                format!("polygon mode {:?}", desc.polygon_mode).to_lowercase(),
+            ));
+        }
+        if desc.program.uses_geometry_shader() && !features.geometry_shader {
+            return Err(self.device.unsupported(
+                "geometryShader",
+                "different polygon modes per face, or polygon-mode lines on quads and polygons",
+            ));
+        }
+        if desc.provoking_last && !features.provoking_vertex_last {
+            return Err(self.device.unsupported(
+                "VK_EXT_provoking_vertex (provokingVertexLast)",
+                "last-vertex flat shading",
+            ));
+        }
+        if desc.program.uses_geometry_shader() && !desc.topology.is_triangles() {
+            return Err(Error::Usage(format!(
+                "{:?} needs a triangle topology",
+                desc.program
+            )));
+        }
+        Ok(())
+    }
+
+    /// The pipeline for `desc`, created on first use.
+    pub fn get(&mut self, desc: &PipelineDesc) -> Result<vk::Pipeline> {
+        if let Some(&pipeline) = self.pipelines.get(desc) {
+            self.stats.hits += 1;
+            return Ok(pipeline);
+        }
+        self.check(desc)?;
+        let pipeline = self.create(desc)?;
+        self.pipelines.insert(*desc, pipeline);
+        self.stats.created += 1;
+        Ok(pipeline)
+    }
+
+    fn module(&mut self, name: &'static str, bytes: &'static [u8]) -> Result<vk::ShaderModule> {
+        if let Some(module) = self.modules.get(name) {
+            return Ok(module.raw());
+        }
+        let module = ShaderModule::new(&self.device, name, bytes)?;
+        let raw = module.raw();
+        self.modules.insert(name, module);
+        Ok(raw)
+    }
+
+    fn compatible_pass(&mut self, targets: RenderPassDesc) -> Result<vk::RenderPass> {
+        let key = targets.compatible();
+        if let Some(pass) = self.passes.get(&key) {
+            return Ok(pass.raw());
+        }
+        let pass = RenderPass::new(&self.device, key)?;
+        let raw = pass.raw();
+        self.passes.insert(key, pass);
+        Ok(raw)
+    }
+
+    fn create(&mut self, desc: &PipelineDesc) -> Result<vk::Pipeline> {
+        let render_pass = self.compatible_pass(desc.targets)?;
+        let flat_spec = [u32::from(matches!(
+            desc.program,
+            Program::PolygonModes { flat: true }
+        ))];
+        let spec_entry = vk::SpecializationMapEntry {
+            constant_id: 0,
+            offset: 0,
+            size: 4,
+        };
+        let spec_info = vk::SpecializationInfo::default()
+            .map_entries(std::slice::from_ref(&spec_entry))
+            .data(bytemuck::cast_slice(&flat_spec));
+        let mut stages = Vec::new();
+        for &(stage, name, bytes) in desc.program.stages() {
+            let module = self.module(name, bytes)?;
+            let mut info = vk::PipelineShaderStageCreateInfo::default()
+                .stage(stage)
+                .module(module)
+                .name(ENTRY);
+            if stage == vk::ShaderStageFlags::GEOMETRY {
+                info = info.specialization_info(&spec_info);
+            }
+            stages.push(info);
+        }
+
+        let bindings = [ColorVertex::binding()];
+        let attributes = ColorVertex::attributes(desc.program.reads_flags());
+        let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(&bindings)
+            .vertex_attribute_descriptions(&attributes);
+        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+            .topology(conv::map_topology(desc.topology))
+            .primitive_restart_enable(desc.primitive_restart);
+        let viewport_state = vk::PipelineViewportStateCreateInfo::default()
+            .viewport_count(1)
+            .scissor_count(1);
+        let mut provoking = vk::PipelineRasterizationProvokingVertexStateCreateInfoEXT::default()
+            .provoking_vertex_mode(vk::ProvokingVertexModeEXT::LAST_VERTEX);
+        let mut rasterization = vk::PipelineRasterizationStateCreateInfo::default()
+            .polygon_mode(conv::map_polygon_mode(desc.polygon_mode))
+            .cull_mode(conv::map_cull(desc.cull_face))
+            .front_face(conv::map_front_face(desc.front_face))
+            .line_width(desc.line_width.get());
+        if desc.provoking_last {
+            rasterization = rasterization.push_next(&mut provoking);
+        }
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+            .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        let depth_stencil = vk::PipelineDepthStencilStateCreateInfo::default()
+            .depth_test_enable(desc.depth_test)
+            .depth_write_enable(desc.depth_test && desc.depth_write)
+            .depth_compare_op(conv::map_compare(desc.depth_func))
+            .stencil_test_enable(desc.stencil.enabled)
+            .front(conv::map_stencil_face(&desc.stencil.front))
+            .back(conv::map_stencil_face(&desc.stencil.back))
+            .min_depth_bounds(0.0)
+            .max_depth_bounds(1.0);
+        let mut blend_attachment = vk::PipelineColorBlendAttachmentState::default()
+            .color_write_mask(conv::map_color_mask(desc.color_mask.0));
+        let mut blend_constants = [0.0; 4];
+        if let Some(blend) = desc.blend {
+            blend_attachment = blend_attachment
+                .blend_enable(true)
+                .src_color_blend_factor(conv::map_blend_factor(blend.src_color))
+                .dst_color_blend_factor(conv::map_blend_factor(blend.dst_color))
+                .color_blend_op(conv::map_blend_equation(blend.equation_color))
+                .src_alpha_blend_factor(conv::map_blend_factor(blend.src_alpha))
+                .dst_alpha_blend_factor(conv::map_blend_factor(blend.dst_alpha))
+                .alpha_blend_op(conv::map_blend_equation(blend.equation_alpha));
+            blend_constants = blend.constant();
+        }
+        let attachments: Vec<_> = desc
+            .targets
+            .color
+            .map(|_| blend_attachment)
+            .into_iter()
+            .collect();
+        let color_blend = vk::PipelineColorBlendStateCreateInfo::default()
+            .attachments(&attachments)
+            .blend_constants(blend_constants);
+        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+        let mut info = vk::GraphicsPipelineCreateInfo::default()
+            .stages(&stages)
+            .vertex_input_state(&vertex_input)
+            .input_assembly_state(&input_assembly)
+            .viewport_state(&viewport_state)
+            .rasterization_state(&rasterization)
+            .multisample_state(&multisample)
+            .color_blend_state(&color_blend)
+            .dynamic_state(&dynamic)
+            .layout(self.layout)
+            .render_pass(render_pass)
+            .subpass(0);
+        if desc.targets.depth_stencil.is_some() {
+            info = info.depth_stencil_state(&depth_stencil);
+        }
+        // SAFETY: every state struct referenced by `info` is a local that outlives the call;
+        // features used were checked by `check`.
+        let pipelines = unsafe {
+            self.device.handle().create_graphics_pipelines(
+                self.vk_cache,
+                std::slice::from_ref(&info),
+                None,
+            )
+        };
+        let pipeline = match pipelines {
+            Ok(pipelines) => pipelines.into_iter().next(),
+            Err((_, result)) => {
+                return Err(Error::Vulkan {
+                    call: "vkCreateGraphicsPipelines",
+                    result,
+                })
+            }
+        };
+        let pipeline = pipeline
+            .ok_or_else(|| Error::Usage("vkCreateGraphicsPipelines returned no pipeline".into()))?;
+        self.device
+            .set_name(pipeline, &format!("{:?} {:?}", desc.program, desc.topology));
+        Ok(pipeline)
+    }
+}
+
+impl Drop for PipelineCache {
+    fn drop(&mut self) {
+        let vkd = self.device.handle();
+        for (_, pipeline) in self.pipelines.drain() {
+            // SAFETY: the owner waited for every command buffer that bound these pipelines.
+            unsafe { vkd.destroy_pipeline(pipeline, None) };
+        }
+        // SAFETY: no pipeline is being created; no command buffer uses the layout any more.
+        unsafe { vkd.destroy_pipeline_layout(self.layout, None) };
+        // SAFETY: owned by this cache only.
+        unsafe { vkd.destroy_pipeline_cache(self.vk_cache, None) };
+    }
+}

@@ -1,0 +1,178 @@
+//! Transfers between host and device: the staging upload path for device-local buffers, and
+//! readback of any attachment aspect to host memory.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::buffer::{Buffer, BufferDesc};
+use super::command::Commands;
+use super::conv;
+use super::error::{Error, Result};
+use super::image::Image;
+
+/// Every way a buffer filled by a transfer is read later; the destination scope of the upload
+/// barrier.
+fn buffer_read_scope() -> (vk::PipelineStageFlags, vk::AccessFlags) {
+    (
+        vk::PipelineStageFlags::VERTEX_INPUT
+            | vk::PipelineStageFlags::DRAW_INDIRECT
+            | vk::PipelineStageFlags::VERTEX_SHADER
+            | vk::PipelineStageFlags::FRAGMENT_SHADER
+            | vk::PipelineStageFlags::TRANSFER,
+        vk::AccessFlags::VERTEX_ATTRIBUTE_READ
+            | vk::AccessFlags::INDEX_READ
+            | vk::AccessFlags::INDIRECT_COMMAND_READ
+            | vk::AccessFlags::UNIFORM_READ
+            | vk::AccessFlags::SHADER_READ
+            | vk::AccessFlags::TRANSFER_READ,
+    )
+}
+
+/// Records the upload of `data` to `dst` at `offset` through a staging buffer: copy, then a
+/// barrier making the transfer write visible to every later read. Must be recorded outside a
+/// render pass; the staging buffer lives until the submission completes.
+pub fn upload_to_buffer(
+    commands: &mut Commands,
+    dst: &Buffer,
+    offset: u64,
+    data: &[u8],
+) -> Result<()> {
+    if data.is_empty() {
+        return Ok(());
+    }
+    let end = offset.checked_add(data.len() as u64);
+    if end.is_none_or(|end| end > dst.size()) {
+        return Err(Error::OutOfRange {
+            what: format!("upload to buffer {:?}", dst.desc().name),
+            value: format!("{} bytes at offset {offset}", data.len()),
+            expected: format!("a range inside its {} bytes", dst.size()),
+        });
+    }
+    let device = Arc::clone(commands.device());
+    let mut staging = Buffer::new(
+        &device,
+        BufferDesc::staging(
+            format!("staging for {}", dst.desc().name),
+            data.len() as u64,
+        ),
+    )?;
+    staging.write(0, data)?;
+    let cmd = commands.cmd()?;
+    let region = vk::BufferCopy {
+        src_offset: 0,
+        dst_offset: offset,
+        size: data.len() as u64,
+    };
+    // SAFETY: both buffers are live, the region is in range, `cmd` records outside a pass.
+    unsafe {
+        device
+            .handle()
+            .cmd_copy_buffer(cmd, staging.raw(), dst.raw(), &[region])
+    };
+    let (dst_stage, dst_access) = buffer_read_scope();
+    let barrier = vk::BufferMemoryBarrier::default()
+        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+        .dst_access_mask(dst_access)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(dst.raw())
+        .offset(offset)
+        .size(data.len() as u64);
+    // SAFETY: as above.
+    unsafe {
+        device.handle().cmd_pipeline_barrier(
+            cmd,
+            vk::PipelineStageFlags::TRANSFER,
+            dst_stage,
+            vk::DependencyFlags::empty(),
+            &[],
+            std::slice::from_ref(&barrier),
+            &[],
+        )
+    };
+    commands.keep_alive(staging)
+}
+
+/// Copies one aspect of `image` to host memory, tightly packed rows, row 0 first (the top row
+/// of the framebuffer). Submits and waits. Leaves the image in TRANSFER_SRC_OPTIMAL.
+pub fn read_image(
+    commands: &mut Commands,
+    image: &Image,
+    aspect: vk::ImageAspectFlags,
+) -> Result<Vec<u8>> {
+    let desc = image.desc();
+    if !image.aspect().contains(aspect) || aspect.as_raw().count_ones() != 1 {
+        return Err(Error::Usage(format!(
+            "image {:?} ({:?}) has no single aspect {aspect:?} to read",
+            desc.name, desc.format
+        )));
+    }
+    let texel = conv::copy_texel_size(desc.format, aspect).ok_or_else(|| {
+        Error::Usage(format!(
+            "reading back {:?} of format {:?} is not supported",
+            aspect, desc.format
+        ))
+    })?;
+    let size = u64::from(desc.width) * u64::from(desc.height) * u64::from(texel);
+    let device = Arc::clone(commands.device());
+    let staging = Buffer::new(
+        &device,
+        BufferDesc::readback(format!("readback of {}", desc.name), size),
+    )?;
+    let cmd = commands.cmd()?;
+    image.transition(cmd, vk::ImageLayout::TRANSFER_SRC_OPTIMAL);
+    let region = vk::BufferImageCopy {
+        buffer_offset: 0,
+        buffer_row_length: 0,
+        buffer_image_height: 0,
+        image_subresource: vk::ImageSubresourceLayers {
+            aspect_mask: aspect,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        },
+        image_offset: vk::Offset3D::default(),
+        image_extent: vk::Extent3D {
+            width: desc.width,
+            height: desc.height,
+            depth: 1,
+        },
+    };
+    // SAFETY: the image is in TRANSFER_SRC_OPTIMAL (barrier above); the buffer holds the
+    // whole aspect.
+    unsafe {
+        device.handle().cmd_copy_image_to_buffer(
+            cmd,
+            image.raw(),
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            staging.raw(),
+            &[region],
+        )
+    };
+    let barrier = vk::BufferMemoryBarrier::default()
+        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+        .dst_access_mask(vk::AccessFlags::HOST_READ)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(staging.raw())
+        .offset(0)
+        .size(size);
+    // SAFETY: as above.
+    unsafe {
+        device.handle().cmd_pipeline_barrier(
+            cmd,
+            vk::PipelineStageFlags::TRANSFER,
+            vk::PipelineStageFlags::HOST,
+            vk::DependencyFlags::empty(),
+            &[],
+            std::slice::from_ref(&barrier),
+            &[],
+        )
+    };
+    commands.finish()?;
+    let bytes = staging.mapped().ok_or_else(|| {
+        Error::Usage(format!("readback buffer for {:?} is not mapped", desc.name))
+    })?;
+    Ok(bytes[..size as usize].to_vec())
+}

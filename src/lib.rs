@@ -1,0 +1,12 @@
+//! Ashlar: a headless Vulkan renderer on raw `ash` that implements the algorithms of a classic
+//! real-time graphics textbook with OpenGL's semantics.
+//!
+//! Layers, bottom up: [`gpu`] (Vulkan objects), [`math`], [`geometry`] (CPU primitives),
+//! [`render`] (GL techniques on `gpu`), [`scene`] (the file format and built-in scenes).
+#![warn(missing_docs)]
+#![warn(unsafe_op_in_unsafe_fn)]
+
+pub mod geometry;
+pub mod gpu;
+pub mod math;
+pub mod render;

@@ -1,0 +1,368 @@
+//! GL's fixed-function raster and fragment state, and how one GL draw of it becomes Vulkan
+//! pipeline state. Pure: no device, unit-tested.
+
+use crate::geometry::Primitive;
+use crate::gpu::pipeline::{PipelineDesc, Program};
+use crate::gpu::render_pass::RenderPassDesc;
+use crate::gpu::shader::{face_mode, face_modes};
+use crate::gpu::state::{
+    BlendState, ColorMask, CompareFunc, CullFace, F32Bits, FrontFace, PolygonMode, ShadeModel,
+    StencilState,
+};
+use crate::gpu::Features;
+
+/// Polygon mode of each face (GL: glPolygonMode(GL_FRONT / GL_BACK, mode)).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct FacePolygonModes {
+    /// Front faces.
+    pub front: PolygonMode,
+    /// Back faces.
+    pub back: PolygonMode,
+}
+
+impl FacePolygonModes {
+    /// The same mode for both faces (GL_FRONT_AND_BACK).
+    pub fn both(mode: PolygonMode) -> Self {
+        Self {
+            front: mode,
+            back: mode,
+        }
+    }
+}
+
+/// GL state that affects a draw, with GL's initial values as the default.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RasterState {
+    /// glEnable(GL_DEPTH_TEST).
+    pub depth_test: bool,
+    /// glDepthFunc.
+    pub depth_func: CompareFunc,
+    /// glDepthMask.
+    pub depth_mask: bool,
+    /// glDepthRange(near, far), each in [0, 1].
+    pub depth_range: [f32; 2],
+    /// glEnable(GL_CULL_FACE) + glCullFace.
+    pub cull_face: CullFace,
+    /// glFrontFace.
+    pub front_face: FrontFace,
+    /// glPolygonMode per face.
+    pub polygon_mode: FacePolygonModes,
+    /// glShadeModel.
+    pub shade_model: ShadeModel,
+    /// glLineWidth.
+    pub line_width: f32,
+    /// glPointSize.
+    pub point_size: f32,
+    /// glEnable(GL_SCISSOR_TEST) + glScissor(x, y, w, h), GL window coordinates.
+    pub scissor: Option<[i32; 4]>,
+    /// glViewport(x, y, w, h), GL window coordinates; `None` is the whole target.
+    pub viewport: Option<[i32; 4]>,
+    /// glEnable(GL_BLEND) + glBlendFunc.
+    pub blend: Option<BlendState>,
+    /// glColorMask.
+    pub color_mask: ColorMask,
+    /// glEnable(GL_STENCIL_TEST) + glStencilFunc/Op/Mask.
+    pub stencil: StencilState,
+}
+
+impl Default for RasterState {
+    fn default() -> Self {
+        Self {
+            depth_test: false,
+            depth_func: CompareFunc::Less,
+            depth_mask: true,
+            depth_range: [0.0, 1.0],
+            cull_face: CullFace::None,
+            front_face: FrontFace::Ccw,
+            polygon_mode: FacePolygonModes::default(),
+            shade_model: ShadeModel::Smooth,
+            line_width: 1.0,
+            point_size: 1.0,
+            scissor: None,
+            viewport: None,
+            blend: None,
+            color_mask: ColorMask::default(),
+            stencil: StencilState::default(),
+        }
+    }
+}
+
+/// How a draw's vertices reach the GPU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GeometryPath {
+    /// GL vertices with indices from `geometry::primitive::to_native`.
+    Native,
+    /// Independent triangles with boundary flags, through the polygon-mode geometry shader.
+    PolygonModes,
+    /// Independent primitives, every vertex carrying its primitive's provoking colour: flat
+    /// shading on devices without `VK_EXT_provoking_vertex`.
+    FlatExpanded,
+}
+
+/// What one GL draw becomes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DrawPlan {
+    /// Vertex path.
+    pub path: GeometryPath,
+    /// Pipeline state; its topology is set by the caller from the path's geometry.
+    pub pipeline: PipelineDesc,
+    /// Face-mode word for the polygon-mode geometry shader.
+    pub face_modes: u32,
+}
+
+/// Options that force a path, so tests can cover fallbacks on devices that have the fast
+/// path.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PathOverrides {
+    /// Use the polygon-mode geometry shader even where native polygon modes would do.
+    pub force_polygon_mode_shader: bool,
+    /// Ignore `VK_EXT_provoking_vertex` and expand flat-shaded primitives instead.
+    pub force_flat_expansion: bool,
+}
+
+fn mode_code(mode: PolygonMode) -> u32 {
+    match mode {
+        PolygonMode::Fill => face_mode::FILL,
+        PolygonMode::Line => face_mode::LINE,
+        PolygonMode::Point => face_mode::POINT,
+    }
+}
+
+/// Plans a GL draw of `primitive` under `state`. Returns `None` when GL would draw nothing
+/// (polygons with both faces culled).
+pub fn plan(
+    primitive: Primitive,
+    state: &RasterState,
+    targets: RenderPassDesc,
+    features: &Features,
+    overrides: PathOverrides,
+) -> Option<DrawPlan> {
+    let flat = state.shade_model == ShadeModel::Flat;
+    let provoking_ext = features.provoking_vertex_last && !overrides.force_flat_expansion;
+    let base_program = if flat {
+        Program::ColorFlat
+    } else {
+        Program::Color
+    };
+    let mut pipeline = PipelineDesc::new(
+        base_program,
+        crate::gpu::state::Topology::TriangleList,
+        targets,
+    );
+    pipeline.depth_test = state.depth_test;
+    pipeline.depth_write = state.depth_mask;
+    pipeline.depth_func = state.depth_func;
+    pipeline.stencil = state.stencil;
+    pipeline.blend = state.blend;
+    pipeline.color_mask = state.color_mask;
+    pipeline.line_width = F32Bits::new(state.line_width);
+
+    let mut path = if flat && !provoking_ext {
+        GeometryPath::FlatExpanded
+    } else {
+        GeometryPath::Native
+    };
+    let mut face_word = 0;
+    if primitive.is_polygonal() {
+        if state.cull_face == CullFace::FrontAndBack {
+            return None;
+        }
+        let modes = state.polygon_mode;
+        let front_visible = state.cull_face.keeps_front();
+        let back_visible = state.cull_face.keeps_back();
+        let visible: Vec<PolygonMode> = [(front_visible, modes.front), (back_visible, modes.back)]
+            .into_iter()
+            .filter_map(|(visible, mode)| visible.then_some(mode))
+            .collect();
+        let uniform_mode = visible.windows(2).all(|w| w[0] == w[1]);
+        let non_fill = visible.iter().any(|&m| m != PolygonMode::Fill);
+        let needs_shader = !uniform_mode
+            || (non_fill && primitive.has_hidden_diagonals())
+            || (non_fill && !features.fill_mode_non_solid)
+            || (non_fill && overrides.force_polygon_mode_shader)
+            // Whether native point mode honours the point size differs between devices
+            // (VK_KHR_maintenance5 polygonModePointSize); the shader always does.
+            || (visible.contains(&PolygonMode::Point) && state.point_size != 1.0);
+        if needs_shader {
+            path = GeometryPath::PolygonModes;
+            pipeline.program = Program::PolygonModes { flat };
+            face_word = face_modes(
+                if front_visible {
+                    mode_code(modes.front)
+                } else {
+                    face_mode::CULLED
+                },
+                if back_visible {
+                    mode_code(modes.back)
+                } else {
+                    face_mode::CULLED
+                },
+                state.front_face == FrontFace::Ccw,
+            );
+            // The shader decides facing itself and emits only triangles.
+            pipeline.cull_face = CullFace::None;
+            pipeline.polygon_mode = PolygonMode::Fill;
+        } else {
+            pipeline.cull_face = state.cull_face;
+            pipeline.front_face = state.front_face;
+            pipeline.polygon_mode = visible.first().copied().unwrap_or(PolygonMode::Fill);
+        }
+    }
+    pipeline.provoking_last = flat && path == GeometryPath::Native;
+    Some(DrawPlan {
+        path,
+        pipeline,
+        face_modes: face_word,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ash::vk;
+
+    fn targets() -> RenderPassDesc {
+        RenderPassDesc {
+            color: Some((vk::Format::R8G8B8A8_UNORM, crate::gpu::Load::Keep)),
+            depth_stencil: Some((vk::Format::D32_SFLOAT_S8_UINT, crate::gpu::Load::Keep)),
+        }
+    }
+
+    fn all_features() -> Features {
+        Features {
+            fill_mode_non_solid: true,
+            geometry_shader: true,
+            provoking_vertex_last: true,
+            ..Features::default()
+        }
+    }
+
+    #[test]
+    fn uniform_line_mode_on_triangles_is_native() {
+        let state = RasterState {
+            polygon_mode: FacePolygonModes::both(PolygonMode::Line),
+            ..Default::default()
+        };
+        let plan = plan(
+            Primitive::Triangles,
+            &state,
+            targets(),
+            &all_features(),
+            PathOverrides::default(),
+        );
+        let plan = plan.expect("drawn");
+        assert_eq!(plan.path, GeometryPath::Native);
+        assert_eq!(plan.pipeline.polygon_mode, PolygonMode::Line);
+    }
+
+    #[test]
+    fn line_mode_on_quads_hides_diagonals_in_the_shader() {
+        let state = RasterState {
+            polygon_mode: FacePolygonModes::both(PolygonMode::Line),
+            ..Default::default()
+        };
+        let plan = plan(
+            Primitive::QuadStrip,
+            &state,
+            targets(),
+            &all_features(),
+            PathOverrides::default(),
+        );
+        assert_eq!(plan.map(|p| p.path), Some(GeometryPath::PolygonModes));
+    }
+
+    #[test]
+    fn mixed_modes_use_the_shader_with_culled_faces_marked() {
+        let state = RasterState {
+            polygon_mode: FacePolygonModes {
+                front: PolygonMode::Fill,
+                back: PolygonMode::Line,
+            },
+            cull_face: CullFace::Front,
+            ..Default::default()
+        };
+        // Front culled: only back faces, all in line mode: uniform, but triangles → native.
+        let p = plan(
+            Primitive::Triangles,
+            &state,
+            targets(),
+            &all_features(),
+            PathOverrides::default(),
+        );
+        let p = p.expect("drawn");
+        assert_eq!(p.path, GeometryPath::Native);
+        assert_eq!(p.pipeline.cull_face, CullFace::Front);
+        let state = RasterState {
+            cull_face: CullFace::None,
+            ..state
+        };
+        let p = plan(
+            Primitive::Triangles,
+            &state,
+            targets(),
+            &all_features(),
+            PathOverrides::default(),
+        );
+        let p = p.expect("drawn");
+        assert_eq!(p.path, GeometryPath::PolygonModes);
+        assert_eq!(
+            p.face_modes,
+            face_modes(face_mode::FILL, face_mode::LINE, true)
+        );
+        assert_eq!(p.pipeline.cull_face, CullFace::None);
+    }
+
+    #[test]
+    fn both_faces_culled_draws_no_polygons_but_still_lines() {
+        let state = RasterState {
+            cull_face: CullFace::FrontAndBack,
+            ..Default::default()
+        };
+        assert!(plan(
+            Primitive::Quads,
+            &state,
+            targets(),
+            &all_features(),
+            PathOverrides::default()
+        )
+        .is_none());
+        assert!(plan(
+            Primitive::LineLoop,
+            &state,
+            targets(),
+            &all_features(),
+            PathOverrides::default()
+        )
+        .is_some());
+    }
+
+    #[test]
+    fn flat_shading_uses_the_extension_or_expands() {
+        let state = RasterState {
+            shade_model: ShadeModel::Flat,
+            ..Default::default()
+        };
+        let with = plan(
+            Primitive::Triangles,
+            &state,
+            targets(),
+            &all_features(),
+            PathOverrides::default(),
+        );
+        assert!(with.is_some_and(|p| p.pipeline.provoking_last && p.path == GeometryPath::Native));
+        let without = Features {
+            provoking_vertex_last: false,
+            ..all_features()
+        };
+        let p = plan(
+            Primitive::Triangles,
+            &state,
+            targets(),
+            &without,
+            PathOverrides::default(),
+        );
+        assert!(
+            p.is_some_and(|p| !p.pipeline.provoking_last && p.path == GeometryPath::FlatExpanded)
+        );
+    }
+}

@@ -1,0 +1,54 @@
+//! Independent CPU references: an edge-function rasterizer in GL window coordinates.
+
+/// Coverage of a pixel centre by a shape, with a band of uncertainty at the edges.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coverage {
+    /// Centre inside by more than the tolerance.
+    Inside,
+    /// Centre outside by more than the tolerance.
+    Outside,
+    /// Within the tolerance of an edge: either answer is acceptable.
+    Edge,
+}
+
+/// Coverage of pixel (x, y) (GL window coordinates, centre at +0.5) by a triangle given in
+/// window coordinates, with `tolerance` pixels of slack at the edges. Either winding.
+pub fn triangle_coverage(tri: [[f64; 2]; 3], x: u32, y: u32, tolerance: f64) -> Coverage {
+    let p = [x as f64 + 0.5, y as f64 + 0.5];
+    let area = (tri[1][0] - tri[0][0]) * (tri[2][1] - tri[0][1])
+        - (tri[2][0] - tri[0][0]) * (tri[1][1] - tri[0][1]);
+    if area == 0.0 {
+        return Coverage::Outside;
+    }
+    let sign = area.signum();
+    let mut min_distance = f64::INFINITY;
+    for k in 0..3 {
+        let a = tri[k];
+        let b = tri[(k + 1) % 3];
+        let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+        // Signed distance from p to the edge line, positive inside.
+        let e = ((b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])) * sign / len;
+        min_distance = min_distance.min(e);
+    }
+    if min_distance > tolerance {
+        Coverage::Inside
+    } else if min_distance < -tolerance {
+        Coverage::Outside
+    } else {
+        Coverage::Edge
+    }
+}
+
+/// Distance from pixel centre (x, y) to the segment a–b, all in window coordinates.
+pub fn segment_distance(a: [f64; 2], b: [f64; 2], x: u32, y: u32) -> f64 {
+    let p = [x as f64 + 0.5, y as f64 + 0.5];
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let len2 = d[0] * d[0] + d[1] * d[1];
+    let t = if len2 == 0.0 {
+        0.0
+    } else {
+        (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0)
+    };
+    let q = [a[0] + t * d[0], a[1] + t * d[1]];
+    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+}
