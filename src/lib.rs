@@ -6,7 +6,12 @@
 #![warn(missing_docs)]
 #![warn(unsafe_op_in_unsafe_fn)]
 
+pub mod error;
 pub mod geometry;
 pub mod gpu;
 pub mod math;
+pub mod png;
 pub mod render;
+pub mod scene;
+
+pub use error::{Error, Result};

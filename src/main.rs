@@ -1,1 +1,241 @@
-fn main() {}
+//! `ashlar`: headless rendering of scene files and the textbook's figures on Vulkan.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use ashlar::gpu::{adapter, Instance, Validation};
+use ashlar::render::{Renderer, RendererOptions};
+use ashlar::scene;
+
+/// Headless Vulkan renderer with OpenGL semantics.
+#[derive(Parser, Debug)]
+#[command(name = "ashlar", version, about)]
+struct Cli {
+    /// Device to use: an index from `ashlar info` or part of its name (default: discrete >
+    /// integrated > virtual > CPU; ASHLAR_DEVICE sets it too).
+    #[arg(long, global = true)]
+    device: Option<String>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Show the Vulkan devices and what the renderer uses of the selected one.
+    Info {
+        /// Machine-readable JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Render a scene file to a PNG.
+    Render {
+        /// The scene (TOML; see the README's "Scene format").
+        scene: PathBuf,
+        /// Output PNG. Written only when rendering succeeded.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Output size WIDTHxHEIGHT, overriding the scene's [output] size.
+        #[arg(long, value_parser = parse_size)]
+        size: Option<(u32, u32)>,
+    },
+    /// Render the built-in scenes (the textbook's figures) into a directory.
+    Demo {
+        /// Output directory (created if missing).
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+}
+
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let (w, h) = text
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WIDTHxHEIGHT such as 640x480, got {text:?}"))?;
+    let parse = |s: &str, what: &str| -> Result<u32, String> {
+        let n: u32 = s
+            .trim()
+            .parse()
+            .map_err(|_| format!("{what} {s:?} is not a whole number"))?;
+        if n == 0 || i64::from(n) > scene::load::MAX_SIZE {
+            return Err(format!(
+                "{what} must be 1..={}, got {n}",
+                scene::load::MAX_SIZE
+            ));
+        }
+        Ok(n)
+    };
+    Ok((parse(w, "width")?, parse(h, "height")?))
+}
+
+fn renderer(device: &Option<String>) -> ashlar::Result<Renderer> {
+    Ok(Renderer::new(&RendererOptions {
+        device: device.clone(),
+        ..RendererOptions::default()
+    })?)
+}
+
+fn info(device: &Option<String>, json: bool) -> ashlar::Result<()> {
+    let instance = Instance::new(Validation::Off)?;
+    let adapters = adapter::enumerate(&instance)?;
+    let selected = adapter::select(&instance, device.as_deref())?;
+    if json {
+        let value = serde_json::json!({
+            "selected": selected.info.index,
+            "devices": adapters.iter().map(|a| &a.info).collect::<Vec<_>>(),
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&value).unwrap_or_default()
+        );
+        return Ok(());
+    }
+    println!("Vulkan devices:");
+    for a in &adapters {
+        let mark = if a.info.index == selected.info.index {
+            "*"
+        } else {
+            " "
+        };
+        println!(
+            "  {mark} {}: {} ({:?}, Vulkan {})",
+            a.info.index, a.info.name, a.info.kind, a.info.api_version
+        );
+    }
+    let i = &selected.info;
+    let f = &i.features;
+    let l = &i.limits;
+    let rows: Vec<(&str, String)> = vec![
+        ("device", i.name.clone()),
+        ("type", format!("{:?}", i.kind)),
+        ("API version", i.api_version.clone()),
+        (
+            "driver",
+            format!("{} {}", i.driver_name, i.driver_info)
+                .trim()
+                .to_owned(),
+        ),
+        ("driver version (raw)", i.driver_version.to_string()),
+        (
+            "vendor / device id",
+            format!("{:#06x} / {:#06x}", i.vendor_id, i.device_id),
+        ),
+        ("graphics queue family", i.queue_family.to_string()),
+        ("depth/stencil format", i.depth_stencil_format.clone()),
+        ("maxImageDimension2D", l.max_image_dimension_2d.to_string()),
+        (
+            "maxFramebufferWidth/Height",
+            format!("{} x {}", l.max_framebuffer_width, l.max_framebuffer_height),
+        ),
+        (
+            "lineWidthRange (granularity)",
+            format!("{:?} ({})", l.line_width_range, l.line_width_granularity),
+        ),
+        (
+            "pointSizeRange (granularity)",
+            format!("{:?} ({})", l.point_size_range, l.point_size_granularity),
+        ),
+        ("strictLines", l.strict_lines.to_string()),
+        (
+            "maxPushConstantsSize",
+            l.max_push_constants_size.to_string(),
+        ),
+        (
+            "maxDrawIndirectCount",
+            l.max_draw_indirect_count.to_string(),
+        ),
+        ("timestampPeriod (ns)", l.timestamp_period.to_string()),
+        ("wideLines (glLineWidth > 1)", f.wide_lines.to_string()),
+        ("largePoints (glPointSize > 1)", f.large_points.to_string()),
+        (
+            "fillModeNonSolid (glPolygonMode)",
+            f.fill_mode_non_solid.to_string(),
+        ),
+        (
+            "geometryShader (per-face polygon modes)",
+            f.geometry_shader.to_string(),
+        ),
+        (
+            "provokingVertexLast (GL flat shading)",
+            f.provoking_vertex_last.to_string(),
+        ),
+        ("indexTypeUint8", f.index_type_uint8.to_string()),
+        (
+            "stippledRectangularLines (glLineStipple)",
+            f.stippled_rectangular_lines.to_string(),
+        ),
+        ("multiDrawIndirect", f.multi_draw_indirect.to_string()),
+        (
+            "pipelineStatisticsQuery",
+            f.pipeline_statistics_query.to_string(),
+        ),
+        ("timestamps", f.timestamps.to_string()),
+    ];
+    let width = rows.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
+    println!("\nSelected device:");
+    for (key, value) in rows {
+        println!("  {key:<width$}  {value}");
+    }
+    Ok(())
+}
+
+fn render(
+    device: &Option<String>,
+    scene_path: &Path,
+    output: &Path,
+    size: Option<(u32, u32)>,
+) -> ashlar::Result<()> {
+    let mut scene = scene::load(scene_path)?;
+    if let Some((w, h)) = size {
+        scene.width = w;
+        scene.height = h;
+    }
+    let mut renderer = renderer(device)?;
+    let image = scene.render(&mut renderer)?;
+    ashlar::png::save_atomic(&image, output)?;
+    println!("{} ({}x{})", output.display(), scene.width, scene.height);
+    Ok(())
+}
+
+fn demo(device: &Option<String>, out: &Path) -> ashlar::Result<()> {
+    std::fs::create_dir_all(out).map_err(|e| ashlar::Error::Output {
+        path: out.to_path_buf(),
+        message: format!("cannot create the directory: {e}"),
+    })?;
+    let mut renderer = renderer(device)?;
+    println!("rendering on {}", renderer.device().info().name);
+    for builtin in scene::builtin::all() {
+        let scene = builtin.scene()?;
+        let image = scene.render(&mut renderer)?;
+        let png = out.join(format!("{}.png", builtin.name));
+        ashlar::png::save_atomic(&image, &png)?;
+        let toml = out.join(format!("{}.toml", builtin.name));
+        std::fs::write(&toml, &builtin.toml).map_err(|e| ashlar::Error::Output {
+            path: toml.clone(),
+            message: e.to_string(),
+        })?;
+        println!("  {}  {}", png.display(), builtin.description);
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Info { json } => info(&cli.device, *json),
+        Command::Render {
+            scene,
+            output,
+            size,
+        } => render(&cli.device, scene, output, *size),
+        Command::Demo { out } => demo(&cli.device, out),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error}");
+            ExitCode::FAILURE
+        }
+    }
+}

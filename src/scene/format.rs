@@ -1,0 +1,224 @@
+//! The scene file as written: serde types that mirror the TOML one to one. Validation and
+//! meaning live in `load`.
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::geometry::Primitive;
+use crate::gpu::state::{
+    BlendEquation, BlendFactor, CompareFunc, CullFace, FrontFace, PolygonMode, ShadeModel,
+    StencilOp,
+};
+
+/// The whole file.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// `[output]`.
+    #[serde(default)]
+    pub output: OutputSpec,
+    /// `[camera]`.
+    #[serde(default)]
+    pub camera: CameraSpec,
+    /// `[state]`: the state every object starts from.
+    #[serde(default)]
+    pub state: StateSpec,
+    /// `[[object]]`, drawn in file order.
+    #[serde(default, rename = "object")]
+    pub objects: Vec<Spanned<ObjectSpec>>,
+}
+
+/// `[output]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Width in pixels.
+    pub width: Option<Spanned<i64>>,
+    /// Height in pixels.
+    pub height: Option<Spanned<i64>>,
+    /// glClearColor.
+    pub clear_color: Option<Spanned<[f32; 4]>>,
+    /// glClearDepth.
+    pub clear_depth: Option<Spanned<f32>>,
+    /// glClearStencil.
+    pub clear_stencil: Option<Spanned<i64>>,
+}
+
+/// `[camera]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    /// gluLookAt.
+    pub look_at: Option<Spanned<LookAtSpec>>,
+    /// The projection.
+    pub projection: Option<Spanned<ProjectionSpec>>,
+}
+
+/// `look_at = { eye, center, up }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LookAtSpec {
+    /// Eye position.
+    pub eye: [f32; 3],
+    /// Point looked at.
+    pub center: [f32; 3],
+    /// Up direction.
+    pub up: [f32; 3],
+}
+
+/// `projection = { perspective = {..} } | { ortho = {..} } | { frustum = {..} }`.
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ProjectionSpec {
+    /// gluPerspective.
+    Perspective(PerspectiveSpec),
+    /// glOrtho.
+    Ortho(VolumeSpec),
+    /// glFrustum.
+    Frustum(VolumeSpec),
+}
+
+/// gluPerspective's parameters.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PerspectiveSpec {
+    /// Vertical field of view in degrees.
+    pub fovy: f32,
+    /// Width / height.
+    pub aspect: f32,
+    /// Near plane distance (> 0).
+    pub near: f32,
+    /// Far plane distance (> near).
+    pub far: f32,
+}
+
+/// glOrtho's and glFrustum's parameters.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VolumeSpec {
+    /// Left.
+    pub left: f32,
+    /// Right.
+    pub right: f32,
+    /// Bottom.
+    pub bottom: f32,
+    /// Top.
+    pub top: f32,
+    /// Near.
+    pub near: f32,
+    /// Far.
+    pub far: f32,
+}
+
+/// `polygon_mode = { front, back }`.
+#[derive(Clone, Copy, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolygonModeSpec {
+    /// Front faces.
+    pub front: Option<PolygonMode>,
+    /// Back faces.
+    pub back: Option<PolygonMode>,
+}
+
+/// `blend = { src, dst, equation }`.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BlendSpec {
+    /// Source factor.
+    pub src: BlendFactor,
+    /// Destination factor.
+    pub dst: BlendFactor,
+    /// Equation (default "add").
+    #[serde(default)]
+    pub equation: BlendEquation,
+}
+
+/// `stencil = { func, ref, value_mask, write_mask, fail, depth_fail, pass }`.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StencilSpec {
+    /// glStencilFunc's function.
+    pub func: Option<CompareFunc>,
+    /// Reference value, 0..=255.
+    #[serde(rename = "ref")]
+    pub reference: Option<i64>,
+    /// glStencilFunc's mask, 0..=255.
+    pub value_mask: Option<i64>,
+    /// glStencilMask, 0..=255.
+    pub write_mask: Option<i64>,
+    /// glStencilOp sfail.
+    pub fail: Option<StencilOp>,
+    /// glStencilOp dpfail.
+    pub depth_fail: Option<StencilOp>,
+    /// glStencilOp dppass.
+    pub pass: Option<StencilOp>,
+}
+
+/// `[state]` or an object's `state = {..}`: every key optional; unset keys inherit.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StateSpec {
+    /// glEnable(GL_DEPTH_TEST).
+    pub depth_test: Option<bool>,
+    /// glDepthFunc.
+    pub depth_func: Option<CompareFunc>,
+    /// glDepthMask.
+    pub depth_mask: Option<bool>,
+    /// glDepthRange.
+    pub depth_range: Option<Spanned<[f32; 2]>>,
+    /// glCullFace (with GL_CULL_FACE).
+    pub cull_face: Option<CullFace>,
+    /// glFrontFace.
+    pub front_face: Option<FrontFace>,
+    /// glPolygonMode per face.
+    pub polygon_mode: Option<PolygonModeSpec>,
+    /// glShadeModel.
+    pub shade_model: Option<ShadeModel>,
+    /// glLineWidth.
+    pub line_width: Option<Spanned<f32>>,
+    /// glPointSize.
+    pub point_size: Option<Spanned<f32>>,
+    /// glScissor (with GL_SCISSOR_TEST).
+    pub scissor: Option<Spanned<[i64; 4]>>,
+    /// glBlendFunc (with GL_BLEND).
+    pub blend: Option<BlendSpec>,
+    /// glColorMask.
+    pub color_mask: Option<[bool; 4]>,
+    /// glStencilFunc/glStencilOp/glStencilMask (with GL_STENCIL_TEST).
+    pub stencil: Option<Spanned<StencilSpec>>,
+    /// glViewport.
+    pub viewport: Option<Spanned<[i64; 4]>>,
+}
+
+/// One transform step, applied in GL order (each post-multiplies).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum TransformSpec {
+    /// glTranslatef(x, y, z).
+    Translate([f32; 3]),
+    /// glRotatef(degrees, x, y, z).
+    Rotate([f32; 4]),
+    /// glScalef(x, y, z).
+    Scale([f32; 3]),
+    /// glMultMatrixf, column-major.
+    Matrix([f32; 16]),
+}
+
+/// `[[object]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSpec {
+    /// glBegin's mode.
+    pub primitive: Primitive,
+    /// glVertex3f calls, in order.
+    pub vertices: Spanned<Vec<[f32; 3]>>,
+    /// glColor per vertex, or one for all; RGB or RGBA.
+    #[serde(default)]
+    pub colors: Option<Spanned<Vec<Vec<f32>>>>,
+    /// Modelling transform.
+    #[serde(default)]
+    pub transform: Vec<TransformSpec>,
+    /// State overrides for this object.
+    #[serde(default)]
+    pub state: Option<StateSpec>,
+}

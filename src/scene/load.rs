@@ -1,0 +1,582 @@
+//! From TOML text to a validated [`Scene`]: every rule a scene must follow, each broken rule
+//! reported with the file, the line and the key path.
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use glam::{Mat4, Vec3};
+
+use super::format::{
+    CameraSpec, ObjectSpec, OutputSpec, ProjectionSpec, SceneFile, StateSpec, TransformSpec,
+};
+use super::{Error, Scene, SceneObject};
+use crate::geometry::Primitive;
+use crate::gpu::state::{BlendState, ColorMask, StencilFace, StencilState};
+use crate::gpu::ColorVertex;
+use crate::math;
+use crate::render::{Clear, FacePolygonModes, RasterState};
+
+/// Output size when neither the file nor `--size` gives one.
+pub const DEFAULT_SIZE: (u32, u32) = (256, 256);
+/// Largest output side a scene may ask for (devices may allow less; checked at render time).
+pub const MAX_SIZE: i64 = 16384;
+
+struct Ctx<'a> {
+    text: &'a str,
+    file: &'a Path,
+}
+
+impl Ctx<'_> {
+    fn line(&self, span: Option<Range<usize>>) -> Option<usize> {
+        span.map(|s| {
+            self.text[..s.start.min(self.text.len())]
+                .matches('\n')
+                .count()
+                + 1
+        })
+    }
+
+    fn error(
+        &self,
+        span: Option<Range<usize>>,
+        key: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Error {
+        Error::Invalid {
+            file: self.file.to_path_buf(),
+            line: self.line(span),
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// Parses and validates a scene. `file` is used in messages only.
+pub fn parse(text: &str, file: &Path) -> Result<Scene, Error> {
+    let ctx = Ctx { text, file };
+    let deserializer = toml::Deserializer::new(text);
+    let raw: SceneFile = serde_path_to_error::deserialize(deserializer).map_err(|e| {
+        let key = e
+            .path()
+            .to_string()
+            .replace(".$__serde_spanned_private_value", "")
+            .replace("$__serde_spanned_private_value", "");
+        let key = if key == "." { String::new() } else { key };
+        let inner = e.into_inner();
+        // toml's messages may span lines and name Rust types; keep them on one line in the
+        // file format's words.
+        let message = inner
+            .message()
+            .trim()
+            .lines()
+            .map(str::trim)
+            .collect::<Vec<_>>()
+            .join("; ")
+            .replace("expected i64", "expected an integer")
+            .replace("expected f32", "expected a number");
+        ctx.error(inner.span(), key, message)
+    })?;
+    build(&ctx, raw)
+}
+
+/// Reads and parses a scene file.
+pub fn load(path: &Path) -> Result<Scene, Error> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    parse(&text, path)
+}
+
+fn finite(
+    ctx: &Ctx<'_>,
+    span: Option<Range<usize>>,
+    key: &str,
+    values: &[f32],
+) -> Result<(), Error> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => {
+            let key = if values.len() == 1 {
+                key.to_owned()
+            } else {
+                format!("{key}[{i}]")
+            };
+            Err(ctx.error(
+                span,
+                key,
+                format!("expected a finite number, got {}", values[i]),
+            ))
+        }
+    }
+}
+
+fn unit_interval(
+    ctx: &Ctx<'_>,
+    span: Option<Range<usize>>,
+    key: &str,
+    values: &[f32],
+) -> Result<(), Error> {
+    finite(ctx, span.clone(), key, values)?;
+    match values.iter().position(|v| !(0.0..=1.0).contains(v)) {
+        None => Ok(()),
+        Some(i) => {
+            let is_color = key.contains("color");
+            let hint = if is_color && values[i] > 1.0 && values[i] <= 255.0 {
+                " (values are normalised to [0, 1], not 0..255)"
+            } else {
+                ""
+            };
+            let key = if values.len() == 1 {
+                key.to_owned()
+            } else {
+                format!("{key}[{i}]")
+            };
+            Err(ctx.error(
+                span,
+                key,
+                format!("expected a value in [0, 1], got {}{hint}", values[i]),
+            ))
+        }
+    }
+}
+
+fn build(ctx: &Ctx<'_>, raw: SceneFile) -> Result<Scene, Error> {
+    let (width, height, clear) = output(ctx, &raw.output)?;
+    let (view, projection) = camera(ctx, &raw.camera)?;
+    let base_state = state(ctx, &raw.state, RasterState::default(), "state")?;
+    let mut objects = Vec::with_capacity(raw.objects.len());
+    for (index, spanned) in raw.objects.iter().enumerate() {
+        let span = spanned.span();
+        objects.push(object(ctx, spanned.get_ref(), span, index, &base_state)?);
+    }
+    Ok(Scene {
+        source: ctx.file.to_path_buf(),
+        width,
+        height,
+        clear,
+        view,
+        projection,
+        objects,
+    })
+}
+
+fn output(ctx: &Ctx<'_>, spec: &OutputSpec) -> Result<(u32, u32, Clear), Error> {
+    let size =
+        |value: &Option<toml::Spanned<i64>>, key: &str, default: u32| -> Result<u32, Error> {
+            match value {
+                None => Ok(default),
+                Some(v) if (1..=MAX_SIZE).contains(v.get_ref()) => Ok(*v.get_ref() as u32),
+                Some(v) => Err(ctx.error(
+                    Some(v.span()),
+                    format!("output.{key}"),
+                    format!(
+                        "expected a size in pixels from 1 to {MAX_SIZE}, got {}",
+                        v.get_ref()
+                    ),
+                )),
+            }
+        };
+    let width = size(&spec.width, "width", DEFAULT_SIZE.0)?;
+    let height = size(&spec.height, "height", DEFAULT_SIZE.1)?;
+    let mut clear = Clear {
+        color: Some([0.0, 0.0, 0.0, 1.0]),
+        depth: Some(1.0),
+        stencil: Some(0),
+    };
+    if let Some(color) = &spec.clear_color {
+        unit_interval(
+            ctx,
+            Some(color.span()),
+            "output.clear_color",
+            color.get_ref(),
+        )?;
+        clear.color = Some(*color.get_ref());
+    }
+    if let Some(depth) = &spec.clear_depth {
+        unit_interval(
+            ctx,
+            Some(depth.span()),
+            "output.clear_depth",
+            &[*depth.get_ref()],
+        )?;
+        clear.depth = Some(*depth.get_ref());
+    }
+    if let Some(stencil) = &spec.clear_stencil {
+        clear.stencil = Some(byte(
+            ctx,
+            Some(stencil.span()),
+            "output.clear_stencil",
+            *stencil.get_ref(),
+        )?);
+    }
+    Ok((width, height, clear))
+}
+
+fn byte(ctx: &Ctx<'_>, span: Option<Range<usize>>, key: &str, value: i64) -> Result<u32, Error> {
+    if (0..=255).contains(&value) {
+        Ok(value as u32)
+    } else {
+        Err(ctx.error(
+            span,
+            key,
+            format!("expected an 8-bit stencil value 0..=255, got {value}"),
+        ))
+    }
+}
+
+fn camera(ctx: &Ctx<'_>, spec: &CameraSpec) -> Result<(Mat4, Mat4), Error> {
+    let mut view = Mat4::IDENTITY;
+    if let Some(look) = &spec.look_at {
+        let span = Some(look.span());
+        let l = look.get_ref();
+        for (key, v) in [("eye", l.eye), ("center", l.center), ("up", l.up)] {
+            finite(ctx, span.clone(), &format!("camera.look_at.{key}"), &v)?;
+        }
+        let (eye, center, up) = (Vec3::from(l.eye), Vec3::from(l.center), Vec3::from(l.up));
+        let forward = center - eye;
+        if forward.length() < 1e-12 {
+            return Err(ctx.error(
+                span,
+                "camera.look_at",
+                "eye and center are the same point: no view direction",
+            ));
+        }
+        if forward.cross(up).length() < 1e-6 * forward.length() * up.length().max(1e-30)
+            || up.length() < 1e-12
+        {
+            return Err(ctx.error(
+                span,
+                "camera.look_at.up",
+                "up must be non-zero and not parallel to center - eye",
+            ));
+        }
+        view = math::look_at(eye, center, up);
+    }
+    let mut projection = Mat4::IDENTITY;
+    if let Some(proj) = &spec.projection {
+        let span = Some(proj.span());
+        projection = match proj.get_ref() {
+            ProjectionSpec::Perspective(p) => {
+                let key = "camera.projection.perspective";
+                finite(ctx, span.clone(), key, &[p.fovy, p.aspect, p.near, p.far])?;
+                if !(p.fovy > 0.0 && p.fovy < 180.0) {
+                    return Err(ctx.error(
+                        span,
+                        format!("{key}.fovy"),
+                        format!("expected degrees in (0, 180), got {}", p.fovy),
+                    ));
+                }
+                if p.aspect <= 0.0 {
+                    return Err(ctx.error(
+                        span,
+                        format!("{key}.aspect"),
+                        format!("expected a ratio > 0, got {}", p.aspect),
+                    ));
+                }
+                if !(p.near > 0.0 && p.far > p.near) {
+                    return Err(ctx.error(
+                        span,
+                        format!("{key}.near"),
+                        format!(
+                            "expected 0 < near < far, got near = {}, far = {}",
+                            p.near, p.far
+                        ),
+                    ));
+                }
+                math::perspective(p.fovy, p.aspect, p.near, p.far)
+            }
+            ProjectionSpec::Ortho(v) | ProjectionSpec::Frustum(v) => {
+                let is_frustum = matches!(proj.get_ref(), ProjectionSpec::Frustum(_));
+                let key = if is_frustum {
+                    "camera.projection.frustum"
+                } else {
+                    "camera.projection.ortho"
+                };
+                finite(
+                    ctx,
+                    span.clone(),
+                    key,
+                    &[v.left, v.right, v.bottom, v.top, v.near, v.far],
+                )?;
+                if v.left == v.right || v.bottom == v.top || v.near == v.far {
+                    return Err(ctx.error(
+                        span,
+                        key,
+                        "left/right, bottom/top and near/far must differ",
+                    ));
+                }
+                if is_frustum {
+                    if !(v.near > 0.0 && v.far > v.near) {
+                        return Err(ctx.error(
+                            span,
+                            format!("{key}.near"),
+                            format!(
+                                "expected 0 < near < far, got near = {}, far = {}",
+                                v.near, v.far
+                            ),
+                        ));
+                    }
+                    math::frustum(v.left, v.right, v.bottom, v.top, v.near, v.far)
+                } else {
+                    math::ortho(v.left, v.right, v.bottom, v.top, v.near, v.far)
+                }
+            }
+        };
+    }
+    Ok((view, projection))
+}
+
+fn state(
+    ctx: &Ctx<'_>,
+    spec: &StateSpec,
+    base: RasterState,
+    key: &str,
+) -> Result<RasterState, Error> {
+    let mut s = base;
+    if let Some(v) = spec.depth_test {
+        s.depth_test = v;
+    }
+    if let Some(v) = spec.depth_func {
+        s.depth_func = v;
+    }
+    if let Some(v) = spec.depth_mask {
+        s.depth_mask = v;
+    }
+    if let Some(v) = &spec.depth_range {
+        unit_interval(
+            ctx,
+            Some(v.span()),
+            &format!("{key}.depth_range"),
+            v.get_ref(),
+        )?;
+        s.depth_range = *v.get_ref();
+    }
+    if let Some(v) = spec.cull_face {
+        s.cull_face = v;
+    }
+    if let Some(v) = spec.front_face {
+        s.front_face = v;
+    }
+    if let Some(v) = spec.polygon_mode {
+        s.polygon_mode = FacePolygonModes {
+            front: v.front.unwrap_or(s.polygon_mode.front),
+            back: v.back.unwrap_or(s.polygon_mode.back),
+        };
+    }
+    if let Some(v) = spec.shade_model {
+        s.shade_model = v;
+    }
+    for (name, value, target) in [
+        ("line_width", &spec.line_width, &mut s.line_width),
+        ("point_size", &spec.point_size, &mut s.point_size),
+    ] {
+        if let Some(v) = value {
+            let x = *v.get_ref();
+            if !(x.is_finite() && x > 0.0) {
+                return Err(ctx.error(
+                    Some(v.span()),
+                    format!("{key}.{name}"),
+                    format!("expected a finite size > 0 pixels, got {x}"),
+                ));
+            }
+            *target = x;
+        }
+    }
+    for (name, value, target) in [
+        ("scissor", &spec.scissor, &mut s.scissor),
+        ("viewport", &spec.viewport, &mut s.viewport),
+    ] {
+        if let Some(v) = value {
+            let [x, y, w, h] = *v.get_ref();
+            let fits = |n: i64| i32::try_from(n).is_ok();
+            if w < 0 || h < 0 || ![x, y, w, h].into_iter().all(fits) {
+                return Err(ctx.error(
+                    Some(v.span()),
+                    format!("{key}.{name}"),
+                    format!(
+                        "expected [x, y, width, height] with width, height >= 0, got {:?}",
+                        [x, y, w, h]
+                    ),
+                ));
+            }
+            *target = Some([x as i32, y as i32, w as i32, h as i32]);
+        }
+    }
+    if let Some(b) = spec.blend {
+        let mut blend = BlendState::func(b.src, b.dst);
+        blend.equation_color = b.equation;
+        blend.equation_alpha = b.equation;
+        s.blend = Some(blend);
+    }
+    if let Some(m) = spec.color_mask {
+        s.color_mask = ColorMask(m);
+    }
+    if let Some(st) = &spec.stencil {
+        let span = Some(st.span());
+        let st = st.get_ref();
+        let k = |field: &str| format!("{key}.stencil.{field}");
+        let mut face = StencilFace::default();
+        if let Some(f) = st.func {
+            face.func = f;
+        }
+        if let Some(r) = st.reference {
+            face.reference = byte(ctx, span.clone(), &k("ref"), r)?;
+        }
+        if let Some(m) = st.value_mask {
+            face.value_mask = byte(ctx, span.clone(), &k("value_mask"), m)?;
+        }
+        if let Some(m) = st.write_mask {
+            face.write_mask = byte(ctx, span.clone(), &k("write_mask"), m)?;
+        }
+        face.fail = st.fail.unwrap_or(face.fail);
+        face.depth_fail = st.depth_fail.unwrap_or(face.depth_fail);
+        face.pass = st.pass.unwrap_or(face.pass);
+        s.stencil = StencilState::both(face);
+    }
+    Ok(s)
+}
+
+/// The vertex count rule of each primitive, as a scene demands it (GL silently ignores
+/// incomplete primitives; in a file they are almost always a typo).
+fn count_rule(primitive: Primitive, n: usize) -> Option<&'static str> {
+    let ok = match primitive {
+        Primitive::Points => n >= 1,
+        Primitive::Lines => n >= 2 && n % 2 == 0,
+        Primitive::LineStrip | Primitive::LineLoop => n >= 2,
+        Primitive::Triangles => n >= 3 && n % 3 == 0,
+        Primitive::TriangleStrip | Primitive::TriangleFan | Primitive::Polygon => n >= 3,
+        Primitive::Quads => n >= 4 && n % 4 == 0,
+        Primitive::QuadStrip => n >= 4 && n % 2 == 0,
+    };
+    if ok {
+        return None;
+    }
+    Some(match primitive {
+        Primitive::Points => "at least 1 vertex",
+        Primitive::Lines => "an even number of vertices, at least 2",
+        Primitive::LineStrip | Primitive::LineLoop => "at least 2 vertices",
+        Primitive::Triangles => "a multiple of 3 vertices, at least 3",
+        Primitive::TriangleStrip | Primitive::TriangleFan | Primitive::Polygon => {
+            "at least 3 vertices"
+        }
+        Primitive::Quads => "a multiple of 4 vertices, at least 4",
+        Primitive::QuadStrip => "an even number of vertices, at least 4",
+    })
+}
+
+fn object(
+    ctx: &Ctx<'_>,
+    spec: &ObjectSpec,
+    span: Range<usize>,
+    index: usize,
+    base: &RasterState,
+) -> Result<SceneObject, Error> {
+    let key = format!("object[{index}]");
+    let positions = spec.vertices.get_ref();
+    let vspan = Some(spec.vertices.span());
+    for (i, p) in positions.iter().enumerate() {
+        finite(ctx, vspan.clone(), &format!("{key}.vertices[{i}]"), p)?;
+    }
+    if let Some(rule) = count_rule(spec.primitive, positions.len()) {
+        return Err(ctx.error(
+            vspan,
+            format!("{key}.vertices"),
+            format!(
+                "{} needs {rule}, got {}",
+                spec.primitive.gl_name(),
+                positions.len()
+            ),
+        ));
+    }
+    let mut colors = vec![[1.0, 1.0, 1.0, 1.0]];
+    if let Some(given) = &spec.colors {
+        let cspan = Some(given.span());
+        let list = given.get_ref();
+        if list.len() != 1 && list.len() != positions.len() {
+            return Err(ctx.error(
+                cspan,
+                format!("{key}.colors"),
+                format!(
+                    "expected one colour per vertex ({}) or one for all, got {}",
+                    positions.len(),
+                    list.len()
+                ),
+            ));
+        }
+        colors = Vec::with_capacity(list.len());
+        for (i, c) in list.iter().enumerate() {
+            let ckey = format!("{key}.colors[{i}]");
+            let rgba = match c.as_slice() {
+                [r, g, b] => [*r, *g, *b, 1.0],
+                [r, g, b, a] => [*r, *g, *b, *a],
+                other => {
+                    return Err(ctx.error(
+                        cspan,
+                        ckey,
+                        format!(
+                            "expected [r, g, b] or [r, g, b, a], got {} components",
+                            other.len()
+                        ),
+                    ))
+                }
+            };
+            unit_interval(ctx, cspan.clone(), &ckey, &rgba)?;
+            colors.push(rgba);
+        }
+    }
+    let vertices = positions
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| ColorVertex::new(p, colors[if colors.len() == 1 { 0 } else { i }]))
+        .collect();
+    let mut model = Mat4::IDENTITY;
+    for (i, t) in spec.transform.iter().enumerate() {
+        let tkey = format!("{key}.transform[{i}]");
+        let step = match t {
+            TransformSpec::Translate(v) => {
+                finite(ctx, Some(span.clone()), &tkey, v)?;
+                Mat4::from_translation(Vec3::from(*v))
+            }
+            TransformSpec::Rotate([deg, x, y, z]) => {
+                finite(ctx, Some(span.clone()), &tkey, &[*deg, *x, *y, *z])?;
+                let axis = Vec3::new(*x, *y, *z);
+                if axis.length() < 1e-12 {
+                    return Err(ctx.error(
+                        Some(span.clone()),
+                        tkey,
+                        "rotate needs a non-zero axis [degrees, x, y, z]",
+                    ));
+                }
+                // glRotatef normalises the axis.
+                Mat4::from_axis_angle(axis.normalize(), deg.to_radians())
+            }
+            TransformSpec::Scale(v) => {
+                finite(ctx, Some(span.clone()), &tkey, v)?;
+                Mat4::from_scale(Vec3::from(*v))
+            }
+            TransformSpec::Matrix(m) => {
+                finite(ctx, Some(span.clone()), &tkey, m)?;
+                Mat4::from_cols_array(m)
+            }
+        };
+        model *= step;
+    }
+    let state = match &spec.state {
+        Some(overrides) => state(ctx, overrides, *base, &format!("{key}.state"))?,
+        None => *base,
+    };
+    Ok(SceneObject {
+        index,
+        line: ctx.line(Some(span)),
+        primitive: spec.primitive,
+        vertices,
+        model,
+        state,
+    })
+}
+
+/// Where a scene came from, for messages about scenes built in code.
+pub fn builtin_path(name: &str) -> PathBuf {
+    PathBuf::from(format!("<built-in {name}>"))
+}
