@@ -11,8 +11,9 @@ use super::conv;
 use super::error::{Error, Result};
 use super::image::Image;
 
-/// Every way a buffer filled by a transfer is read later; the destination scope of the upload
-/// barrier.
+/// Every way a buffer filled by a transfer is used later (read, or overwritten by another
+/// transfer); the destination scope of the upload barrier and the source scope of the one
+/// before the next upload.
 fn buffer_read_scope() -> (vk::PipelineStageFlags, vk::AccessFlags) {
     (
         vk::PipelineStageFlags::VERTEX_INPUT
@@ -25,7 +26,8 @@ fn buffer_read_scope() -> (vk::PipelineStageFlags, vk::AccessFlags) {
             | vk::AccessFlags::INDIRECT_COMMAND_READ
             | vk::AccessFlags::UNIFORM_READ
             | vk::AccessFlags::SHADER_READ
-            | vk::AccessFlags::TRANSFER_READ,
+            | vk::AccessFlags::TRANSFER_READ
+            | vk::AccessFlags::TRANSFER_WRITE,
     )
 }
 
@@ -92,6 +94,79 @@ pub fn upload_to_buffer(
         )
     };
     commands.keep_alive(staging)
+}
+
+/// Copies all of `src` into host memory through a readback buffer. Submits and waits. The
+/// barrier before the copy orders every earlier write of the buffer (transfer or shader)
+/// before it.
+pub fn read_buffer(commands: &mut Commands, src: &Buffer) -> Result<Vec<u8>> {
+    let device = Arc::clone(commands.device());
+    let staging = Buffer::new(
+        &device,
+        BufferDesc::readback(format!("readback of {}", src.desc().name), src.size()),
+    )?;
+    let cmd = commands.cmd()?;
+    let before = vk::BufferMemoryBarrier::default()
+        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE | vk::AccessFlags::SHADER_WRITE)
+        .dst_access_mask(vk::AccessFlags::TRANSFER_READ)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(src.raw())
+        .offset(0)
+        .size(vk::WHOLE_SIZE);
+    // SAFETY: `cmd` records outside a render pass; the barrier names a live buffer.
+    unsafe {
+        device.handle().cmd_pipeline_barrier(
+            cmd,
+            vk::PipelineStageFlags::TRANSFER
+                | vk::PipelineStageFlags::VERTEX_SHADER
+                | vk::PipelineStageFlags::FRAGMENT_SHADER,
+            vk::PipelineStageFlags::TRANSFER,
+            vk::DependencyFlags::empty(),
+            &[],
+            std::slice::from_ref(&before),
+            &[],
+        )
+    };
+    let region = vk::BufferCopy {
+        src_offset: 0,
+        dst_offset: 0,
+        size: src.size(),
+    };
+    // SAFETY: both buffers are live and `size` bytes long.
+    unsafe {
+        device
+            .handle()
+            .cmd_copy_buffer(cmd, src.raw(), staging.raw(), &[region])
+    };
+    let after = vk::BufferMemoryBarrier::default()
+        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+        .dst_access_mask(vk::AccessFlags::HOST_READ)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(staging.raw())
+        .offset(0)
+        .size(vk::WHOLE_SIZE);
+    // SAFETY: as above.
+    unsafe {
+        device.handle().cmd_pipeline_barrier(
+            cmd,
+            vk::PipelineStageFlags::TRANSFER,
+            vk::PipelineStageFlags::HOST,
+            vk::DependencyFlags::empty(),
+            &[],
+            std::slice::from_ref(&after),
+            &[],
+        )
+    };
+    commands.finish()?;
+    let bytes = staging.mapped().ok_or_else(|| {
+        Error::Usage(format!(
+            "readback buffer for {:?} is not mapped",
+            src.desc().name
+        ))
+    })?;
+    Ok(bytes[..src.size() as usize].to_vec())
 }
 
 /// Copies one aspect of `image` to host memory, tightly packed rows, row 0 first (the top row

@@ -1,0 +1,215 @@
+//! The Vulkan layer on its own: buffers (upload and mapped paths), readback, the pipeline
+//! cache, submission, device selection.
+
+mod common;
+
+use std::sync::Arc;
+
+use ash::vk;
+use ashlar::geometry::Primitive;
+use ashlar::gpu::buffer::{Buffer, BufferDesc};
+use ashlar::gpu::command::Commands;
+use ashlar::gpu::{adapter, transfer, Device, Instance, Validation};
+use ashlar::render::{Clear, RasterState};
+use common::*;
+
+fn device() -> Arc<Device> {
+    Device::headless(Validation::WhenPresent, None).expect("a Vulkan device")
+}
+
+fn assert_clean(device: &Arc<Device>) {
+    let log = device.validation_log();
+    assert_eq!(log.errors(), 0, "validation errors: {:?}", log.messages());
+}
+
+#[test]
+fn device_local_upload_round_trips_through_staging() {
+    let device = device();
+    {
+        let mut commands = Commands::new(Arc::clone(&device)).expect("commands");
+        let bytes: Vec<u8> = (0..100_003u32)
+            .map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8)
+            .collect();
+        for usage in [
+            vk::BufferUsageFlags::VERTEX_BUFFER,
+            vk::BufferUsageFlags::INDEX_BUFFER,
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+        ] {
+            let desc = BufferDesc::device_local(
+                format!("{usage:?}"),
+                bytes.len() as u64,
+                usage | vk::BufferUsageFlags::TRANSFER_SRC,
+            );
+            let buffer = Buffer::new(&device, desc).expect("buffer");
+            transfer::upload_to_buffer(&mut commands, &buffer, 0, &bytes).expect("upload");
+            // A second upload into the middle overwrites a range after the first.
+            transfer::upload_to_buffer(&mut commands, &buffer, 1000, &[7u8; 17])
+                .expect("sub-upload");
+            let back = transfer::read_buffer(&mut commands, &buffer).expect("readback");
+            let mut expected = bytes.clone();
+            expected[1000..1017].fill(7);
+            assert!(back == expected, "{usage:?} round trip");
+        }
+        let buffer = Buffer::new(
+            &device,
+            BufferDesc::device_local("small", 16, vk::BufferUsageFlags::VERTEX_BUFFER),
+        )
+        .expect("buffer");
+        let err = transfer::upload_to_buffer(&mut commands, &buffer, 8, &[0; 9])
+            .expect_err("out of range");
+        assert!(err.to_string().contains("9 bytes at offset 8"), "{err}");
+    }
+    assert_clean(&device);
+}
+
+#[test]
+fn mapped_writes_are_bounds_checked() {
+    let device = device();
+    let mut buffer = Buffer::new(
+        &device,
+        BufferDesc::upload("mapped", 64, vk::BufferUsageFlags::VERTEX_BUFFER),
+    )
+    .expect("buffer");
+    buffer.write(60, &[1, 2, 3, 4]).expect("in range");
+    assert_eq!(&buffer.mapped().expect("mapped")[60..64], &[1, 2, 3, 4]);
+    let err = buffer.write(61, &[0; 4]).expect_err("past the end");
+    assert!(err.to_string().contains("\"mapped\""), "{err}");
+    let err = Buffer::new(
+        &device,
+        BufferDesc::upload("empty", 0, vk::BufferUsageFlags::VERTEX_BUFFER),
+    )
+    .err()
+    .expect("zero size is refused");
+    assert!(err.to_string().contains("at least 1 byte"));
+    drop(buffer);
+    assert_clean(&device);
+}
+
+#[test]
+fn equal_pipeline_descriptions_share_one_pipeline() {
+    gpu(|r| {
+        let target = r.create_target(16, 16).expect("target");
+        let tri = [
+            v(0.0, 0.0, 0.0, RED),
+            v(16.0, 0.0, 0.0, RED),
+            v(0.0, 16.0, 0.0, RED),
+        ];
+        let state = RasterState::default();
+        let other = RasterState {
+            depth_test: true,
+            ..RasterState::default()
+        };
+        // Scissor, depth range and point size are dynamic: they must not create pipelines.
+        let dynamic_only = RasterState {
+            scissor: Some([0, 0, 8, 8]),
+            depth_range: [0.2, 0.4],
+            point_size: 3.0,
+            ..state
+        };
+        let objects: Vec<Object> = [state, state, other, dynamic_only, other]
+            .into_iter()
+            .map(|state| Object {
+                primitive: Primitive::Triangles,
+                vertices: &tri,
+                state,
+            })
+            .collect();
+        let before = r.stats().pipelines;
+        render(r, &target, Clear::default(), pixel_ortho(16, 16), &objects);
+        let after = r.stats().pipelines;
+        assert_eq!(after.created - before.created, 2);
+        assert_eq!(after.hits - before.hits, 3);
+    });
+}
+
+#[test]
+fn flush_submits_without_waiting_and_finish_waits() {
+    gpu(|r| {
+        let target = r.create_target(32, 32).expect("target");
+        let submissions = r.stats().submissions;
+        {
+            let pass = r
+                .begin_pass(
+                    &target,
+                    &Clear {
+                        color: Some(GREEN),
+                        ..Clear::default()
+                    },
+                )
+                .expect("pass");
+            pass.end().expect("end");
+        }
+        let serial = r.flush().expect("flush");
+        assert!(serial > 0);
+        assert_eq!(r.stats().submissions, submissions + 1);
+        // Nothing recorded since: flush again submits nothing.
+        assert_eq!(r.flush().expect("flush"), serial);
+        assert_eq!(r.stats().submissions, submissions + 1);
+        r.finish().expect("finish");
+        let image = r.read_color(&target).expect("readback");
+        assert!(image.pixels().all(|p| p.0 == rgba8(GREEN)));
+    });
+}
+
+#[test]
+fn odd_sizes_read_back_exactly() {
+    gpu(|r| {
+        for (w, h) in [(1, 1), (3, 517), (1023, 2)] {
+            let target = r.create_target(w, h).expect("target");
+            let color = [0.25, 0.5, 0.75, 1.0];
+            let clear = Clear {
+                color: Some(color),
+                depth: Some(0.375),
+                stencil: Some(201),
+            };
+            let image = render(r, &target, clear, glam::Mat4::IDENTITY, &[]);
+            assert_eq!(image.dimensions(), (w, h));
+            assert!(image.pixels().all(|p| p.0 == rgba8(color)));
+            let depth = r.read_depth(&target).expect("depth");
+            assert_eq!(depth.len(), (w * h) as usize);
+            assert!(
+                depth.iter().all(|&d| (d - 0.375).abs() < 1e-6),
+                "{:?}",
+                &depth[..1]
+            );
+            let stencil = r.read_stencil(&target).expect("stencil");
+            assert!(stencil.iter().all(|&s| s == 201));
+        }
+        let err = r.create_target(0, 10).err().expect("zero size refused");
+        assert!(err.to_string().contains("0x10"), "{err}");
+        let err = r
+            .create_target(1 << 20, 1)
+            .err()
+            .expect("too large refused");
+        assert!(err.to_string().contains("out of range"), "{err}");
+    });
+}
+
+#[test]
+fn device_selection_by_index_name_and_error() {
+    let instance = Instance::new(Validation::Off).expect("instance");
+    let all = adapter::enumerate(&instance).expect("enumerate");
+    let first = &all[0].info;
+    let by_index = adapter::select(&instance, Some(&first.index.to_string())).expect("by index");
+    assert_eq!(by_index.info.index, first.index);
+    let needle = first
+        .name
+        .chars()
+        .take(4)
+        .collect::<String>()
+        .to_uppercase();
+    let by_name = adapter::select(&instance, Some(&needle)).expect("by case-insensitive name");
+    assert!(by_name.info.name.to_uppercase().contains(&needle));
+    let err = adapter::select(&instance, Some("no such device"))
+        .err()
+        .expect("no match");
+    assert!(
+        err.to_string()
+            .contains(&format!("{}: {}", first.index, first.name)),
+        "{err}"
+    );
+    // With no selector the preferred kind wins.
+    let best = adapter::select(&instance, None).expect("default");
+    assert!(all.iter().all(|a| best.info.kind <= a.info.kind));
+}
