@@ -81,6 +81,70 @@ pub struct Features {
     pub timestamps: bool,
 }
 
+impl Features {
+    /// Vulkan names of the features that can be switched off, with their fields.
+    const NAMES: [&'static str; 15] = [
+        "wideLines",
+        "largePoints",
+        "fillModeNonSolid",
+        "geometryShader",
+        "multiDrawIndirect",
+        "drawIndirectFirstInstance",
+        "pipelineStatisticsQuery",
+        "depthClamp",
+        "independentBlend",
+        "samplerAnisotropy",
+        "provokingVertexLast",
+        "indexTypeUint8",
+        "stippledRectangularLines",
+        "bresenhamLines",
+        "timestamps",
+    ];
+
+    fn field(&mut self, name: &str) -> Option<&mut bool> {
+        Some(match name {
+            "wideLines" => &mut self.wide_lines,
+            "largePoints" => &mut self.large_points,
+            "fillModeNonSolid" => &mut self.fill_mode_non_solid,
+            "geometryShader" => &mut self.geometry_shader,
+            "multiDrawIndirect" => &mut self.multi_draw_indirect,
+            "drawIndirectFirstInstance" => &mut self.draw_indirect_first_instance,
+            "pipelineStatisticsQuery" => &mut self.pipeline_statistics_query,
+            "depthClamp" => &mut self.depth_clamp,
+            "independentBlend" => &mut self.independent_blend,
+            "samplerAnisotropy" => &mut self.sampler_anisotropy,
+            "provokingVertexLast" => &mut self.provoking_vertex_last,
+            "indexTypeUint8" => &mut self.index_type_uint8,
+            "stippledRectangularLines" => &mut self.stippled_rectangular_lines,
+            "bresenhamLines" => &mut self.bresenham_lines,
+            "timestamps" => &mut self.timestamps,
+            _ => return None,
+        })
+    }
+
+    /// These features with the named ones (Vulkan spelling, e.g. `wideLines`) switched off, as
+    /// if the device lacked them: for testing fallbacks and errors on a device that has
+    /// everything.
+    pub fn without<S: AsRef<str>>(mut self, names: &[S]) -> Result<Self> {
+        for name in names {
+            let name = name.as_ref().trim();
+            if name.is_empty() {
+                continue;
+            }
+            match self.field(name) {
+                Some(flag) => *flag = false,
+                None => {
+                    return Err(Error::Usage(format!(
+                        "unknown feature {name:?} to disable; known: {}",
+                        Self::NAMES.join(", ")
+                    )))
+                }
+            }
+        }
+        Ok(self)
+    }
+}
+
 /// Limits Ashlar checks requests against.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Limits {

@@ -168,21 +168,21 @@ impl Buffer {
     /// the GPU is not reading the range (a frame in flight); host-coherent memory needs no
     /// flush, and queue submission makes the write visible.
     pub fn write(&mut self, offset: u64, bytes: &[u8]) -> Result<()> {
-        let name = self.desc.name.clone();
         let size = self.desc.size;
         let end = offset
             .checked_add(bytes.len() as u64)
             .filter(|&end| end <= size);
         let Some(end) = end else {
             return Err(Error::OutOfRange {
-                what: format!("write to buffer {name:?}"),
+                what: format!("write to buffer {:?}", self.desc.name),
                 value: format!("{} bytes at offset {offset}", bytes.len()),
                 expected: format!("a range inside its {size} bytes"),
             });
         };
-        let mapped = self
-            .mapped_mut()
-            .ok_or_else(|| Error::Usage(format!("buffer {name:?} is not host-visible")))?;
+        // Borrow the mapping and the name separately: no allocation on the hot path.
+        let Some(mapped) = self.allocation.as_mut().and_then(|a| a.mapped_slice_mut()) else {
+            return Err(Error::Usage(format!("buffer {:?} is not host-visible", self.desc.name)));
+        };
         mapped[offset as usize..end as usize].copy_from_slice(bytes);
         Ok(())
     }

@@ -150,8 +150,29 @@ impl Device {
         validation: super::instance::Validation,
         selector: Option<&str>,
     ) -> Result<Arc<Self>> {
+        Self::headless_without(validation, selector, &[] as &[&str])
+    }
+
+    /// Like [`Device::headless`], with the named features (Vulkan spelling, e.g. `wideLines`)
+    /// treated as absent, plus those listed in `ASHLAR_DISABLE_FEATURES` (comma separated):
+    /// to exercise fallbacks and feature errors on a device that has everything.
+    pub fn headless_without<S: AsRef<str>>(
+        validation: super::instance::Validation,
+        selector: Option<&str>,
+        disabled: &[S],
+    ) -> Result<Arc<Self>> {
         let instance = Instance::new(validation)?;
-        let adapter = super::adapter::select(&instance, selector)?;
+        let mut adapter = super::adapter::select(&instance, selector)?;
+        adapter.info.features = adapter.info.features.without(disabled)?;
+        if let Ok(list) = std::env::var("ASHLAR_DISABLE_FEATURES") {
+            let names: Vec<&str> = list.split(',').collect();
+            adapter.info.features =
+                adapter.info.features.without(&names).map_err(|e| Error::Environment {
+                    variable: "ASHLAR_DISABLE_FEATURES",
+                    value: list.clone(),
+                    reason: e.to_string(),
+                })?;
+        }
         Self::new(instance, adapter)
     }
 

@@ -26,6 +26,8 @@ impl Builtin {
 /// colours alternating between red and green per step, computed with the listing's own
 /// single-precision loop (`GL_PI` = 3.1415f, step π/8, `angle < 2π`).
 fn cylinder_mantle_object() -> String {
+    // The listing's own constant, not π: its loop bound decides how many quads there are.
+    #[allow(clippy::approx_constant)]
     let gl_pi = 3.1415f32;
     let mut vertices = Vec::new();
     let mut colors = Vec::new();

@@ -48,7 +48,7 @@ pub enum Error {
         /// What was being rendered, e.g. `object[1]` or `output`.
         key: String,
         /// The device's complaint.
-        source: crate::gpu::Error,
+        source: Box<crate::gpu::Error>,
     },
 }
 
@@ -104,12 +104,7 @@ impl Scene {
     pub fn render(&self, renderer: &mut Renderer) -> Result<image::RgbaImage, Error> {
         let fail = |line, key: String| {
             let file = self.source.clone();
-            move |source| Error::Render {
-                file,
-                line,
-                key,
-                source,
-            }
+            move |source: crate::gpu::Error| Error::Render { file, line, key, source: Box::new(source) }
         };
         let target = renderer
             .create_target(self.width, self.height)
