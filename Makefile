@@ -10,10 +10,12 @@ deps:
 demo: deps
 	cargo run --release -- demo --out out
 
-# Unit, integration and doc tests, headless, with the Vulkan validation layer on.
+# Doc, unit and integration tests, headless, with the Vulkan validation layer on; the
+# benches are compiled (not run) so they cannot rot.
 test: deps
-	cargo test --all-targets
 	cargo test --doc
+	cargo bench --no-run
+	cargo test --lib --bins --tests
 
 bench: deps
 	cargo bench

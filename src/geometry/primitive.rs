@@ -70,6 +70,12 @@ impl Primitive {
         matches!(self, Self::Quads | Self::QuadStrip | Self::Polygon)
     }
 
+    /// Whether GL honours glEdgeFlag for it (independent triangles, quads and polygons; strips
+    /// and fans ignore edge flags), as [`to_triangles`] does.
+    pub fn honours_edge_flags(self) -> bool {
+        matches!(self, Self::Triangles | Self::Quads | Self::Polygon)
+    }
+
     /// The native topology it maps to without conversion, if any.
     pub fn native_topology(self) -> Option<Topology> {
         Some(match self {
@@ -441,6 +447,16 @@ mod tests {
         assert!(!drawn.contains(&(1, 2)));
         let strip = to_triangles(Primitive::TriangleStrip, 4, Some(&flags));
         assert!(strip.iter().all(|t| t.edges == [true; 3]));
+    }
+
+    #[test]
+    fn edge_flags_matter_exactly_for_the_primitives_that_honour_them() {
+        let hidden = [false; 12];
+        for p in Primitive::ALL {
+            let flagged = to_triangles(p, 12, Some(&hidden));
+            let plain = to_triangles(p, 12, None);
+            assert_eq!(flagged != plain, p.honours_edge_flags(), "{}", p.gl_name());
+        }
     }
 
     proptest! {

@@ -181,7 +181,10 @@ impl Buffer {
         };
         // Borrow the mapping and the name separately: no allocation on the hot path.
         let Some(mapped) = self.allocation.as_mut().and_then(|a| a.mapped_slice_mut()) else {
-            return Err(Error::Usage(format!("buffer {:?} is not host-visible", self.desc.name)));
+            return Err(Error::Usage(format!(
+                "buffer {:?} is not host-visible",
+                self.desc.name
+            )));
         };
         mapped[offset as usize..end as usize].copy_from_slice(bytes);
         Ok(())

@@ -108,7 +108,13 @@ pub fn map_stencil_op(op: StencilOp) -> vk::StencilOp {
     }
 }
 
+/// Bits of stencil in every depth/stencil format Ashlar renders with (`*_S8_UINT`).
+pub const STENCIL_BITS: u32 = 8;
+
 /// One face of glStencilFunc/glStencilOp/glStencilMask → VkStencilOpState.
+///
+/// GL clamps the reference to [0, 2^s − 1]; Vulkan would use its low s bits instead (0x1c3
+/// would compare and GL_REPLACE as 0xc3, not GL's 0xff), so the clamp is done here.
 pub fn map_stencil_face(face: &StencilFace) -> vk::StencilOpState {
     vk::StencilOpState {
         fail_op: map_stencil_op(face.fail),
@@ -117,7 +123,7 @@ pub fn map_stencil_face(face: &StencilFace) -> vk::StencilOpState {
         compare_op: map_compare(face.func),
         compare_mask: face.value_mask,
         write_mask: face.write_mask,
-        reference: face.reference,
+        reference: face.reference.min((1 << STENCIL_BITS) - 1),
     }
 }
 
@@ -248,6 +254,19 @@ mod tests {
         assert_eq!(StencilOp::Incr.apply(255, 0, 0xff), 255);
         assert_eq!(StencilOp::IncrWrap.apply(255, 0, 0xff), 0);
         assert_eq!(StencilOp::Invert.apply(0b1010_0000, 0, 0x0f), 0b1010_1111);
+    }
+
+    #[test]
+    fn stencil_reference_is_clamped_like_gl() {
+        let face = |reference| {
+            map_stencil_face(&StencilFace {
+                reference,
+                ..StencilFace::default()
+            })
+        };
+        assert_eq!(face(0x5a).reference, 0x5a);
+        assert_eq!(face(0x1c3).reference, 0xff);
+        assert_eq!(face(u32::MAX).reference, 0xff);
     }
 
     #[test]

@@ -167,11 +167,15 @@ impl Device {
         if let Ok(list) = std::env::var("ASHLAR_DISABLE_FEATURES") {
             let names: Vec<&str> = list.split(',').collect();
             adapter.info.features =
-                adapter.info.features.without(&names).map_err(|e| Error::Environment {
-                    variable: "ASHLAR_DISABLE_FEATURES",
-                    value: list.clone(),
-                    reason: e.to_string(),
-                })?;
+                adapter
+                    .info
+                    .features
+                    .without(&names)
+                    .map_err(|e| Error::Environment {
+                        variable: "ASHLAR_DISABLE_FEATURES",
+                        value: list.clone(),
+                        reason: e.to_string(),
+                    })?;
         }
         Self::new(instance, adapter)
     }

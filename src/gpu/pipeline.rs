@@ -308,7 +308,7 @@ impl PipelineCache {
         if desc.program.uses_geometry_shader() && !features.geometry_shader {
             return Err(self.device.unsupported(
                 "geometryShader",
-                "different polygon modes per face, or polygon-mode lines on quads and polygons",
+                "different polygon modes per face, edge flags, or polygon-mode lines on quads and polygons",
             ));
         }
         if desc.provoking_last && !features.provoking_vertex_last {

@@ -348,12 +348,20 @@ impl Pass<'_> {
         }
         let renderer = &mut *self.renderer;
         let features = *renderer.device.features();
+        // Native line and point polygon modes draw every edge and vertex; only the
+        // polygon-mode shader honours edge flags that hide some (GL: glEdgeFlag(GL_FALSE)).
+        let mut overrides = renderer.overrides;
+        if draw.primitive.honours_edge_flags()
+            && draw.edge_flags.is_some_and(|flags| flags.contains(&false))
+        {
+            overrides.force_polygon_mode_shader = true;
+        }
         let Some(mut plan) = raster::plan(
             draw.primitive,
             state,
             self.target.formats(),
             &features,
-            renderer.overrides,
+            overrides,
         ) else {
             renderer.skipped_draws += 1;
             return Ok(());

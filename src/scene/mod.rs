@@ -104,7 +104,12 @@ impl Scene {
     pub fn render(&self, renderer: &mut Renderer) -> Result<image::RgbaImage, Error> {
         let fail = |line, key: String| {
             let file = self.source.clone();
-            move |source: crate::gpu::Error| Error::Render { file, line, key, source: Box::new(source) }
+            move |source: crate::gpu::Error| Error::Render {
+                file,
+                line,
+                key,
+                source: Box::new(source),
+            }
         };
         let target = renderer
             .create_target(self.width, self.height)

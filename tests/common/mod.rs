@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use ashlar::geometry::Primitive;
 use ashlar::gpu::{ColorVertex, ValidationLog};
-use ashlar::render::{Clear, Draw, RasterState, Renderer, RendererOptions, Target};
+use ashlar::render::{Clear, Draw, PathOverrides, RasterState, Renderer, RendererOptions, Target};
 use glam::Mat4;
 
 /// Runs `body` with a fresh renderer (validation on when the layer is installed) and fails
@@ -94,4 +94,68 @@ pub fn rgba8(c: [f32; 4]) -> [u8; 4] {
 /// The pixel at GL window coordinates (x, y), y up.
 pub fn gl_pixel(image: &image::RgbaImage, x: u32, y: u32) -> [u8; 4] {
     image.get_pixel(x, image.height() - 1 - y).0
+}
+
+/// [`with_renderer`] with paths forced by `overrides`.
+pub fn with_overrides(overrides: PathOverrides, body: impl FnOnce(&mut Renderer)) {
+    with_renderer(
+        RendererOptions {
+            overrides,
+            ..RendererOptions::default()
+        },
+        body,
+    );
+}
+
+/// Two counter-clockwise triangles (GL_TRIANGLES) covering the window rectangle
+/// [x0, x1] × [y0, y1] at object z `z`, in one colour.
+pub fn rect(x0: f32, y0: f32, x1: f32, y1: f32, z: f32, color: [f32; 4]) -> Vec<ColorVertex> {
+    vec![
+        v(x0, y0, z, color),
+        v(x1, y0, z, color),
+        v(x1, y1, z, color),
+        v(x0, y0, z, color),
+        v(x1, y1, z, color),
+        v(x0, y1, z, color),
+    ]
+}
+
+/// Index of GL window pixel (x, y) (y up) in a readback buffer whose row 0 is the top row.
+pub fn gl_index(width: u32, height: u32, x: u32, y: u32) -> usize {
+    ((height - 1 - y) * width + x) as usize
+}
+
+/// GL window depth of a vertex at object z `z` under [`pixel_ortho`] and identity modelview
+/// with glDepthRange(n, f). glOrtho(.., -1, 1) maps eye z to NDC z = -z (eye z = +1 is the
+/// near plane), and window z = n + (z_ndc + 1) / 2 · (f − n).
+pub fn ortho_window_depth(z: f64, n: f64, f: f64) -> f64 {
+    let z_ndc = -z;
+    n + (z_ndc + 1.0) / 2.0 * (f - n)
+}
+
+/// Tolerance for comparing read-back window depths with analytic ones: a few steps of the
+/// depth format's resolution.
+pub fn depth_tolerance(renderer: &Renderer) -> f64 {
+    let format = &renderer.device().info().depth_stencil_format;
+    if format.starts_with("D16") {
+        4.0 / 65536.0
+    } else if format.starts_with("D24") || format.starts_with("X8_D24") {
+        4.0 / 16_777_216.0
+    } else {
+        1e-6
+    }
+}
+
+/// Draws `objects` in one pass after `clear` and reads back colour, depth and stencil.
+pub fn render_all(
+    renderer: &mut Renderer,
+    target: &Target,
+    clear: Clear,
+    projection: Mat4,
+    objects: &[Object<'_>],
+) -> (image::RgbaImage, Vec<f32>, Vec<u8>) {
+    let color = render(renderer, target, clear, projection, objects);
+    let depth = renderer.read_depth(target).expect("depth readback");
+    let stencil = renderer.read_stencil(target).expect("stencil readback");
+    (color, depth, stencil)
 }

@@ -52,3 +52,63 @@ pub fn segment_distance(a: [f64; 2], b: [f64; 2], x: u32, y: u32) -> f64 {
     let q = [a[0] + t * d[0], a[1] + t * d[1]];
     ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
 }
+
+/// Twice the signed area of a polygon in GL window coordinates (y up): positive when
+/// counter-clockwise.
+pub fn twice_signed_area(poly: &[[f64; 2]]) -> f64 {
+    (0..poly.len())
+        .map(|i| {
+            let p = poly[i];
+            let q = poly[(i + 1) % poly.len()];
+            p[0] * q[1] - q[0] * p[1]
+        })
+        .sum()
+}
+
+/// Coverage of pixel (x, y) by a convex polygon in window coordinates (either winding), with
+/// `tolerance` pixels of slack at its edges.
+pub fn convex_coverage(poly: &[[f64; 2]], x: u32, y: u32, tolerance: f64) -> Coverage {
+    let p = [x as f64 + 0.5, y as f64 + 0.5];
+    let area = twice_signed_area(poly);
+    if area == 0.0 {
+        return Coverage::Outside;
+    }
+    let sign = area.signum();
+    let mut min_distance = f64::INFINITY;
+    for k in 0..poly.len() {
+        let a = poly[k];
+        let b = poly[(k + 1) % poly.len()];
+        let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+        let e = ((b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])) * sign / len;
+        min_distance = min_distance.min(e);
+    }
+    if min_distance > tolerance {
+        Coverage::Inside
+    } else if min_distance < -tolerance {
+        Coverage::Outside
+    } else {
+        Coverage::Edge
+    }
+}
+
+/// Barycentric coordinates of the centre of pixel (x, y) with respect to a triangle.
+pub fn barycentric(tri: [[f64; 2]; 3], x: u32, y: u32) -> [f64; 3] {
+    let p = [x as f64 + 0.5, y as f64 + 0.5];
+    let area = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
+        (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
+    };
+    let total = area(tri[0], tri[1], tri[2]);
+    [
+        area(p, tri[1], tri[2]) / total,
+        area(tri[0], p, tri[2]) / total,
+        area(tri[0], tri[1], p) / total,
+    ]
+}
+
+/// Distance from pixel centre (x, y) to the nearest of `segments`.
+pub fn nearest_segment_distance(segments: &[([f64; 2], [f64; 2])], x: u32, y: u32) -> f64 {
+    segments
+        .iter()
+        .map(|&(a, b)| segment_distance(a, b, x, y))
+        .fold(f64::INFINITY, f64::min)
+}
