@@ -213,3 +213,65 @@ fn device_selection_by_index_name_and_error() {
     let best = adapter::select(&instance, None).expect("default");
     assert!(all.iter().all(|a| best.info.kind <= a.info.kind));
 }
+
+#[test]
+fn depth_and_stencil_clear_independently() {
+    gpu(|r| {
+        let target = r.create_target(8, 8).expect("target");
+        let _ = render(
+            r,
+            &target,
+            Clear {
+                color: Some(BLACK),
+                depth: Some(0.25),
+                stencil: Some(9),
+            },
+            glam::Mat4::IDENTITY,
+            &[],
+        );
+        // glClear(GL_DEPTH_BUFFER_BIT) alone keeps the stencil, and the reverse.
+        let _ = render(
+            r,
+            &target,
+            Clear {
+                color: None,
+                depth: Some(0.75),
+                stencil: None,
+            },
+            glam::Mat4::IDENTITY,
+            &[],
+        );
+        assert!(r
+            .read_stencil(&target)
+            .expect("stencil")
+            .iter()
+            .all(|&s| s == 9));
+        assert!(r
+            .read_depth(&target)
+            .expect("depth")
+            .iter()
+            .all(|&d| (d - 0.75).abs() < 1e-6));
+        let image = render(
+            r,
+            &target,
+            Clear {
+                color: None,
+                depth: None,
+                stencil: Some(3),
+            },
+            glam::Mat4::IDENTITY,
+            &[],
+        );
+        assert!(image.pixels().all(|p| p.0 == rgba8(BLACK)), "colour kept");
+        assert!(r
+            .read_stencil(&target)
+            .expect("stencil")
+            .iter()
+            .all(|&s| s == 3));
+        assert!(r
+            .read_depth(&target)
+            .expect("depth")
+            .iter()
+            .all(|&d| (d - 0.75).abs() < 1e-6));
+    });
+}

@@ -76,6 +76,19 @@ impl Primitive {
         matches!(self, Self::Triangles | Self::Quads | Self::Polygon)
     }
 
+    /// Whether `count` vertices of it are drawn as they are by its native topology: a native
+    /// primitive whose last primitive is complete.
+    pub fn draws_all_natively(self, count: usize) -> bool {
+        match self {
+            Self::Points => count >= 1,
+            Self::Lines => count >= 2 && count % 2 == 0,
+            Self::LineStrip => count >= 2,
+            Self::Triangles => count >= 3 && count % 3 == 0,
+            Self::TriangleStrip | Self::TriangleFan => count >= 3,
+            Self::LineLoop | Self::Quads | Self::QuadStrip | Self::Polygon => false,
+        }
+    }
+
     /// The native topology it maps to without conversion, if any.
     pub fn native_topology(self) -> Option<Topology> {
         Some(match self {
@@ -375,6 +388,19 @@ mod tests {
                 .map(|i| [ix[0], ix[i + 1], ix[i + 2]])
                 .collect(),
             _ => vec![],
+        }
+    }
+
+    #[test]
+    fn drawing_natively_means_identity_indices() {
+        for p in Primitive::ALL {
+            for n in 0..13 {
+                if p.draws_all_natively(n) {
+                    let native = to_native(p, n, false);
+                    assert_eq!(Some(native.topology), p.native_topology());
+                    assert_eq!(native.indices, range(n), "{p:?} {n}");
+                }
+            }
         }
     }
 

@@ -38,8 +38,8 @@ impl Load {
 pub struct RenderPassDesc {
     /// Colour attachment format and its load.
     pub color: Option<(vk::Format, Load)>,
-    /// Depth/stencil attachment format and its load (for both aspects).
-    pub depth_stencil: Option<(vk::Format, Load)>,
+    /// Depth/stencil attachment format and the loads of its depth and stencil aspects.
+    pub depth_stencil: Option<(vk::Format, Load, Load)>,
 }
 
 impl RenderPassDesc {
@@ -48,7 +48,9 @@ impl RenderPassDesc {
     pub fn compatible(&self) -> Self {
         Self {
             color: self.color.map(|(format, _)| (format, Load::Keep)),
-            depth_stencil: self.depth_stencil.map(|(format, _)| (format, Load::Keep)),
+            depth_stencil: self
+                .depth_stencil
+                .map(|(format, _, _)| (format, Load::Keep, Load::Keep)),
         }
     }
 }
@@ -84,7 +86,7 @@ impl RenderPass {
                     .final_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL),
             );
         }
-        if let Some((format, load)) = desc.depth_stencil {
+        if let Some((format, depth_load, stencil_load)) = desc.depth_stencil {
             depth_ref = Some(
                 vk::AttachmentReference::default()
                     .attachment(attachments.len() as u32)
@@ -94,9 +96,9 @@ impl RenderPass {
                 vk::AttachmentDescription::default()
                     .format(format)
                     .samples(vk::SampleCountFlags::TYPE_1)
-                    .load_op(load.op())
+                    .load_op(depth_load.op())
                     .store_op(vk::AttachmentStoreOp::STORE)
-                    .stencil_load_op(load.op())
+                    .stencil_load_op(stencil_load.op())
                     .stencil_store_op(vk::AttachmentStoreOp::STORE)
                     .initial_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL)
                     .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),

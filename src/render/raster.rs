@@ -120,6 +120,15 @@ pub struct PathOverrides {
     pub force_flat_expansion: bool,
 }
 
+/// GL clamps stencil references to the stencil range before use; doing it here keeps equal
+/// effective states on one cached pipeline.
+fn clamp_stencil_references(mut stencil: StencilState) -> StencilState {
+    let max = (1 << crate::gpu::conv::STENCIL_BITS) - 1;
+    stencil.front.reference = stencil.front.reference.min(max);
+    stencil.back.reference = stencil.back.reference.min(max);
+    stencil
+}
+
 fn mode_code(mode: PolygonMode) -> u32 {
     match mode {
         PolygonMode::Fill => face_mode::FILL,
@@ -132,6 +141,20 @@ fn mode_code(mode: PolygonMode) -> u32 {
 /// (polygons with both faces culled).
 pub fn plan(
     primitive: Primitive,
+    state: &RasterState,
+    targets: RenderPassDesc,
+    features: &Features,
+    overrides: PathOverrides,
+) -> Option<DrawPlan> {
+    plan_with_edge_flags(primitive, false, state, targets, features, overrides)
+}
+
+/// [`plan`] for a draw whose edge flags (GL: glEdgeFlag) hide some boundary edges when
+/// `hides_edges` is true. Native polygon modes draw every edge and vertex, so such draws in
+/// line or point mode take the polygon-mode shader.
+pub fn plan_with_edge_flags(
+    primitive: Primitive,
+    hides_edges: bool,
     state: &RasterState,
     targets: RenderPassDesc,
     features: &Features,
@@ -152,7 +175,7 @@ pub fn plan(
     pipeline.depth_test = state.depth_test;
     pipeline.depth_write = state.depth_mask;
     pipeline.depth_func = state.depth_func;
-    pipeline.stencil = state.stencil;
+    pipeline.stencil = clamp_stencil_references(state.stencil);
     pipeline.blend = state.blend;
     pipeline.color_mask = state.color_mask;
     pipeline.line_width = F32Bits::new(state.line_width);
@@ -176,8 +199,12 @@ pub fn plan(
             .collect();
         let uniform_mode = visible.windows(2).all(|w| w[0] == w[1]);
         let non_fill = visible.iter().any(|&m| m != PolygonMode::Fill);
+        let draws_lines = visible.contains(&PolygonMode::Line);
         let needs_shader = !uniform_mode
             || (non_fill && primitive.has_hidden_diagonals())
+            || (non_fill && hides_edges && primitive.honours_edge_flags())
+            // Native wide lines need wideLines; the shader's lines are rectangles of any width.
+            || (draws_lines && state.line_width != 1.0 && !features.wide_lines)
             || (non_fill && !features.fill_mode_non_solid)
             || (non_fill && overrides.force_polygon_mode_shader)
             // Whether native point mode honours the point size differs between devices
@@ -224,7 +251,11 @@ mod tests {
     fn targets() -> RenderPassDesc {
         RenderPassDesc {
             color: Some((vk::Format::R8G8B8A8_UNORM, crate::gpu::Load::Keep)),
-            depth_stencil: Some((vk::Format::D32_SFLOAT_S8_UINT, crate::gpu::Load::Keep)),
+            depth_stencil: Some((
+                vk::Format::D32_SFLOAT_S8_UINT,
+                crate::gpu::Load::Keep,
+                crate::gpu::Load::Keep,
+            )),
         }
     }
 

@@ -28,6 +28,9 @@ pub struct RendererOptions {
     pub device: Option<String>,
     /// Forces fallback paths, for tests.
     pub overrides: PathOverrides,
+    /// Device features (Vulkan spelling, e.g. `wideLines`) to treat as absent, to exercise
+    /// fallbacks and feature errors; `ASHLAR_DISABLE_FEATURES` adds to it.
+    pub disabled_features: Vec<String>,
 }
 
 /// What a pass clears (GL: glClearColor/glClearDepth/glClearStencil + glClear). `None` keeps
@@ -113,7 +116,11 @@ pub struct Renderer {
 impl Renderer {
     /// Creates an instance, picks a device and sets up submission.
     pub fn new(options: &RendererOptions) -> Result<Self> {
-        let device = Device::headless(options.validation, options.device.as_deref())?;
+        let device = Device::headless_without(
+            options.validation,
+            options.device.as_deref(),
+            &options.disabled_features,
+        )?;
         Self::with_device(device, options.overrides)
     }
 
@@ -170,15 +177,9 @@ impl Renderer {
     pub fn begin_pass(&mut self, target: &Target, clear: &Clear) -> Result<Pass<'_>> {
         let load = |clears: bool| if clears { Load::Clear } else { Load::Keep };
         let color_load = load(clear.color.is_some());
-        let depth_load = load(clear.depth.is_some() || clear.stencil.is_some());
-        if clear.depth.is_some() != clear.stencil.is_some() && depth_load == Load::Clear {
-            // One load op covers both aspects of a combined depth/stencil attachment in this
-            // render pass model, so clearing one aspect alone is not expressible yet.
-            return Err(Error::Usage(
-                "clearing depth without stencil (or the reverse) in one pass is not supported; clear both".into(),
-            ));
-        }
-        let render_pass = target.render_pass(&self.device, color_load, depth_load)?;
+        let depth_load = load(clear.depth.is_some());
+        let stencil_load = load(clear.stencil.is_some());
+        let render_pass = target.render_pass(&self.device, color_load, depth_load, stencil_load)?;
         let cmd = self.commands.cmd()?;
         let inner = &target.inner;
         if inner.color.layout() != vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL {
@@ -228,6 +229,9 @@ impl Renderer {
             cmd,
             ended: false,
             bound_pipeline: vk::Pipeline::null(),
+            last_viewport: None,
+            last_scissor: None,
+            last_push: None,
         })
     }
 
@@ -282,6 +286,9 @@ pub struct Pass<'r> {
     cmd: vk::CommandBuffer,
     ended: bool,
     bound_pipeline: vk::Pipeline,
+    last_viewport: Option<[f32; 6]>,
+    last_scissor: Option<[i32; 4]>,
+    last_push: Option<PushConstants>,
 }
 
 fn check_state(state: &RasterState) -> Result<()> {
@@ -348,20 +355,14 @@ impl Pass<'_> {
         }
         let renderer = &mut *self.renderer;
         let features = *renderer.device.features();
-        // Native line and point polygon modes draw every edge and vertex; only the
-        // polygon-mode shader honours edge flags that hide some (GL: glEdgeFlag(GL_FALSE)).
-        let mut overrides = renderer.overrides;
-        if draw.primitive.honours_edge_flags()
-            && draw.edge_flags.is_some_and(|flags| flags.contains(&false))
-        {
-            overrides.force_polygon_mode_shader = true;
-        }
-        let Some(mut plan) = raster::plan(
+        let hides_edges = draw.edge_flags.is_some_and(|flags| flags.contains(&false));
+        let Some(mut plan) = raster::plan_with_edge_flags(
             draw.primitive,
+            hides_edges,
             state,
             self.target.formats(),
             &features,
-            overrides,
+            renderer.overrides,
         ) else {
             renderer.skipped_draws += 1;
             return Ok(());
@@ -371,6 +372,14 @@ impl Pass<'_> {
         // Geometry for the chosen path: (topology, vertices to stream, optional indices).
         let (topology, expanded, indices): (Topology, Option<Vec<ColorVertex>>, Option<Vec<u32>>) =
             match plan.path {
+                GeometryPath::Native if draw.primitive.draws_all_natively(n) => {
+                    // Complete native primitives draw straight from the vertices.
+                    let topology = draw
+                        .primitive
+                        .native_topology()
+                        .unwrap_or(Topology::PointList);
+                    (topology, None, None)
+                }
                 GeometryPath::Native => {
                     let native = primitive::to_native(draw.primitive, n, flat);
                     if native.indices.is_empty() {
@@ -430,6 +439,13 @@ impl Pass<'_> {
             return Ok(());
         }
         plan.pipeline.topology = topology;
+        let rasterizes_lines = matches!(topology, Topology::LineList | Topology::LineStrip)
+            || (topology.is_triangles() && plan.pipeline.polygon_mode == PolygonMode::Line);
+        if !rasterizes_lines {
+            // The width is meaningless there (the polygon-mode shader gets it as a push
+            // constant); 1.0 keeps such pipelines valid without wideLines and shared.
+            plan.pipeline.line_width = crate::gpu::state::F32Bits::new(1.0);
+        }
 
         let native_points = topology == Topology::PointList
             || (topology.is_triangles() && plan.pipeline.polygon_mode == PolygonMode::Point);
@@ -500,21 +516,40 @@ impl Pass<'_> {
             unsafe { vkd.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline) };
             self.bound_pipeline = pipeline;
         }
-        // SAFETY: viewport and scissor are dynamic states of every pipeline of the cache; the
-        // viewport size is non-negative and the scissor lies inside the framebuffer.
-        unsafe { vkd.cmd_set_viewport(cmd, 0, &[viewport]) };
-        // SAFETY: as above.
-        unsafe { vkd.cmd_set_scissor(cmd, 0, &[scissor]) };
-        // SAFETY: the range matches the layout's push-constant range.
-        unsafe {
-            vkd.cmd_push_constants(
-                cmd,
-                renderer.pipelines.layout(),
-                renderer.pipelines.push_constant_stages(),
-                0,
-                bytemuck::bytes_of(&push),
-            )
-        };
+        // Dynamic state and push constants persist across binds of pipelines that all declare
+        // them (every pipeline of the cache shares the layout and dynamic states), so only
+        // changes are recorded.
+        let viewport_key = [vx, vy, vw, vh, viewport.min_depth, viewport.max_depth];
+        if self.last_viewport != Some(viewport_key) {
+            // SAFETY: viewport and scissor are dynamic states of every pipeline of the cache;
+            // the viewport size is non-negative.
+            unsafe { vkd.cmd_set_viewport(cmd, 0, &[viewport]) };
+            self.last_viewport = Some(viewport_key);
+        }
+        let scissor_key = [
+            scissor.offset.x,
+            scissor.offset.y,
+            scissor.extent.width as i32,
+            scissor.extent.height as i32,
+        ];
+        if self.last_scissor != Some(scissor_key) {
+            // SAFETY: as above; the scissor lies inside the framebuffer.
+            unsafe { vkd.cmd_set_scissor(cmd, 0, &[scissor]) };
+            self.last_scissor = Some(scissor_key);
+        }
+        if self.last_push != Some(push) {
+            self.last_push = Some(push);
+            // SAFETY: the range matches the layout's push-constant range.
+            unsafe {
+                vkd.cmd_push_constants(
+                    cmd,
+                    renderer.pipelines.layout(),
+                    renderer.pipelines.push_constant_stages(),
+                    0,
+                    bytemuck::bytes_of(&push),
+                )
+            };
+        }
         // SAFETY: the stream chunk stays alive and unmodified until this submission completes.
         unsafe {
             vkd.cmd_bind_vertex_buffers(cmd, 0, &[vertex_slice.buffer], &[vertex_slice.offset])

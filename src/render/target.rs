@@ -63,7 +63,7 @@ impl Target {
         )?;
         let formats = RenderPassDesc {
             color: Some((COLOR_FORMAT, Load::Keep)),
-            depth_stencil: Some((depth_format, Load::Keep)),
+            depth_stencil: Some((depth_format, Load::Keep, Load::Keep)),
         };
         let pass = Arc::new(RenderPass::new(device, formats)?);
         let framebuffer = Framebuffer::new(
@@ -117,10 +117,15 @@ impl Target {
         device: &Arc<Device>,
         color: Load,
         depth: Load,
+        stencil: Load,
     ) -> Result<Arc<RenderPass>> {
         let key = RenderPassDesc {
             color: self.inner.formats.color.map(|(f, _)| (f, color)),
-            depth_stencil: self.inner.formats.depth_stencil.map(|(f, _)| (f, depth)),
+            depth_stencil: self
+                .inner
+                .formats
+                .depth_stencil
+                .map(|(f, _, _)| (f, depth, stencil)),
         };
         let mut passes = match self.inner.passes.lock() {
             Ok(passes) => passes,
