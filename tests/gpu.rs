@@ -275,3 +275,112 @@ fn depth_and_stencil_clear_independently() {
             .all(|&d| (d - 0.75).abs() < 1e-6));
     });
 }
+
+/// IEEE half → f32, written out so the test does not trust a library for it.
+fn half_to_f32(bits: u16) -> f32 {
+    let sign = if bits & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let exponent = i32::from((bits >> 10) & 0x1f);
+    let mantissa = f32::from(bits & 0x3ff);
+    match exponent {
+        0 => sign * mantissa * 2f32.powi(-24),
+        31 => f32::NAN,
+        e => sign * (1.0 + mantissa / 1024.0) * 2f32.powi(e - 15),
+    }
+}
+
+#[test]
+fn targets_of_other_formats_render_and_read_back() {
+    use ashlar::render::{Draw, TargetDesc};
+    gpu(|r| {
+        // Half-float colour, no depth buffer: values outside [0, 1] survive, depth test passes.
+        let desc = TargetDesc {
+            width: 16,
+            height: 16,
+            color_format: vk::Format::R16G16B16A16_SFLOAT,
+            depth_stencil: None,
+        };
+        let target = r.create_target_with(desc).expect("half-float target");
+        let tri = [
+            v(0.0, 0.0, 0.0, [0.3, 0.6, 0.9, 1.0]),
+            v(32.0, 0.0, 0.0, [0.3, 0.6, 0.9, 1.0]),
+            v(0.0, 32.0, 0.0, [0.3, 0.6, 0.9, 1.0]),
+        ];
+        let state = RasterState {
+            depth_test: true,
+            depth_func: ashlar::gpu::state::CompareFunc::Never,
+            ..RasterState::default()
+        };
+        {
+            let mut pass = r
+                .begin_pass(
+                    &target,
+                    &Clear {
+                        color: Some([2.5, -1.0, 0.0, 1.0]),
+                        depth: None,
+                        stencil: None,
+                    },
+                )
+                .expect("pass");
+            pass.draw(&Draw {
+                primitive: Primitive::Triangles,
+                vertices: &tri,
+                edge_flags: None,
+                modelview: glam::Mat4::IDENTITY,
+                projection: pixel_ortho(16, 16),
+                state: &state,
+            })
+            .expect("draw");
+            pass.end().expect("end");
+        }
+        let bytes = r.read_color_bytes(&target).expect("raw readback");
+        assert_eq!(bytes.len(), 16 * 16 * 8);
+        let texel = |x: usize, y_gl: usize| -> [f32; 4] {
+            let i = ((15 - y_gl) * 16 + x) * 8;
+            std::array::from_fn(|c| {
+                half_to_f32(u16::from_le_bytes([bytes[i + 2 * c], bytes[i + 2 * c + 1]]))
+            })
+        };
+        // Covered (x + y < 32 for every pixel of a 16x16 target): the triangle colour, since
+        // without a depth buffer GL's depth test always passes.
+        let got = texel(3, 3);
+        for (g, want) in got.iter().zip([0.3, 0.6, 0.9, 1.0]) {
+            assert!((g - want).abs() < 1e-3, "{got:?}");
+        }
+        assert!(r.read_depth(&target).is_err(), "no depth buffer to read");
+        // read_color refuses formats it cannot express as RGBA8.
+        assert!(r.read_color(&target).is_err());
+
+        // BGRA8 reads back as RGBA.
+        let desc = TargetDesc {
+            width: 4,
+            height: 4,
+            color_format: vk::Format::B8G8R8A8_UNORM,
+            depth_stencil: Some(None),
+        };
+        let target = r.create_target_with(desc).expect("BGRA target");
+        let image = render(
+            r,
+            &target,
+            Clear {
+                color: Some([1.0, 0.0, 0.5, 1.0]),
+                ..Clear::default()
+            },
+            glam::Mat4::IDENTITY,
+            &[],
+        );
+        assert!(image.pixels().all(|p| p.0 == [255, 0, 128, 255]));
+
+        // A format that cannot be a colour attachment is refused with its name.
+        let desc = TargetDesc {
+            width: 4,
+            height: 4,
+            color_format: vk::Format::D32_SFLOAT,
+            depth_stencil: None,
+        };
+        let err = r
+            .create_target_with(desc)
+            .err()
+            .expect("not a colour format");
+        assert!(err.to_string().contains("D32_SFLOAT"), "{err}");
+    });
+}

@@ -7,4 +7,4 @@ pub mod target;
 
 pub use raster::{FacePolygonModes, PathOverrides, RasterState};
 pub use renderer::{Clear, Draw, Pass, RenderStats, Renderer, RendererOptions};
-pub use target::Target;
+pub use target::{Target, TargetDesc};

@@ -8,7 +8,7 @@ use glam::Mat4;
 
 use super::raster::{self, GeometryPath, PathOverrides, RasterState};
 use super::stream::StreamArena;
-use super::target::Target;
+use super::target::{Target, TargetDesc};
 use crate::geometry::primitive::{self, Primitive};
 use crate::gpu::command::{Commands, Serial};
 use crate::gpu::pipeline::{CacheStats, PipelineCache};
@@ -187,10 +187,10 @@ impl Renderer {
                 .color
                 .transition(cmd, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL);
         }
-        if inner.depth_stencil.layout() != vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL {
-            inner
-                .depth_stencil
-                .transition(cmd, vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
+        if let Some(depth_stencil) = &inner.depth_stencil {
+            if depth_stencil.layout() != vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL {
+                depth_stencil.transition(cmd, vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
+            }
         }
         let clear_values = [
             vk::ClearValue {
@@ -205,6 +205,7 @@ impl Renderer {
                 },
             },
         ];
+        let attachment_count = 1 + usize::from(inner.depth_stencil.is_some());
         let extent = inner.framebuffer.extent();
         let begin = vk::RenderPassBeginInfo::default()
             .render_pass(render_pass.raw())
@@ -213,7 +214,7 @@ impl Renderer {
                 offset: vk::Offset2D::default(),
                 extent,
             })
-            .clear_values(&clear_values);
+            .clear_values(&clear_values[..attachment_count]);
         // SAFETY: both attachments are in the layouts the pass expects (transitions above);
         // the framebuffer was made for a pass with the same formats.
         unsafe {
@@ -235,20 +236,50 @@ impl Renderer {
         })
     }
 
-    /// Reads the colour attachment back: RGBA8, row 0 at the top.
+    /// Creates a target of the given formats.
+    pub fn create_target_with(&self, desc: TargetDesc) -> Result<Target> {
+        Target::with_desc(&self.device, desc)
+    }
+
+    /// Reads the colour attachment back as RGBA8, row 0 at the top. Works for 8-bit RGBA and
+    /// BGRA targets; other formats are read with [`Renderer::read_color_bytes`].
     pub fn read_color(&mut self, target: &Target) -> Result<image::RgbaImage> {
-        let bytes = transfer::read_image(
-            &mut self.commands,
-            target.color(),
-            vk::ImageAspectFlags::COLOR,
-        )?;
+        let format = target.color().desc().format;
+        let mut bytes = self.read_color_bytes(target)?;
+        match format {
+            vk::Format::R8G8B8A8_UNORM | vk::Format::R8G8B8A8_SRGB => {}
+            vk::Format::B8G8R8A8_UNORM | vk::Format::B8G8R8A8_SRGB => {
+                bytes.chunks_exact_mut(4).for_each(|px| px.swap(0, 2));
+            }
+            other => {
+                return Err(Error::Usage(format!(
+                    "read_color gives RGBA8; the target is {other:?}: use read_color_bytes"
+                )))
+            }
+        }
         image::RgbaImage::from_raw(target.width(), target.height(), bytes)
             .ok_or_else(|| Error::Usage("colour readback has the wrong size".into()))
     }
 
+    /// Reads the colour attachment back as the format's raw texels, rows tightly packed,
+    /// row 0 at the top.
+    pub fn read_color_bytes(&mut self, target: &Target) -> Result<Vec<u8>> {
+        transfer::read_image(
+            &mut self.commands,
+            target.color(),
+            vk::ImageAspectFlags::COLOR,
+        )
+    }
+
+    fn depth_stencil_of(target: &Target) -> Result<&crate::gpu::Image> {
+        target
+            .depth_stencil()
+            .ok_or_else(|| Error::Usage("the target has no depth/stencil attachment".into()))
+    }
+
     /// Reads the depth attachment back as window-space depth in [0, 1], row 0 at the top.
     pub fn read_depth(&mut self, target: &Target) -> Result<Vec<f32>> {
-        let image = target.depth_stencil();
+        let image = Self::depth_stencil_of(target)?;
         let bytes = transfer::read_image(&mut self.commands, image, vk::ImageAspectFlags::DEPTH)?;
         Ok(match image.desc().format {
             vk::Format::D16_UNORM_S8_UINT | vk::Format::D16_UNORM => bytes
@@ -271,11 +302,8 @@ impl Renderer {
 
     /// Reads the stencil attachment back, row 0 at the top.
     pub fn read_stencil(&mut self, target: &Target) -> Result<Vec<u8>> {
-        transfer::read_image(
-            &mut self.commands,
-            target.depth_stencil(),
-            vk::ImageAspectFlags::STENCIL,
-        )
+        let image = Self::depth_stencil_of(target)?;
+        transfer::read_image(&mut self.commands, image, vk::ImageAspectFlags::STENCIL)
     }
 }
 

@@ -1,21 +1,50 @@
-//! Offscreen render targets: a colour and a depth/stencil attachment with their framebuffer.
+//! Offscreen render targets: a colour attachment and, optionally, a depth/stencil attachment,
+//! with their framebuffer.
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use ash::vk;
 
+use crate::gpu::conv;
 use crate::gpu::image::{Image, ImageDesc};
 use crate::gpu::render_pass::{Framebuffer, Load, RenderPass, RenderPassDesc};
 use crate::gpu::{Device, Error, Result};
 
-/// The colour format of every target: 8-bit RGBA, like a GL window with destination alpha.
+/// The default colour format: 8-bit RGBA, like a GL window with destination alpha.
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+
+/// What a target is made of.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct TargetDesc {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Colour attachment format; must support colour attachment and transfer-source use.
+    pub color_format: vk::Format,
+    /// Depth/stencil attachment: `Some(None)` is the device's preferred depth/stencil format,
+    /// `Some(Some(format))` a given one, `None` no depth or stencil buffer (GL: a visual
+    /// without GLUT_DEPTH; the depth test then always passes).
+    pub depth_stencil: Option<Option<vk::Format>>,
+}
+
+impl TargetDesc {
+    /// RGBA8 colour and the device's depth/stencil format.
+    pub fn new(width: u32, height: u32) -> Self {
+        Self {
+            width,
+            height,
+            color_format: COLOR_FORMAT,
+            depth_stencil: Some(None),
+        }
+    }
+}
 
 /// Shared innards, kept alive by submissions that render into the target.
 pub(crate) struct TargetInner {
     pub(crate) color: Image,
-    pub(crate) depth_stencil: Image,
+    pub(crate) depth_stencil: Option<Image>,
     pub(crate) framebuffer: Framebuffer,
     /// Render passes by load operations (formats are fixed per target).
     pub(crate) passes: Mutex<HashMap<RenderPassDesc, Arc<RenderPass>>>,
@@ -28,18 +57,43 @@ pub struct Target {
     pub(crate) inner: Arc<TargetInner>,
 }
 
+fn require_format(
+    device: &Device,
+    format: vk::Format,
+    features: vk::FormatFeatureFlags,
+    role: &str,
+) -> Result<()> {
+    if device.format_supports(format, features) {
+        Ok(())
+    } else {
+        Err(device.unsupported(
+            format!("{format:?} with {features:?} (optimal tiling)"),
+            role.to_owned(),
+        ))
+    }
+}
+
 impl Target {
-    /// Creates a `width × height` target.
+    /// Creates a `width × height` target with RGBA8 colour and depth/stencil.
     pub fn new(device: &Arc<Device>, width: u32, height: u32) -> Result<Self> {
+        Self::with_desc(device, TargetDesc::new(width, height))
+    }
+
+    /// Creates a target of any formats the device supports as attachments.
+    pub fn with_desc(device: &Arc<Device>, desc: TargetDesc) -> Result<Self> {
+        let TargetDesc {
+            width,
+            height,
+            color_format,
+            depth_stencil,
+        } = desc;
         let limits = &device.info().limits;
-        let (max_w, max_h) = (
-            limits
-                .max_framebuffer_width
-                .min(limits.max_image_dimension_2d),
-            limits
-                .max_framebuffer_height
-                .min(limits.max_image_dimension_2d),
-        );
+        let max_w = limits
+            .max_framebuffer_width
+            .min(limits.max_image_dimension_2d);
+        let max_h = limits
+            .max_framebuffer_height
+            .min(limits.max_image_dimension_2d);
         if width == 0 || height == 0 || width > max_w || height > max_h {
             return Err(Error::OutOfRange {
                 what: "output size".into(),
@@ -47,33 +101,50 @@ impl Target {
                 expected: format!("1..={max_w} by 1..={max_h} on {}", device.info().name),
             });
         }
-        let depth_format = device.info().depth_stencil_vk;
+        if conv::format_aspect(color_format) != vk::ImageAspectFlags::COLOR {
+            return Err(Error::Usage(format!(
+                "{color_format:?} is not a colour format"
+            )));
+        }
+        require_format(
+            device,
+            color_format,
+            vk::FormatFeatureFlags::COLOR_ATTACHMENT | vk::FormatFeatureFlags::TRANSFER_SRC,
+            "a colour target",
+        )?;
+        let depth_format = depth_stencil.map(|f| f.unwrap_or(device.info().depth_stencil_vk));
+        if let Some(format) = depth_format {
+            if !conv::format_aspect(format).contains(vk::ImageAspectFlags::DEPTH) {
+                return Err(Error::Usage(format!("{format:?} is not a depth format")));
+            }
+            require_format(
+                device,
+                format,
+                vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT
+                    | vk::FormatFeatureFlags::TRANSFER_SRC,
+                "a depth/stencil target",
+            )?;
+        }
         let color = Image::new(
             device,
-            ImageDesc::color_attachment("target colour", width, height, COLOR_FORMAT),
+            ImageDesc::color_attachment("target colour", width, height, color_format),
         )?;
-        let depth_stencil = Image::new(
-            device,
-            ImageDesc::depth_stencil_attachment(
-                "target depth/stencil",
-                width,
-                height,
-                depth_format,
-            ),
-        )?;
+        let depth_stencil = match depth_format {
+            Some(format) => Some(Image::new(
+                device,
+                ImageDesc::depth_stencil_attachment("target depth/stencil", width, height, format),
+            )?),
+            None => None,
+        };
         let formats = RenderPassDesc {
-            color: Some((COLOR_FORMAT, Load::Keep)),
-            depth_stencil: Some((depth_format, Load::Keep, Load::Keep)),
+            color: Some((color_format, Load::Keep)),
+            depth_stencil: depth_format.map(|format| (format, Load::Keep, Load::Keep)),
         };
         let pass = Arc::new(RenderPass::new(device, formats)?);
-        let framebuffer = Framebuffer::new(
-            device,
-            &pass,
-            &[color.view(), depth_stencil.view()],
-            width,
-            height,
-            "target framebuffer",
-        )?;
+        let mut views = vec![color.view()];
+        views.extend(depth_stencil.as_ref().map(Image::view));
+        let framebuffer =
+            Framebuffer::new(device, &pass, &views, width, height, "target framebuffer")?;
         let mut passes = HashMap::new();
         passes.insert(formats, pass);
         Ok(Self {
@@ -107,9 +178,9 @@ impl Target {
         &self.inner.color
     }
 
-    /// The depth/stencil image.
-    pub fn depth_stencil(&self) -> &Image {
-        &self.inner.depth_stencil
+    /// The depth/stencil image, if the target has one.
+    pub fn depth_stencil(&self) -> Option<&Image> {
+        self.inner.depth_stencil.as_ref()
     }
 
     pub(crate) fn render_pass(
