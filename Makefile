@@ -10,12 +10,13 @@ deps:
 demo: deps
 	cargo run --release -- demo --out out
 
-# Doc, unit and integration tests, headless, with the Vulkan validation layer on; the
+# Doc, unit and integration tests, headless, with the Vulkan validation layer required (a
+# missing layer is an error, not a silent pass); the
 # benches are compiled (not run) so they cannot rot.
 test: deps
-	cargo test --doc
+	ASHLAR_VALIDATION=1 cargo test --doc
 	cargo bench --no-run
-	cargo test --lib --bins --tests
+	ASHLAR_VALIDATION=1 cargo test --lib --bins --tests
 
 bench: deps
 	cargo bench

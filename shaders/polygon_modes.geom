@@ -70,6 +70,32 @@ void emit(vec4 clip, vec4 color) {
     EmitVertex();
 }
 
+// Window-space orientation by Vulkan's rule: true when counter-clockwise.
+bool is_ccw(vec4 a, vec4 b, vec4 c) {
+    vec2 p = to_window(a);
+    vec2 q = to_window(b);
+    vec2 r = to_window(c);
+    float twice = (p.x * q.y - q.x * p.y) + (q.x * r.y - r.x * q.y) + (r.x * p.y - p.x * r.y);
+    return -twice > 0.0;
+}
+
+// A quadrilateral as a four-vertex strip (a0, a1, b0, b1), flipped (a0, b0, a1, b1) when its
+// orientation is not the wanted one.
+void emit_quad(vec4 a0, vec4 a1, vec4 b0, vec4 b1, vec4 ca0, vec4 ca1, vec4 cb0, vec4 cb1, bool want_ccw) {
+    if (is_ccw(a0, a1, b0) == want_ccw) {
+        emit(a0, ca0);
+        emit(a1, ca1);
+        emit(b0, cb0);
+        emit(b1, cb1);
+    } else {
+        emit(a0, ca0);
+        emit(b0, cb0);
+        emit(a1, ca1);
+        emit(b1, cb1);
+    }
+    EndPrimitive();
+}
+
 void main() {
     clip_near();
     if (poly_count < 3) {
@@ -101,13 +127,21 @@ void main() {
         }
     }
 
+    // Every emitted primitive is counter-clockwise (Vulkan's front with the pipeline's CCW
+    // front face) exactly when the GL polygon is front-facing, so the stencil face and
+    // gl_FrontFacing of its fill, edges and points follow the polygon as in GL.
+    bool want_ccw = front;
     if (mode == MODE_FILL) {
-        emit(poly_clip[0], poly_color[0]);
-        emit(poly_clip[1], poly_color[1]);
-        if (poly_count == 4) {
-            emit(poly_clip[3], poly_color[3]);
+        // Strip order 0, 1, (3,) 2 keeps the polygon's winding; swapping the middle of the
+        // strip, 0, (3,) 2, 1 / 0, 3, 1, 2, reverses it. (Reversing a strip of four keeps it.)
+        bool reverse = ccw != want_ccw;
+        int order[4] = reverse ? int[4](0, 3, 1, 2) : int[4](0, 1, 3, 2);
+        if (poly_count == 3) {
+            order = reverse ? int[4](0, 2, 1, 1) : int[4](0, 1, 2, 2);
         }
-        emit(poly_clip[2], poly_color[2]);
+        for (int k = 0; k < poly_count; ++k) {
+            emit(poly_clip[order[k]], poly_color[order[k]]);
+        }
         EndPrimitive();
     } else if (mode == MODE_LINE) {
         for (int i = 0; i < poly_count; ++i) {
@@ -121,11 +155,9 @@ void main() {
                 continue;
             }
             vec2 n = vec2(-d.y, d.x) / len * (pc.line_width * 0.5);
-            emit(offset_clip(poly_clip[i], -n), poly_color[i]);
-            emit(offset_clip(poly_clip[i], n), poly_color[i]);
-            emit(offset_clip(poly_clip[j], -n), poly_color[j]);
-            emit(offset_clip(poly_clip[j], n), poly_color[j]);
-            EndPrimitive();
+            emit_quad(offset_clip(poly_clip[i], -n), offset_clip(poly_clip[i], n),
+                      offset_clip(poly_clip[j], -n), offset_clip(poly_clip[j], n),
+                      poly_color[i], poly_color[i], poly_color[j], poly_color[j], want_ccw);
         }
     } else {
         float h = pc.point_size * 0.5;
@@ -136,11 +168,10 @@ void main() {
             if ((poly_flags[i] & FLAG_POINT) == 0u || !inside) {
                 continue;
             }
-            emit(offset_clip(c, vec2(-h, -h)), poly_color[i]);
-            emit(offset_clip(c, vec2(h, -h)), poly_color[i]);
-            emit(offset_clip(c, vec2(-h, h)), poly_color[i]);
-            emit(offset_clip(c, vec2(h, h)), poly_color[i]);
-            EndPrimitive();
+            vec4 col = poly_color[i];
+            emit_quad(offset_clip(c, vec2(-h, -h)), offset_clip(c, vec2(h, -h)),
+                      offset_clip(c, vec2(-h, h)), offset_clip(c, vec2(h, h)),
+                      col, col, col, col, want_ccw);
         }
     }
 }

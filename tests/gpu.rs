@@ -41,7 +41,7 @@ fn device_local_upload_round_trips_through_staging() {
                 bytes.len() as u64,
                 usage | vk::BufferUsageFlags::TRANSFER_SRC,
             );
-            let buffer = Buffer::new(&device, desc).expect("buffer");
+            let buffer = Arc::new(Buffer::new(&device, desc).expect("buffer"));
             transfer::upload_to_buffer(&mut commands, &buffer, 0, &bytes).expect("upload");
             // A second upload into the middle overwrites a range after the first.
             transfer::upload_to_buffer(&mut commands, &buffer, 1000, &[7u8; 17])
@@ -51,11 +51,13 @@ fn device_local_upload_round_trips_through_staging() {
             expected[1000..1017].fill(7);
             assert!(back == expected, "{usage:?} round trip");
         }
-        let buffer = Buffer::new(
-            &device,
-            BufferDesc::device_local("small", 16, vk::BufferUsageFlags::VERTEX_BUFFER),
-        )
-        .expect("buffer");
+        let buffer = Arc::new(
+            Buffer::new(
+                &device,
+                BufferDesc::device_local("small", 16, vk::BufferUsageFlags::VERTEX_BUFFER),
+            )
+            .expect("buffer"),
+        );
         let err = transfer::upload_to_buffer(&mut commands, &buffer, 8, &[0; 9])
             .expect_err("out of range");
         assert!(err.to_string().contains("9 bytes at offset 8"), "{err}");

@@ -326,6 +326,14 @@ pub fn to_segments(primitive: Primitive, count: usize) -> Vec<[u32; 2]> {
     }
 }
 
+/// A triangle fan's indices as a triangle list with the same triangles in the same order:
+/// (f0, f_i+1, f_i+2), so the last vertex (the provoking one in last-vertex mode) is kept.
+pub fn fan_to_list(fan: &[u32]) -> Vec<u32> {
+    (0..fan.len().saturating_sub(2))
+        .flat_map(|i| [fan[0], fan[i + 1], fan[i + 2]])
+        .collect()
+}
+
 /// The index of GL's provoking vertex of primitive number `index` (GL spec table
 /// "Provoking vertex selection"), for oracles and documentation.
 pub fn gl_provoking_vertex(primitive: Primitive, index: usize, count: usize) -> Option<usize> {

@@ -77,13 +77,20 @@ pub struct Features {
     pub stippled_rectangular_lines: bool,
     /// `VK_EXT_line_rasterization` with `bresenhamLines`.
     pub bresenham_lines: bool,
-    /// Timestamps on the graphics queue (`timestampComputeAndGraphics` and valid bits).
+    /// Timestamps on the graphics queue (its `timestampValidBits` > 0).
     pub timestamps: bool,
+    /// `VK_KHR_portability_subset` is present (and so enabled): a non-conformant device.
+    pub portability_subset: bool,
+    /// Native triangle fans (false only on portability devices without `triangleFans`).
+    pub triangle_fans: bool,
+    /// Native point-mode polygons (false only on portability devices without
+    /// `pointPolygons`).
+    pub point_polygons: bool,
 }
 
 impl Features {
     /// Vulkan names of the features that can be switched off, with their fields.
-    const NAMES: [&'static str; 15] = [
+    const NAMES: [&'static str; 17] = [
         "wideLines",
         "largePoints",
         "fillModeNonSolid",
@@ -99,6 +106,8 @@ impl Features {
         "stippledRectangularLines",
         "bresenhamLines",
         "timestamps",
+        "triangleFans",
+        "pointPolygons",
     ];
 
     fn field(&mut self, name: &str) -> Option<&mut bool> {
@@ -118,6 +127,8 @@ impl Features {
             "stippledRectangularLines" => &mut self.stippled_rectangular_lines,
             "bresenhamLines" => &mut self.bresenham_lines,
             "timestamps" => &mut self.timestamps,
+            "triangleFans" => &mut self.triangle_fans,
+            "pointPolygons" => &mut self.point_polygons,
             _ => return None,
         })
     }
@@ -156,6 +167,8 @@ pub struct Limits {
     pub max_framebuffer_height: u32,
     /// `maxViewportDimensions`.
     pub max_viewport_dimensions: [u32; 2],
+    /// `viewportBoundsRange`.
+    pub viewport_bounds_range: [f32; 2],
     /// `lineWidthRange` (only [1, 1] is usable without `wideLines`).
     pub line_width_range: [f32; 2],
     /// `lineWidthGranularity`.
@@ -265,11 +278,18 @@ fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Resul
     let has_provoking = has(ash::ext::provoking_vertex::NAME);
     let has_uint8 = has(ash::ext::index_type_uint8::NAME);
     let has_lines = has(ash::ext::line_rasterization::NAME);
+    // A portability (non-conformant, e.g. MoltenVK) device must have the extension enabled
+    // and may lack triangle fans and point-mode polygons.
+    let has_portability = has(ash::khr::portability_subset::NAME);
 
     let mut provoking = vk::PhysicalDeviceProvokingVertexFeaturesEXT::default();
     let mut uint8 = vk::PhysicalDeviceIndexTypeUint8FeaturesEXT::default();
     let mut lines = vk::PhysicalDeviceLineRasterizationFeaturesEXT::default();
+    let mut portability = vk::PhysicalDevicePortabilitySubsetFeaturesKHR::default();
     let mut features2 = vk::PhysicalDeviceFeatures2::default();
+    if has_portability {
+        features2 = features2.push_next(&mut portability);
+    }
     if has_provoking {
         features2 = features2.push_next(&mut provoking);
     }
@@ -323,8 +343,12 @@ fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Resul
         index_type_uint8: has_uint8 && uint8.index_type_uint8 == vk::TRUE,
         stippled_rectangular_lines: has_lines && lines.stippled_rectangular_lines == vk::TRUE,
         bresenham_lines: has_lines && lines.bresenham_lines == vk::TRUE,
-        timestamps: limits.timestamp_compute_and_graphics == vk::TRUE
-            && queue.timestamp_valid_bits > 0,
+        // The graphics queue's valid bits decide; timestampComputeAndGraphics only promises
+        // it for every graphics and compute queue.
+        timestamps: queue.timestamp_valid_bits > 0,
+        portability_subset: has_portability,
+        triangle_fans: !has_portability || portability.triangle_fans == vk::TRUE,
+        point_polygons: !has_portability || portability.point_polygons == vk::TRUE,
     };
     let info = AdapterInfo {
         index,
@@ -344,6 +368,7 @@ fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Resul
             max_framebuffer_width: limits.max_framebuffer_width,
             max_framebuffer_height: limits.max_framebuffer_height,
             max_viewport_dimensions: limits.max_viewport_dimensions,
+            viewport_bounds_range: limits.viewport_bounds_range,
             line_width_range: limits.line_width_range,
             line_width_granularity: limits.line_width_granularity,
             point_size_range: limits.point_size_range,

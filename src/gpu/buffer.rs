@@ -144,6 +144,11 @@ impl Buffer {
         self.raw
     }
 
+    /// The device it belongs to.
+    pub fn device(&self) -> &Arc<Device> {
+        &self.device
+    }
+
     /// Its description.
     pub fn desc(&self) -> &BufferDesc {
         &self.desc

@@ -60,7 +60,15 @@ impl Device {
         let mut lines = vk::PhysicalDeviceLineRasterizationFeaturesEXT::default()
             .stippled_rectangular_lines(features.stippled_rectangular_lines)
             .bresenham_lines(features.bresenham_lines);
+        let mut portability = vk::PhysicalDevicePortabilitySubsetFeaturesKHR::default()
+            .triangle_fans(features.triangle_fans)
+            .point_polygons(features.point_polygons);
         let mut features2 = vk::PhysicalDeviceFeatures2::default().features(core);
+        if features.portability_subset {
+            // Required by VUID-VkDeviceCreateInfo-pProperties-04451 when the device lists it.
+            extensions.push(ash::khr::portability_subset::NAME.as_ptr());
+            features2 = features2.push_next(&mut portability);
+        }
         if features.provoking_vertex_last {
             extensions.push(ash::ext::provoking_vertex::NAME.as_ptr());
             features2 = features2.push_next(&mut provoking);

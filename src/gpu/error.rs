@@ -32,6 +32,11 @@ pub enum Error {
         available: String,
     },
 
+    /// Validation was required (`ASHLAR_VALIDATION=1` or `Validation::Required`) but cannot
+    /// run as asked.
+    #[error("validation was required but is unavailable: {0}")]
+    ValidationUnavailable(String),
+
     /// Something asked for a device feature or limit this device does not have.
     #[error("{device} does not support {feature}, which {needed_for} needs")]
     Unsupported {

@@ -39,9 +39,7 @@ impl ImageDesc {
             width,
             height,
             format,
-            usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
-                | vk::ImageUsageFlags::TRANSFER_SRC
-                | vk::ImageUsageFlags::TRANSFER_DST,
+            usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
         }
     }
 
@@ -58,8 +56,7 @@ impl ImageDesc {
             height,
             format,
             usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
-                | vk::ImageUsageFlags::TRANSFER_SRC
-                | vk::ImageUsageFlags::TRANSFER_DST,
+                | vk::ImageUsageFlags::TRANSFER_SRC,
         }
     }
 }
@@ -167,6 +164,11 @@ impl Image {
         self.raw
     }
 
+    /// The device it belongs to.
+    pub fn device(&self) -> &Arc<Device> {
+        &self.device
+    }
+
     /// The view of the whole image.
     pub fn view(&self) -> vk::ImageView {
         self.view
@@ -189,14 +191,14 @@ impl Image {
 
     /// Tells the tracker that something else (a render pass's final layout) left the image in
     /// `layout`.
-    pub fn assume_layout(&self, layout: vk::ImageLayout) {
+    pub(crate) fn assume_layout(&self, layout: vk::ImageLayout) {
         self.layout.store(layout.as_raw(), Ordering::Relaxed);
     }
 
     /// Records a barrier from the tracked layout to `new_layout`, ordering every earlier use
     /// of the image before every later one. A barrier is recorded even when the layout stays
     /// the same, because the accesses may still conflict (write after write).
-    pub fn transition(&self, cmd: vk::CommandBuffer, new_layout: vk::ImageLayout) {
+    pub(crate) fn transition(&self, cmd: vk::CommandBuffer, new_layout: vk::ImageLayout) {
         let old_layout = self.layout();
         let (src_stage, src_access) = conv::layout_sync(old_layout);
         let (dst_stage, dst_access) = conv::layout_sync(new_layout);

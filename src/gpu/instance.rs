@@ -43,9 +43,9 @@ impl Validation {
             Validation::Off => Ok(false),
             Validation::WhenPresent => Ok(layer_present),
             Validation::Required if layer_present => Ok(true),
-            Validation::Required => Err(Error::NoDevice(
-                "validation was required but VK_LAYER_KHRONOS_validation is not installed \
-                 (package vulkan-validationlayers)"
+            Validation::Required => Err(Error::ValidationUnavailable(
+                "VK_LAYER_KHRONOS_validation is not installed (package vulkan-validationlayers; \
+                 scripts/install-deps.sh installs it)"
                     .into(),
             )),
         }
@@ -131,6 +131,7 @@ pub struct Instance {
     messenger: vk::DebugUtilsMessengerEXT,
     validation_log: Arc<ValidationLog>,
     validation_enabled: bool,
+    sync_validation: bool,
     api_version: u32,
 }
 
@@ -237,6 +238,23 @@ impl Instance {
             .enabled_extension_names(&extension_names)
             .flags(flags);
         let use_messenger = validation_enabled && debug_utils_present;
+        if validation_enabled && !debug_utils_present {
+            // Without a messenger nothing counts the layer's errors: refuse when validation was
+            // demanded, since "no errors" would be meaningless.
+            if std::env::var("ASHLAR_VALIDATION").as_deref() == Ok("1")
+                || validation == Validation::Required
+            {
+                return Err(Error::ValidationUnavailable(
+                    "VK_EXT_debug_utils is missing, so validation messages cannot be counted"
+                        .into(),
+                ));
+            }
+            log::warn!("VK_EXT_debug_utils is missing: validation messages are not counted");
+        }
+        if validation_enabled && !validation_features_present {
+            log::warn!("VK_EXT_validation_features is missing: synchronization validation is off");
+        }
+        let sync_validation = use_messenger && validation_features_present;
         if use_messenger {
             // Also catches messages of vkCreateInstance/vkDestroyInstance themselves.
             create_info = create_info.push_next(&mut messenger_info);
@@ -276,6 +294,7 @@ impl Instance {
             messenger,
             validation_log,
             validation_enabled,
+            sync_validation,
             api_version,
         }))
     }
@@ -304,6 +323,11 @@ impl Instance {
     /// Whether `VK_LAYER_KHRONOS_validation` is loaded.
     pub fn validation_enabled(&self) -> bool {
         self.validation_enabled
+    }
+
+    /// Whether synchronization validation (hazards between commands) is on too.
+    pub fn sync_validation_enabled(&self) -> bool {
+        self.sync_validation
     }
 
     /// What the validation layer reported.

@@ -23,6 +23,8 @@ pub use device::{Device, MemoryUsage};
 pub use error::{Error, Result};
 pub use image::{Image, ImageDesc};
 pub use instance::{Instance, Validation, ValidationLog};
-pub use pipeline::{CacheStats, DrawState, PipelineCache, PipelineDesc, Program};
+pub use pipeline::{
+    CacheStats, DynamicState, LineRasterization, PipelineCache, PipelineDesc, Program,
+};
 pub use render_pass::{Framebuffer, Load, RenderPass, RenderPassDesc};
 pub use vertex::ColorVertex;

@@ -1,10 +1,11 @@
 //! Pipeline descriptions as hashable values, and the cache that makes equal descriptions share
 //! one `VkPipeline`.
 //!
-//! A [`PipelineDesc`] holds every fixed-function state that is baked into a pipeline. Viewport
-//! (with the depth range, GL glDepthRange), scissor (GL glScissor) and point size (GL
-//! glPointSize, a push constant) are set per draw instead, so they do not multiply pipelines;
-//! [`DrawState`] carries them next to the description.
+//! A [`PipelineDesc`] holds the fixed-function state of a draw. Some of it is dynamic state,
+//! recorded per draw so it does not multiply pipelines: line width, stencil reference and
+//! masks, blend constants ([`DynamicState`]); the cache keys on the rest
+//! ([`PipelineDesc::baked`]). Viewport (with glDepthRange), scissor and point size (a push
+//! constant) are per-draw values outside the description.
 
 use std::collections::HashMap;
 use std::ffi::CStr;
@@ -129,9 +130,48 @@ pub struct PipelineDesc {
     pub line_width: F32Bits,
     /// GL's last-vertex provoking rule (VK_EXT_provoking_vertex).
     pub provoking_last: bool,
+    /// Native line rasterization rule.
+    pub line_rasterization: LineRasterization,
     /// Attachment formats (load operations ignored).
     pub targets: RenderPassDesc,
 }
+
+/// How native lines are rasterized.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LineRasterization {
+    /// The device's default (rectangular when `strictLines`, else implementation-defined).
+    #[default]
+    Default,
+    /// VK_EXT_line_rasterization's Bresenham lines: GL's aliased-line diamond-exit rule, with
+    /// wide lines as minor-axis spans as GL 1.x draws them.
+    Bresenham,
+}
+
+/// The dynamic part of a [`PipelineDesc`], recorded with vkCmdSet* per draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct DynamicState {
+    /// vkCmdSetLineWidth.
+    pub line_width: F32Bits,
+    /// Front and back stencil reference (clamped to the stencil range).
+    pub stencil_reference: [u32; 2],
+    /// Front and back stencil compare masks.
+    pub stencil_compare_mask: [u32; 2],
+    /// Front and back stencil write masks.
+    pub stencil_write_mask: [u32; 2],
+    /// vkCmdSetBlendConstants, as f32 bits.
+    pub blend_constants: [u32; 4],
+}
+
+/// The dynamic states every pipeline of the cache declares.
+const DYNAMIC_STATES: [vk::DynamicState; 7] = [
+    vk::DynamicState::VIEWPORT,
+    vk::DynamicState::SCISSOR,
+    vk::DynamicState::LINE_WIDTH,
+    vk::DynamicState::STENCIL_COMPARE_MASK,
+    vk::DynamicState::STENCIL_WRITE_MASK,
+    vk::DynamicState::STENCIL_REFERENCE,
+    vk::DynamicState::BLEND_CONSTANTS,
+];
 
 impl PipelineDesc {
     /// GL's initial state for `program`/`topology` rendering into `targets`.
@@ -151,22 +191,41 @@ impl PipelineDesc {
             color_mask: ColorMask::default(),
             line_width: F32Bits::new(1.0),
             provoking_last: false,
+            line_rasterization: LineRasterization::Default,
             targets: targets.compatible(),
         }
     }
-}
 
-/// Per-draw state that is not baked into the pipeline.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DrawState {
-    /// The pipeline.
-    pub pipeline: PipelineDesc,
-    /// glDepthRange(near, far) → viewport minDepth/maxDepth.
-    pub depth_range: [f32; 2],
-    /// glScissor in GL window coordinates (origin bottom-left), when GL_SCISSOR_TEST is on.
-    pub scissor: Option<[i32; 4]>,
-    /// glPointSize.
-    pub point_size: f32,
+    /// The description with its dynamic state zeroed: the cache key.
+    pub fn baked(&self) -> Self {
+        let mut key = *self;
+        key.line_width = F32Bits::new(1.0);
+        for face in [&mut key.stencil.front, &mut key.stencil.back] {
+            face.reference = 0;
+            face.value_mask = 0;
+            face.write_mask = 0;
+        }
+        if let Some(blend) = &mut key.blend {
+            blend.constant_bits = [0; 4];
+        }
+        key
+    }
+
+    /// The dynamic state to record with the pipeline.
+    pub fn dynamic(&self) -> DynamicState {
+        let max_reference = (1 << conv::STENCIL_BITS) - 1;
+        let (front, back) = (&self.stencil.front, &self.stencil.back);
+        DynamicState {
+            line_width: self.line_width,
+            stencil_reference: [
+                front.reference.min(max_reference),
+                back.reference.min(max_reference),
+            ],
+            stencil_compare_mask: [front.value_mask, back.value_mask],
+            stencil_write_mask: [front.write_mask, back.write_mask],
+            blend_constants: self.blend.map_or([0; 4], |b| b.constant_bits),
+        }
+    }
 }
 
 /// Counters of the cache, for tests and benchmarks.
@@ -311,6 +370,22 @@ impl PipelineCache {
                 "different polygon modes per face, edge flags, or polygon-mode lines on quads and polygons",
             ));
         }
+        if let (Some(_), Some((format, _))) = (desc.blend, desc.targets.color) {
+            if !self
+                .device
+                .format_supports(format, vk::FormatFeatureFlags::COLOR_ATTACHMENT_BLEND)
+            {
+                return Err(self
+                    .device
+                    .unsupported(format!("blending into {format:?}"), "blend"));
+            }
+        }
+        if desc.line_rasterization == LineRasterization::Bresenham && !features.bresenham_lines {
+            return Err(self.device.unsupported(
+                "VK_EXT_line_rasterization (bresenhamLines)",
+                "GL's aliased line rule",
+            ));
+        }
         if desc.provoking_last && !features.provoking_vertex_last {
             return Err(self.device.unsupported(
                 "VK_EXT_provoking_vertex (provokingVertexLast)",
@@ -328,13 +403,15 @@ impl PipelineCache {
 
     /// The pipeline for `desc`, created on first use.
     pub fn get(&mut self, desc: &PipelineDesc) -> Result<vk::Pipeline> {
-        if let Some(&pipeline) = self.pipelines.get(desc) {
+        // Dynamic values are checked on every lookup: they are not part of the key.
+        self.check(desc)?;
+        let key = desc.baked();
+        if let Some(&pipeline) = self.pipelines.get(&key) {
             self.stats.hits += 1;
             return Ok(pipeline);
         }
-        self.check(desc)?;
-        let pipeline = self.create(desc)?;
-        self.pipelines.insert(*desc, pipeline);
+        let pipeline = self.create(&key)?;
+        self.pipelines.insert(key, pipeline);
         self.stats.created += 1;
         Ok(pipeline)
     }
@@ -408,6 +485,11 @@ impl PipelineCache {
         if desc.provoking_last {
             rasterization = rasterization.push_next(&mut provoking);
         }
+        let mut line_state = vk::PipelineRasterizationLineStateCreateInfoEXT::default()
+            .line_rasterization_mode(vk::LineRasterizationModeEXT::BRESENHAM);
+        if desc.line_rasterization == LineRasterization::Bresenham {
+            rasterization = rasterization.push_next(&mut line_state);
+        }
         let multisample = vk::PipelineMultisampleStateCreateInfo::default()
             .rasterization_samples(vk::SampleCountFlags::TYPE_1);
         let depth_stencil = vk::PipelineDepthStencilStateCreateInfo::default()
@@ -442,8 +524,7 @@ impl PipelineCache {
         let color_blend = vk::PipelineColorBlendStateCreateInfo::default()
             .attachments(&attachments)
             .blend_constants(blend_constants);
-        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
-        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&DYNAMIC_STATES);
         let mut info = vk::GraphicsPipelineCreateInfo::default()
             .stages(&stages)
             .vertex_input_state(&vertex_input)

@@ -171,8 +171,9 @@ pub struct Framebuffer {
 }
 
 impl Framebuffer {
-    /// Creates a framebuffer for `render_pass` over `views` (in attachment order).
-    pub fn new(
+    /// Creates a framebuffer for `render_pass` over `views` (in attachment order). Crate-only:
+    /// the views must be live attachments of this size and formats, which `Target` ensures.
+    pub(crate) fn new(
         device: &Arc<Device>,
         render_pass: &RenderPass,
         views: &[vk::ImageView],

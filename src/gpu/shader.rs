@@ -20,12 +20,14 @@ pub struct ShaderModule {
 }
 
 impl ShaderModule {
-    /// Creates a module from SPIR-V bytes.
-    pub fn new(device: &Arc<Device>, name: &str, bytes: &[u8]) -> Result<Self> {
+    /// Creates a module from SPIR-V bytes. Crate-only: callers pass SPIR-V compiled by
+    /// `build.rs`, which is what makes the module valid.
+    pub(crate) fn new(device: &Arc<Device>, name: &str, bytes: &[u8]) -> Result<Self> {
         let words = ash::util::read_spv(&mut std::io::Cursor::new(bytes))
             .map_err(|e| Error::Usage(format!("shader {name} is not valid SPIR-V: {e}")))?;
         let info = vk::ShaderModuleCreateInfo::default().code(&words);
-        // SAFETY: `words` is SPIR-V produced by shaderc for Vulkan 1.1.
+        // SAFETY: `words` is SPIR-V that build.rs compiled with shaderc for Vulkan 1.1 (the only
+        // callers pass `spirv::*` constants).
         let raw = unsafe { device.handle().create_shader_module(&info, None) }
             .vk("vkCreateShaderModule")?;
         device.set_name(raw, name);

@@ -12,37 +12,58 @@ use super::error::{Error, Result};
 use super::image::Image;
 
 /// Every way a buffer filled by a transfer is used later (read, or overwritten by another
-/// transfer); the destination scope of the upload barrier and the source scope of the one
-/// before the next upload.
-fn buffer_read_scope() -> (vk::PipelineStageFlags, vk::AccessFlags) {
-    (
-        vk::PipelineStageFlags::VERTEX_INPUT
-            | vk::PipelineStageFlags::DRAW_INDIRECT
-            | vk::PipelineStageFlags::VERTEX_SHADER
-            | vk::PipelineStageFlags::FRAGMENT_SHADER
-            | vk::PipelineStageFlags::TRANSFER,
-        vk::AccessFlags::VERTEX_ATTRIBUTE_READ
-            | vk::AccessFlags::INDEX_READ
-            | vk::AccessFlags::INDIRECT_COMMAND_READ
-            | vk::AccessFlags::UNIFORM_READ
-            | vk::AccessFlags::SHADER_READ
-            | vk::AccessFlags::TRANSFER_READ
-            | vk::AccessFlags::TRANSFER_WRITE,
-    )
+/// transfer): the destination scope of the barrier after an upload, and the source scope of
+/// the barrier before the next one. The geometry stage is included only where the device has
+/// geometry shaders (naming it otherwise is invalid).
+fn buffer_use_scope(geometry_shader: bool) -> (vk::PipelineStageFlags, vk::AccessFlags) {
+    let mut stages = vk::PipelineStageFlags::VERTEX_INPUT
+        | vk::PipelineStageFlags::DRAW_INDIRECT
+        | vk::PipelineStageFlags::VERTEX_SHADER
+        | vk::PipelineStageFlags::FRAGMENT_SHADER
+        | vk::PipelineStageFlags::TRANSFER;
+    if geometry_shader {
+        stages |= vk::PipelineStageFlags::GEOMETRY_SHADER;
+    }
+    let access = vk::AccessFlags::VERTEX_ATTRIBUTE_READ
+        | vk::AccessFlags::INDEX_READ
+        | vk::AccessFlags::INDIRECT_COMMAND_READ
+        | vk::AccessFlags::UNIFORM_READ
+        | vk::AccessFlags::SHADER_READ
+        | vk::AccessFlags::SHADER_WRITE
+        | vk::AccessFlags::TRANSFER_READ
+        | vk::AccessFlags::TRANSFER_WRITE;
+    (stages, access)
 }
 
-/// Records the upload of `data` to `dst` at `offset` through a staging buffer: copy, then a
-/// barrier making the transfer write visible to every later read. Must be recorded outside a
-/// render pass; the staging buffer lives until the submission completes.
+fn same_device(commands: &Commands, device: &Arc<super::Device>, what: &str) -> Result<()> {
+    if Arc::ptr_eq(commands.device(), device) {
+        Ok(())
+    } else {
+        Err(Error::Usage(format!(
+            "{what} belongs to another device than these commands"
+        )))
+    }
+}
+
+/// Records the upload of `data` to `dst` at `offset` through a staging buffer (the upload
+/// path of device-local buffers): a barrier after every earlier use of the range (write after
+/// read, write after write), the copy, and a barrier making the write visible to every later
+/// use. Must be recorded outside a render pass. `dst` and the staging buffer are kept alive
+/// until the submission completes.
 pub fn upload_to_buffer(
     commands: &mut Commands,
-    dst: &Buffer,
+    dst: &Arc<Buffer>,
     offset: u64,
     data: &[u8],
 ) -> Result<()> {
     if data.is_empty() {
         return Ok(());
     }
+    same_device(
+        commands,
+        dst.device(),
+        &format!("buffer {:?}", dst.desc().name),
+    )?;
     let end = offset.checked_add(data.len() as u64);
     if end.is_none_or(|end| end > dst.size()) {
         return Err(Error::OutOfRange {
@@ -61,6 +82,34 @@ pub fn upload_to_buffer(
     )?;
     staging.write(0, data)?;
     let cmd = commands.cmd()?;
+    let (use_stages, use_access) = buffer_use_scope(device.features().geometry_shader);
+    let range_barrier = |src: vk::AccessFlags, dst_access: vk::AccessFlags| {
+        vk::BufferMemoryBarrier::default()
+            .src_access_mask(src)
+            .dst_access_mask(dst_access)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .buffer(dst.raw())
+            .offset(offset)
+            .size(data.len() as u64)
+    };
+    let before = range_barrier(
+        vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE,
+        vk::AccessFlags::TRANSFER_WRITE,
+    );
+    // SAFETY: `cmd` records outside a render pass; the barrier names a live buffer of this
+    // device; every stage named is supported (geometry only with the feature).
+    unsafe {
+        device.handle().cmd_pipeline_barrier(
+            cmd,
+            use_stages,
+            vk::PipelineStageFlags::TRANSFER,
+            vk::DependencyFlags::empty(),
+            &[],
+            std::slice::from_ref(&before),
+            &[],
+        )
+    };
     let region = vk::BufferCopy {
         src_offset: 0,
         dst_offset: offset,
@@ -72,34 +121,32 @@ pub fn upload_to_buffer(
             .handle()
             .cmd_copy_buffer(cmd, staging.raw(), dst.raw(), &[region])
     };
-    let (dst_stage, dst_access) = buffer_read_scope();
-    let barrier = vk::BufferMemoryBarrier::default()
-        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-        .dst_access_mask(dst_access)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .buffer(dst.raw())
-        .offset(offset)
-        .size(data.len() as u64);
-    // SAFETY: as above.
+    let after = range_barrier(vk::AccessFlags::TRANSFER_WRITE, use_access);
+    // SAFETY: as for the first barrier.
     unsafe {
         device.handle().cmd_pipeline_barrier(
             cmd,
             vk::PipelineStageFlags::TRANSFER,
-            dst_stage,
+            use_stages,
             vk::DependencyFlags::empty(),
             &[],
-            std::slice::from_ref(&barrier),
+            std::slice::from_ref(&after),
             &[],
         )
     };
-    commands.keep_alive(staging)
+    commands.keep_alive(staging)?;
+    commands.keep_alive(Arc::clone(dst))
 }
 
 /// Copies all of `src` into host memory through a readback buffer. Submits and waits. The
 /// barrier before the copy orders every earlier write of the buffer (transfer or shader)
 /// before it.
 pub fn read_buffer(commands: &mut Commands, src: &Buffer) -> Result<Vec<u8>> {
+    same_device(
+        commands,
+        src.device(),
+        &format!("buffer {:?}", src.desc().name),
+    )?;
     let device = Arc::clone(commands.device());
     let staging = Buffer::new(
         &device,
@@ -176,6 +223,11 @@ pub fn read_image(
     image: &Image,
     aspect: vk::ImageAspectFlags,
 ) -> Result<Vec<u8>> {
+    same_device(
+        commands,
+        image.device(),
+        &format!("image {:?}", image.desc().name),
+    )?;
     let desc = image.desc();
     if !image.aspect().contains(aspect) || aspect.as_raw().count_ones() != 1 {
         return Err(Error::Usage(format!(

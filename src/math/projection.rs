@@ -47,10 +47,11 @@ pub fn look_at(eye: Vec3, center: Vec3, up: Vec3) -> Mat4 {
 /// GL: glViewport(x, y, width, height) in GL window coordinates (origin bottom-left) → the
 /// Vulkan viewport rectangle (origin top-left) of a framebuffer `framebuffer_height` tall.
 pub fn viewport_to_vulkan(gl: [i32; 4], framebuffer_height: u32) -> [f32; 4] {
-    let [x, y, w, h] = gl;
+    let [x, y, w, h] = gl.map(i64::from);
+    // i64: y + h may overflow i32 for extreme (but valid) GL viewports.
     [
         x as f32,
-        framebuffer_height as f32 - (y + h) as f32,
+        (i64::from(framebuffer_height) - (y + h)) as f32,
         w as f32,
         h as f32,
     ]

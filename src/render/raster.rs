@@ -205,6 +205,8 @@ pub fn plan_with_edge_flags(
             || (non_fill && hides_edges && primitive.honours_edge_flags())
             // Native wide lines need wideLines; the shader's lines are rectangles of any width.
             || (draws_lines && state.line_width != 1.0 && !features.wide_lines)
+            // Portability devices may not rasterize polygons as points.
+            || (visible.contains(&PolygonMode::Point) && !features.point_polygons)
             || (non_fill && !features.fill_mode_non_solid)
             || (non_fill && overrides.force_polygon_mode_shader)
             // Whether native point mode honours the point size differs between devices
@@ -226,8 +228,10 @@ pub fn plan_with_edge_flags(
                 },
                 state.front_face == FrontFace::Ccw,
             );
-            // The shader decides facing itself and emits only triangles.
+            // The shader decides facing itself and emits only triangles, counter-clockwise
+            // exactly for front-facing polygons.
             pipeline.cull_face = CullFace::None;
+            pipeline.front_face = FrontFace::Ccw;
             pipeline.polygon_mode = PolygonMode::Fill;
         } else {
             pipeline.cull_face = state.cull_face;

@@ -11,7 +11,7 @@ use super::stream::StreamArena;
 use super::target::{Target, TargetDesc};
 use crate::geometry::primitive::{self, Primitive};
 use crate::gpu::command::{Commands, Serial};
-use crate::gpu::pipeline::{CacheStats, PipelineCache};
+use crate::gpu::pipeline::{CacheStats, DynamicState, LineRasterization, PipelineCache};
 use crate::gpu::render_pass::Load;
 use crate::gpu::shader::PushConstants;
 use crate::gpu::state::{PolygonMode, Topology};
@@ -200,7 +200,14 @@ impl Renderer {
             },
             vk::ClearValue {
                 depth_stencil: vk::ClearDepthStencilValue {
-                    depth: clear.depth.unwrap_or(1.0),
+                    // GL clamps glClearDepth to [0, 1]; NaN clears to the far plane.
+                    depth: clear.depth.map_or(1.0, |d| {
+                        if d.is_nan() {
+                            1.0
+                        } else {
+                            d.clamp(0.0, 1.0)
+                        }
+                    }),
                     stencil: clear.stencil.unwrap_or(0),
                 },
             },
@@ -233,6 +240,7 @@ impl Renderer {
             last_viewport: None,
             last_scissor: None,
             last_push: None,
+            last_dynamic: None,
         })
     }
 
@@ -317,6 +325,26 @@ pub struct Pass<'r> {
     last_viewport: Option<[f32; 6]>,
     last_scissor: Option<[i32; 4]>,
     last_push: Option<PushConstants>,
+    last_dynamic: Option<DynamicState>,
+}
+
+/// Records the dynamic part of a pipeline description (every pipeline of the cache declares
+/// these states dynamic, so the values stay valid across pipeline binds in the pass).
+fn record_dynamic_state(vkd: &ash::Device, cmd: vk::CommandBuffer, dynamic: &DynamicState) {
+    let faces = [vk::StencilFaceFlags::FRONT, vk::StencilFaceFlags::BACK];
+    // SAFETY: `cmd` is recording; LINE_WIDTH is dynamic in every pipeline and the width was
+    // checked against wideLines and lineWidthRange by the pipeline cache.
+    unsafe { vkd.cmd_set_line_width(cmd, dynamic.line_width.get()) };
+    for (i, face) in faces.into_iter().enumerate() {
+        // SAFETY: the stencil states are dynamic in every pipeline; any u32 is a valid value.
+        unsafe { vkd.cmd_set_stencil_reference(cmd, face, dynamic.stencil_reference[i]) };
+        // SAFETY: as above.
+        unsafe { vkd.cmd_set_stencil_compare_mask(cmd, face, dynamic.stencil_compare_mask[i]) };
+        // SAFETY: as above.
+        unsafe { vkd.cmd_set_stencil_write_mask(cmd, face, dynamic.stencil_write_mask[i]) };
+    }
+    // SAFETY: BLEND_CONSTANTS is dynamic in every pipeline.
+    unsafe { vkd.cmd_set_blend_constants(cmd, &dynamic.blend_constants.map(f32::from_bits)) };
 }
 
 fn check_state(state: &RasterState) -> Result<()> {
@@ -395,6 +423,19 @@ impl Pass<'_> {
             renderer.skipped_draws += 1;
             return Ok(());
         };
+        let width = self.target.width();
+        let height = self.target.height();
+        let gl_viewport = state
+            .viewport
+            .unwrap_or([0, 0, width as i32, height as i32]);
+        let Some(vulkan_viewport) = clamp_viewport(
+            viewport_to_vulkan(gl_viewport, height),
+            &renderer.device.info().limits,
+        ) else {
+            // A zero-sized viewport (GL: glViewport(x, y, 0, h)) rasterizes nothing.
+            renderer.skipped_draws += 1;
+            return Ok(());
+        };
         let n = draw.vertices.len();
         let flat = state.shade_model == crate::gpu::state::ShadeModel::Flat;
         // Geometry for the chosen path: (topology, vertices to stream, optional indices).
@@ -462,6 +503,13 @@ impl Pass<'_> {
                 }
             };
         let vertices: &[ColorVertex] = expanded.as_deref().unwrap_or(draw.vertices);
+        let (topology, indices) = if topology == Topology::TriangleFan && !features.triangle_fans {
+            // Portability devices may lack fans: the same triangles, provoking vertex kept.
+            let fan = indices.unwrap_or_else(|| (0..vertices.len() as u32).collect());
+            (Topology::TriangleList, Some(primitive::fan_to_list(&fan)))
+        } else {
+            (topology, indices)
+        };
         if vertices.is_empty() {
             renderer.skipped_draws += 1;
             return Ok(());
@@ -471,8 +519,11 @@ impl Pass<'_> {
             || (topology.is_triangles() && plan.pipeline.polygon_mode == PolygonMode::Line);
         if !rasterizes_lines {
             // The width is meaningless there (the polygon-mode shader gets it as a push
-            // constant); 1.0 keeps such pipelines valid without wideLines and shared.
+            // constant); 1.0 keeps such draws valid without wideLines.
             plan.pipeline.line_width = crate::gpu::state::F32Bits::new(1.0);
+        } else if features.bresenham_lines {
+            // GL's aliased lines follow the diamond-exit rule, which is Vulkan's Bresenham mode.
+            plan.pipeline.line_rasterization = LineRasterization::Bresenham;
         }
 
         let native_points = topology == Topology::PointList
@@ -513,12 +564,7 @@ impl Pass<'_> {
             None => None,
         };
 
-        let width = self.target.width();
-        let height = self.target.height();
-        let gl_viewport = state
-            .viewport
-            .unwrap_or([0, 0, width as i32, height as i32]);
-        let [vx, vy, vw, vh] = viewport_to_vulkan(gl_viewport, height);
+        let [vx, vy, vw, vh] = vulkan_viewport;
         let viewport = vk::Viewport {
             x: vx,
             y: vy,
@@ -543,6 +589,11 @@ impl Pass<'_> {
             // SAFETY: `cmd` is inside a render pass compatible with the pipeline's.
             unsafe { vkd.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline) };
             self.bound_pipeline = pipeline;
+        }
+        let dynamic = plan.pipeline.dynamic();
+        if self.last_dynamic != Some(dynamic) {
+            record_dynamic_state(vkd, cmd, &dynamic);
+            self.last_dynamic = Some(dynamic);
         }
         // Dynamic state and push constants persist across binds of pipelines that all declare
         // them (every pipeline of the cache shares the layout and dynamic states), so only
@@ -624,6 +675,25 @@ impl Drop for Pass<'_> {
     fn drop(&mut self) {
         self.end_render_pass();
     }
+}
+
+/// Brings a Vulkan viewport rectangle inside the device's limits: GL clamps the size to
+/// GL_MAX_VIEWPORT_DIMS; the origin is kept within viewportBoundsRange (GL leaves such extreme
+/// origins implementation-defined). `None` when the viewport has no area.
+pub fn clamp_viewport(viewport: [f32; 4], limits: &crate::gpu::Limits) -> Option<[f32; 4]> {
+    let [x, y, w, h] = viewport;
+    let w = w.min(limits.max_viewport_dimensions[0] as f32);
+    let h = h.min(limits.max_viewport_dimensions[1] as f32);
+    if w <= 0.0 || h <= 0.0 {
+        return None;
+    }
+    let [lo, hi] = limits.viewport_bounds_range;
+    Some([
+        x.clamp(lo, (hi - w).max(lo)),
+        y.clamp(lo, (hi - h).max(lo)),
+        w,
+        h,
+    ])
 }
 
 /// GL scissor box (origin bottom-left) → Vulkan scissor (origin top-left), clipped to the

@@ -106,6 +106,14 @@ impl Target {
                 "{color_format:?} is not a colour format"
             )));
         }
+        // The fragment shaders write floating-point colour; integer formats would need
+        // integer outputs.
+        let name = format!("{color_format:?}");
+        if name.contains("UINT") || name.contains("SINT") {
+            return Err(Error::Usage(format!(
+                "{color_format:?} is an integer format; colour targets must be normalised or float"
+            )));
+        }
         require_format(
             device,
             color_format,
