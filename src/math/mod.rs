@@ -2,5 +2,7 @@
 //! clip space to Vulkan's.
 
 pub mod projection;
+pub mod stack;
 
 pub use projection::{frustum, gl_to_vulkan_clip, look_at, ortho, perspective, viewport_to_vulkan};
+pub use stack::{MatrixStack, StackError};

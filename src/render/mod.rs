@@ -1,10 +1,14 @@
 //! GL techniques built on `gpu`: targets, the GL draw model and its state.
 
+pub mod assemble;
+pub mod pass;
 pub mod raster;
 pub mod renderer;
 pub mod stream;
 pub mod target;
 
+pub use assemble::Elements;
+pub use pass::{Draw, Pass, SubDraw};
 pub use raster::{FacePolygonModes, PathOverrides, RasterState};
-pub use renderer::{Clear, Draw, Pass, RenderStats, Renderer, RendererOptions};
+pub use renderer::{Clear, RenderStats, Renderer, RendererOptions};
 pub use target::{Target, TargetDesc};

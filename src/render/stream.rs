@@ -86,7 +86,8 @@ impl StreamArena {
                                 format!("stream chunk {}", self.chunks.len()),
                                 capacity,
                                 vk::BufferUsageFlags::VERTEX_BUFFER
-                                    | vk::BufferUsageFlags::INDEX_BUFFER,
+                                    | vk::BufferUsageFlags::INDEX_BUFFER
+                                    | vk::BufferUsageFlags::INDIRECT_BUFFER,
                             ),
                         )?;
                         self.chunks.push(Chunk {

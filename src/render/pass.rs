@@ -1,0 +1,657 @@
+//! A render pass being recorded, and GL draws recorded into it: glBegin/glEnd-style vertex
+//! lists (`draw`), element-indexed draws (`draw_elements`, glDrawElements and
+//! glDrawRangeElements) and multi-draws (glMultiDrawArrays/Elements) through indirect draws.
+
+use ash::vk;
+use glam::Mat4;
+
+use super::assemble::{self, Assembled, AssemblyCaps, AssemblyInput, Elements};
+use super::raster::{self, RasterState};
+use super::renderer::Renderer;
+use super::target::Target;
+use crate::geometry::Primitive;
+use crate::gpu::pipeline::{DynamicState, LineRasterization};
+use crate::gpu::shader::PushConstants;
+use crate::gpu::state::{PolygonMode, ShadeModel, Topology};
+use crate::gpu::vertex::ColorVertex;
+use crate::gpu::{Error, Result};
+use crate::math::projection::{gl_to_vulkan_clip, viewport_to_vulkan};
+
+/// One GL draw: glBegin(primitive) … glEnd with the current matrices and state.
+#[derive(Clone, Copy, Debug)]
+pub struct Draw<'a> {
+    /// GL primitive type.
+    pub primitive: Primitive,
+    /// Vertices in GL order (or the vertex array an element draw indexes).
+    pub vertices: &'a [ColorVertex],
+    /// GL: glEdgeFlag per vertex; `None` is all true.
+    pub edge_flags: Option<&'a [bool]>,
+    /// GL_MODELVIEW.
+    pub modelview: Mat4,
+    /// GL_PROJECTION (GL convention).
+    pub projection: Mat4,
+    /// Fixed-function state.
+    pub state: &'a RasterState,
+}
+
+/// One sub-draw of a multi-draw.
+#[derive(Clone, Copy, Debug)]
+pub enum SubDraw<'e> {
+    /// glMultiDrawArrays' (first, count).
+    Range {
+        /// First vertex.
+        first: u32,
+        /// Vertex count.
+        count: u32,
+    },
+    /// glMultiDrawElements' index list.
+    Elements(Elements<'e>),
+}
+
+/// A render pass being recorded. Ends the Vulkan render pass when dropped or on [`Pass::end`].
+pub struct Pass<'r> {
+    pub(crate) renderer: &'r mut Renderer,
+    pub(crate) target: Target,
+    pub(crate) cmd: vk::CommandBuffer,
+    pub(crate) ended: bool,
+    bound_pipeline: vk::Pipeline,
+    last_viewport: Option<[f32; 6]>,
+    last_scissor: Option<[i32; 4]>,
+    last_push: Option<PushConstants>,
+    last_dynamic: Option<DynamicState>,
+}
+
+/// VkDrawIndexedIndirectCommand, byte for byte, as a plain-old-data value to stream.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct IndexedIndirect {
+    index_count: u32,
+    instance_count: u32,
+    first_index: u32,
+    vertex_offset: i32,
+    first_instance: u32,
+}
+
+const _: () = assert!(
+    std::mem::size_of::<IndexedIndirect>() == std::mem::size_of::<vk::DrawIndexedIndirectCommand>()
+);
+
+/// A draw ready to record: pipeline, per-draw state and its geometry.
+struct Prepared<'a> {
+    pipeline: vk::Pipeline,
+    dynamic: DynamicState,
+    viewport: vk::Viewport,
+    scissor: vk::Rect2D,
+    push: PushConstants,
+    geometry: Assembled<'a>,
+}
+
+/// Records the dynamic part of a pipeline description (every pipeline of the cache declares
+/// these states dynamic, so the values stay valid across pipeline binds in the pass).
+fn record_dynamic_state(vkd: &ash::Device, cmd: vk::CommandBuffer, dynamic: &DynamicState) {
+    let faces = [vk::StencilFaceFlags::FRONT, vk::StencilFaceFlags::BACK];
+    // SAFETY: `cmd` is recording; LINE_WIDTH is dynamic in every pipeline and the width was
+    // checked against wideLines and lineWidthRange by the pipeline cache.
+    unsafe { vkd.cmd_set_line_width(cmd, dynamic.line_width.get()) };
+    for (i, face) in faces.into_iter().enumerate() {
+        // SAFETY: the stencil states are dynamic in every pipeline; any u32 is a valid value.
+        unsafe { vkd.cmd_set_stencil_reference(cmd, face, dynamic.stencil_reference[i]) };
+        // SAFETY: as above.
+        unsafe { vkd.cmd_set_stencil_compare_mask(cmd, face, dynamic.stencil_compare_mask[i]) };
+        // SAFETY: as above.
+        unsafe { vkd.cmd_set_stencil_write_mask(cmd, face, dynamic.stencil_write_mask[i]) };
+    }
+    // SAFETY: BLEND_CONSTANTS is dynamic in every pipeline.
+    unsafe { vkd.cmd_set_blend_constants(cmd, &dynamic.blend_constants.map(f32::from_bits)) };
+}
+
+fn check_state(state: &RasterState) -> Result<()> {
+    let out_of_range = |what: &str, value: String, expected: &str| Error::OutOfRange {
+        what: what.into(),
+        value,
+        expected: expected.into(),
+    };
+    for (i, &d) in state.depth_range.iter().enumerate() {
+        if !(0.0..=1.0).contains(&d) {
+            return Err(out_of_range(
+                &format!("depth_range[{i}]"),
+                d.to_string(),
+                "a value in [0, 1]",
+            ));
+        }
+    }
+    if !(state.point_size.is_finite() && state.point_size > 0.0) {
+        return Err(out_of_range(
+            "point_size",
+            state.point_size.to_string(),
+            "a finite size greater than 0",
+        ));
+    }
+    if !(state.line_width.is_finite() && state.line_width > 0.0) {
+        return Err(out_of_range(
+            "line_width",
+            state.line_width.to_string(),
+            "a finite width greater than 0",
+        ));
+    }
+    for (name, rect) in [("scissor", state.scissor), ("viewport", state.viewport)] {
+        if let Some([_, _, w, h]) = rect {
+            if w < 0 || h < 0 {
+                return Err(out_of_range(
+                    name,
+                    format!("{rect:?}"),
+                    "a width and height of at least 0",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+impl<'r> Pass<'r> {
+    pub(crate) fn new(renderer: &'r mut Renderer, target: Target, cmd: vk::CommandBuffer) -> Self {
+        Self {
+            renderer,
+            target,
+            cmd,
+            ended: false,
+            bound_pipeline: vk::Pipeline::null(),
+            last_viewport: None,
+            last_scissor: None,
+            last_push: None,
+            last_dynamic: None,
+        }
+    }
+
+    /// The target being rendered.
+    pub fn target(&self) -> &Target {
+        &self.target
+    }
+
+    /// The renderer the pass records into.
+    pub fn renderer(&self) -> &Renderer {
+        self.renderer
+    }
+
+    /// Records one GL draw of `draw.vertices` in order (glBegin/glEnd, glDrawArrays).
+    pub fn draw(&mut self, draw: &Draw<'_>) -> Result<()> {
+        self.draw_indexed(draw, None, None)
+    }
+
+    /// Records glDrawElements: the primitive is assembled from `elements`, which index
+    /// `draw.vertices`. Only the referenced vertex range is streamed; 8-bit indices are widened
+    /// to 16 bits on devices without VK_EXT_index_type_uint8.
+    pub fn draw_elements(&mut self, draw: &Draw<'_>, elements: Elements<'_>) -> Result<()> {
+        self.draw_indexed(draw, Some(elements), None)
+    }
+
+    /// Records glDrawRangeElements: like [`Pass::draw_elements`], with every element promised
+    /// (and checked) to lie in `start..=end`, the range that is streamed.
+    pub fn draw_range_elements(
+        &mut self,
+        draw: &Draw<'_>,
+        start: u32,
+        end: u32,
+        elements: Elements<'_>,
+    ) -> Result<()> {
+        if start > end {
+            return Err(Error::OutOfRange {
+                what: "draw_range_elements range".into(),
+                value: format!("{start}..={end}"),
+                expected: "start <= end".into(),
+            });
+        }
+        self.draw_indexed(draw, Some(elements), Some((start, end)))
+    }
+
+    fn draw_indexed(
+        &mut self,
+        draw: &Draw<'_>,
+        elements: Option<Elements<'_>>,
+        range: Option<(u32, u32)>,
+    ) -> Result<()> {
+        let Some(prepared) = self.prepare(draw, elements, range)? else {
+            self.renderer.skipped_draws += 1;
+            return Ok(());
+        };
+        self.bind_state(&prepared);
+        let vertex = self.stream(bytemuck::cast_slice(&prepared.geometry.vertices))?;
+        let vkd = self.renderer.device.handle();
+        // SAFETY: the stream chunk stays alive and unmodified until this submission completes.
+        unsafe { vkd.cmd_bind_vertex_buffers(self.cmd, 0, &[vertex.buffer], &[vertex.offset]) };
+        match &prepared.geometry.indices {
+            Some(indices) => {
+                let slice = self.stream(indices.bytes())?;
+                let vkd = self.renderer.device.handle();
+                // SAFETY: as above; offsets are 16-byte aligned (a multiple of every index
+                // size) and the index type is supported (UINT8 only with its extension).
+                unsafe {
+                    vkd.cmd_bind_index_buffer(
+                        self.cmd,
+                        slice.buffer,
+                        slice.offset,
+                        indices.index_type(),
+                    )
+                };
+                // SAFETY: every index plus vertexOffset addresses a streamed vertex (checked by
+                // `assemble`).
+                unsafe {
+                    vkd.cmd_draw_indexed(
+                        self.cmd,
+                        indices.count() as u32,
+                        1,
+                        0,
+                        prepared.geometry.vertex_offset,
+                        0,
+                    )
+                };
+            }
+            None => {
+                // SAFETY: the vertex buffer holds this many vertices.
+                unsafe { vkd.cmd_draw(self.cmd, prepared.geometry.vertices.len() as u32, 1, 0, 0) };
+            }
+        }
+        self.renderer.draws += 1;
+        Ok(())
+    }
+
+    /// Records glMultiDrawArrays / glMultiDrawElements: the sub-draws of `draw.vertices`, in
+    /// order, as one indirect draw where the device has `multiDrawIndirect` and the draws take
+    /// the native path, else as a loop of draws. Either way the image is that of the loop.
+    pub fn multi_draw(&mut self, draw: &Draw<'_>, sub_draws: &[SubDraw<'_>]) -> Result<()> {
+        let n = draw.vertices.len();
+        for (i, sub) in sub_draws.iter().enumerate() {
+            if let SubDraw::Range { first, count } = *sub {
+                if first as usize + count as usize > n {
+                    return Err(Error::OutOfRange {
+                        what: format!("sub-draw {i}"),
+                        value: format!("first {first}, count {count}"),
+                        expected: format!("a range inside the {n} vertices"),
+                    });
+                }
+            }
+        }
+        let features = *self.renderer.device.features();
+        let plan = self.plan(draw, false)?;
+        let native = plan.is_some_and(|p| p.path == raster::GeometryPath::Native);
+        if !(features.multi_draw_indirect && native) || sub_draws.len() < 2 {
+            return self.multi_draw_loop(draw, sub_draws);
+        }
+        // Assemble each sub-draw as an indexed draw over the whole vertex array, then record
+        // them as one vkCmdDrawIndexedIndirect over a shared index stream.
+        let mut index_data: Vec<u32> = Vec::new();
+        let mut commands: Vec<IndexedIndirect> = Vec::new();
+        let mut prepared_first = None;
+        for sub in sub_draws {
+            let owned: Vec<u32>;
+            let elements = match *sub {
+                SubDraw::Range { first, count } => {
+                    owned = (first..first + count).collect();
+                    Elements::U32(&owned)
+                }
+                SubDraw::Elements(e) => e,
+            };
+            let Some(prepared) =
+                self.prepare(draw, Some(elements), Some((0, n.saturating_sub(1) as u32)))?
+            else {
+                continue;
+            };
+            let Some(indices) = &prepared.geometry.indices else {
+                continue;
+            };
+            commands.push(IndexedIndirect {
+                index_count: indices.count() as u32,
+                instance_count: 1,
+                first_index: index_data.len() as u32,
+                vertex_offset: 0,
+                first_instance: 0,
+            });
+            index_data.extend(indices.to_u32_vec());
+            if prepared_first.is_none() {
+                prepared_first = Some((
+                    prepared.pipeline,
+                    prepared.dynamic,
+                    prepared.viewport,
+                    prepared.scissor,
+                    prepared.push,
+                    prepared.geometry.topology,
+                ));
+            }
+        }
+        let Some((pipeline, dynamic, viewport, scissor, push, _)) = prepared_first else {
+            self.renderer.skipped_draws += 1;
+            return Ok(());
+        };
+        let placeholder = Prepared {
+            pipeline,
+            dynamic,
+            viewport,
+            scissor,
+            push,
+            geometry: Assembled {
+                topology: Topology::TriangleList,
+                vertices: std::borrow::Cow::Borrowed(&[]),
+                vertex_offset: 0,
+                indices: None,
+            },
+        };
+        self.bind_state(&placeholder);
+        let vertex = self.stream(bytemuck::cast_slice(draw.vertices))?;
+        let index = self.stream(bytemuck::cast_slice(&index_data))?;
+        let max_count = self
+            .renderer
+            .device
+            .info()
+            .limits
+            .max_draw_indirect_count
+            .max(1) as usize;
+        let stride = std::mem::size_of::<IndexedIndirect>() as u32;
+        let vkd = self.renderer.device.handle();
+        // SAFETY: stream chunks stay alive and unmodified until this submission completes.
+        unsafe { vkd.cmd_bind_vertex_buffers(self.cmd, 0, &[vertex.buffer], &[vertex.offset]) };
+        // SAFETY: as above; 16-byte aligned u32 indices.
+        unsafe {
+            vkd.cmd_bind_index_buffer(self.cmd, index.buffer, index.offset, vk::IndexType::UINT32)
+        };
+        for chunk in commands.chunks(max_count) {
+            let indirect = self.stream(bytemuck::cast_slice(chunk))?;
+            let vkd = self.renderer.device.handle();
+            // SAFETY: `multiDrawIndirect` is enabled, drawCount <= maxDrawIndirectCount, the
+            // stride is the command size and the offset a multiple of 4; every command's
+            // indices lie in the bound index stream and address streamed vertices.
+            unsafe {
+                vkd.cmd_draw_indexed_indirect(
+                    self.cmd,
+                    indirect.buffer,
+                    indirect.offset,
+                    chunk.len() as u32,
+                    stride,
+                )
+            };
+        }
+        self.renderer.draws += 1;
+        Ok(())
+    }
+
+    fn multi_draw_loop(&mut self, draw: &Draw<'_>, sub_draws: &[SubDraw<'_>]) -> Result<()> {
+        for sub in sub_draws {
+            match *sub {
+                SubDraw::Range { first, count } => {
+                    let range = first as usize..first as usize + count as usize;
+                    let edge_flags = draw.edge_flags.map(|f| &f[range.clone()]);
+                    self.draw(&Draw {
+                        vertices: &draw.vertices[range],
+                        edge_flags,
+                        ..*draw
+                    })?;
+                }
+                SubDraw::Elements(elements) => self.draw_elements(draw, elements)?,
+            }
+        }
+        Ok(())
+    }
+
+    fn stream(&mut self, bytes: &[u8]) -> Result<super::stream::StreamSlice> {
+        let renderer = &mut *self.renderer;
+        let serial = renderer.commands.open_serial()?;
+        let completed = renderer.commands.completed_serial();
+        renderer.stream.push(bytes, serial, completed)
+    }
+
+    fn plan(&self, draw: &Draw<'_>, hides_edges: bool) -> Result<Option<raster::DrawPlan>> {
+        check_state(draw.state)?;
+        let features = *self.renderer.device.features();
+        Ok(raster::plan_with_edge_flags(
+            draw.primitive,
+            hides_edges,
+            draw.state,
+            self.target.formats(),
+            &features,
+            self.renderer.overrides,
+        ))
+    }
+
+    /// Plans, assembles and checks one draw; `None` when GL would draw nothing.
+    fn prepare<'a>(
+        &mut self,
+        draw: &Draw<'a>,
+        elements: Option<Elements<'_>>,
+        range: Option<(u32, u32)>,
+    ) -> Result<Option<Prepared<'a>>> {
+        let state = draw.state;
+        let hides_edges = draw.edge_flags.is_some_and(|flags| flags.contains(&false));
+        let Some(mut plan) = self.plan(draw, hides_edges)? else {
+            return Ok(None);
+        };
+        let renderer = &mut *self.renderer;
+        let features = *renderer.device.features();
+        let (width, height) = (self.target.width(), self.target.height());
+        let gl_viewport = state
+            .viewport
+            .unwrap_or([0, 0, width as i32, height as i32]);
+        let Some([vx, vy, vw, vh]) =
+            clamp_viewport(gl_viewport, height, &renderer.device.info().limits)
+        else {
+            // A zero-sized viewport (GL: glViewport(x, y, 0, h)) rasterizes nothing.
+            return Ok(None);
+        };
+        let caps = AssemblyCaps {
+            triangle_fans: features.triangle_fans,
+            index_type_uint8: features.index_type_uint8,
+        };
+        let input = AssemblyInput {
+            primitive: draw.primitive,
+            vertices: draw.vertices,
+            elements,
+            range,
+            edge_flags: draw.edge_flags,
+            flat: state.shade_model == ShadeModel::Flat,
+            path: plan.path,
+        };
+        let Some(geometry) = assemble::assemble(&input, caps)? else {
+            return Ok(None);
+        };
+        let topology = geometry.topology;
+        plan.pipeline.topology = topology;
+        let rasterizes_lines = matches!(topology, Topology::LineList | Topology::LineStrip)
+            || (topology.is_triangles() && plan.pipeline.polygon_mode == PolygonMode::Line);
+        if !rasterizes_lines {
+            // The width is meaningless there (the polygon-mode shader gets it as a push
+            // constant); 1.0 keeps such draws valid without wideLines.
+            plan.pipeline.line_width = crate::gpu::state::F32Bits::new(1.0);
+        } else if features.bresenham_lines {
+            // GL's aliased lines follow the diamond-exit rule, which is Vulkan's Bresenham mode.
+            plan.pipeline.line_rasterization = LineRasterization::Bresenham;
+        }
+        let native_points = topology == Topology::PointList
+            || (topology.is_triangles() && plan.pipeline.polygon_mode == PolygonMode::Point);
+        if native_points && state.point_size != 1.0 && !plan.pipeline.program.uses_geometry_shader()
+        {
+            if !features.large_points {
+                return Err(renderer
+                    .device
+                    .unsupported("largePoints", format!("point_size = {}", state.point_size)));
+            }
+            let [lo, hi] = renderer.device.info().limits.point_size_range;
+            if state.point_size < lo || state.point_size > hi {
+                return Err(Error::OutOfRange {
+                    what: "point_size".into(),
+                    value: state.point_size.to_string(),
+                    expected: format!(
+                        "{lo}..={hi} (pointSizeRange of {})",
+                        renderer.device.info().name
+                    ),
+                });
+            }
+        }
+        let pipeline = renderer.pipelines.get(&plan.pipeline)?;
+        let viewport = vk::Viewport {
+            x: vx,
+            y: vy,
+            width: vw,
+            height: vh,
+            min_depth: state.depth_range[0],
+            max_depth: state.depth_range[1],
+        };
+        let mvp = gl_to_vulkan_clip() * draw.projection * draw.modelview;
+        Ok(Some(Prepared {
+            pipeline,
+            dynamic: plan.pipeline.dynamic(),
+            viewport,
+            scissor: scissor_rect(state.scissor, width, height),
+            push: PushConstants {
+                mvp: mvp.to_cols_array(),
+                viewport: [vx, vy, vw, vh],
+                point_size: state.point_size,
+                line_width: state.line_width,
+                face_modes: plan.face_modes,
+                reserved: 0,
+            },
+            geometry,
+        }))
+    }
+
+    /// Binds the pipeline and records the per-draw state that changed since the last draw.
+    /// Dynamic state and push constants persist across binds of pipelines that all declare
+    /// them (every pipeline of the cache shares the layout and dynamic states).
+    fn bind_state(&mut self, p: &Prepared<'_>) {
+        let vkd = self.renderer.device.handle();
+        let cmd = self.cmd;
+        if p.pipeline != self.bound_pipeline {
+            // SAFETY: `cmd` is inside a render pass compatible with the pipeline's.
+            unsafe { vkd.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, p.pipeline) };
+            self.bound_pipeline = p.pipeline;
+        }
+        if self.last_dynamic != Some(p.dynamic) {
+            record_dynamic_state(vkd, cmd, &p.dynamic);
+            self.last_dynamic = Some(p.dynamic);
+        }
+        let v = &p.viewport;
+        let viewport_key = [v.x, v.y, v.width, v.height, v.min_depth, v.max_depth];
+        if self.last_viewport != Some(viewport_key) {
+            // SAFETY: the viewport is dynamic in every pipeline of the cache and was clamped to
+            // the device's limits.
+            unsafe { vkd.cmd_set_viewport(cmd, 0, std::slice::from_ref(v)) };
+            self.last_viewport = Some(viewport_key);
+        }
+        let s = &p.scissor;
+        let scissor_key = [
+            s.offset.x,
+            s.offset.y,
+            s.extent.width as i32,
+            s.extent.height as i32,
+        ];
+        if self.last_scissor != Some(scissor_key) {
+            // SAFETY: dynamic in every pipeline; the rectangle lies inside the framebuffer.
+            unsafe { vkd.cmd_set_scissor(cmd, 0, std::slice::from_ref(s)) };
+            self.last_scissor = Some(scissor_key);
+        }
+        if self.last_push != Some(p.push) {
+            self.last_push = Some(p.push);
+            // SAFETY: the range matches the layout's push-constant range.
+            unsafe {
+                vkd.cmd_push_constants(
+                    cmd,
+                    self.renderer.pipelines.layout(),
+                    self.renderer.pipelines.push_constant_stages(),
+                    0,
+                    bytemuck::bytes_of(&p.push),
+                )
+            };
+        }
+    }
+
+    /// Ends the render pass.
+    pub fn end(mut self) -> Result<()> {
+        self.end_render_pass();
+        Ok(())
+    }
+
+    fn end_render_pass(&mut self) {
+        if !self.ended {
+            // SAFETY: the pass was begun on this command buffer and not ended yet.
+            unsafe { self.renderer.device.handle().cmd_end_render_pass(self.cmd) };
+            self.ended = true;
+        }
+    }
+}
+
+impl Drop for Pass<'_> {
+    fn drop(&mut self) {
+        self.end_render_pass();
+    }
+}
+
+/// Brings a Vulkan viewport rectangle inside the device's limits: GL clamps the size to
+/// GL_MAX_VIEWPORT_DIMS; the origin is kept within viewportBoundsRange (GL leaves such extreme
+/// origins implementation-defined). `None` when the viewport has no area.
+pub fn clamp_viewport(
+    gl: [i32; 4],
+    framebuffer_height: u32,
+    limits: &crate::gpu::Limits,
+) -> Option<[f32; 4]> {
+    // The size is clamped in GL's coordinates first, keeping GL's origin (the bottom-left
+    // corner), then the rectangle is flipped to Vulkan's top-left origin.
+    let [gx, gy, gw, gh] = gl;
+    let gw = gw.min(limits.max_viewport_dimensions[0].min(i32::MAX as u32) as i32);
+    let gh = gh.min(limits.max_viewport_dimensions[1].min(i32::MAX as u32) as i32);
+    if gw <= 0 || gh <= 0 {
+        return None;
+    }
+    let [x, y, w, h] = viewport_to_vulkan([gx, gy, gw, gh], framebuffer_height);
+    let [lo, hi] = limits.viewport_bounds_range;
+    Some([
+        x.clamp(lo, (hi - w).max(lo)),
+        y.clamp(lo, (hi - h).max(lo)),
+        w,
+        h,
+    ])
+}
+
+/// GL scissor box (origin bottom-left) → Vulkan scissor (origin top-left), clipped to the
+/// framebuffer; `None` is the whole framebuffer.
+pub fn scissor_rect(scissor: Option<[i32; 4]>, width: u32, height: u32) -> vk::Rect2D {
+    let Some([x, y, w, h]) = scissor else {
+        return vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent: vk::Extent2D { width, height },
+        };
+    };
+    let (fw, fh) = (i64::from(width), i64::from(height));
+    let x0 = i64::from(x).clamp(0, fw);
+    let x1 = (i64::from(x) + i64::from(w)).clamp(0, fw);
+    // GL rows y..y+h counted from the bottom are Vulkan rows fh-(y+h)..fh-y from the top.
+    let top = (fh - (i64::from(y) + i64::from(h))).clamp(0, fh);
+    let bottom = (fh - i64::from(y)).clamp(0, fh);
+    vk::Rect2D {
+        offset: vk::Offset2D {
+            x: x0 as i32,
+            y: top as i32,
+        },
+        extent: vk::Extent2D {
+            width: (x1 - x0).max(0) as u32,
+            height: (bottom - top).max(0) as u32,
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scissor_flips_to_a_top_left_origin_and_clips() {
+        let r = scissor_rect(Some([10, 20, 30, 40]), 100, 100);
+        assert_eq!(
+            (r.offset.x, r.offset.y, r.extent.width, r.extent.height),
+            (10, 40, 30, 40)
+        );
+        let r = scissor_rect(Some([-10, -10, 50, 50]), 100, 100);
+        assert_eq!(
+            (r.offset.x, r.offset.y, r.extent.width, r.extent.height),
+            (0, 60, 40, 40)
+        );
+        let r = scissor_rect(Some([200, 0, 10, 10]), 100, 100);
+        assert_eq!(r.extent.width, 0);
+    }
+}
