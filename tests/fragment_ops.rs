@@ -1,15 +1,18 @@
 //! Per-fragment operations against CPU oracles: depth test (every function, mask, range, off),
-//! stencil test (every function and operation, masks, depth-fail, two-sided state), blending,
-//! colour mask and scissor. Expected values come from GL's formulas evaluated on the CPU.
+//! stencil test (every function and operation, masks, depth-fail, two-sided state, also on the
+//! polygon-mode shader path), the viewport transform (sub-viewports, degenerate and oversized
+//! viewports), blending, colour mask and scissor. Expected values come from GL's formulas
+//! evaluated on the CPU by helpers in this file, not by the library.
 
 mod common;
 
 use ashlar::geometry::Primitive;
 use ashlar::gpu::state::{
-    BlendFactor, BlendState, ColorMask, CompareFunc, FrontFace, StencilFace, StencilOp,
-    StencilState,
+    BlendFactor, BlendState, ColorMask, CompareFunc, FrontFace, PolygonMode, StencilFace,
+    StencilOp, StencilState,
 };
 use ashlar::render::{Clear, RasterState, Renderer, Target};
+use common::oracle::{convex_coverage, segment_distance, twice_signed_area, Coverage};
 use common::*;
 
 /// A clear of every buffer: colour `color`, depth `depth`, stencil `stencil`.
@@ -38,6 +41,107 @@ fn depth_state(func: CompareFunc) -> RasterState {
     }
 }
 
+/// The eight comparison functions of GL table 4.1, listed here rather than taken from the
+/// library.
+const ALL_FUNCS: [CompareFunc; 8] = [
+    CompareFunc::Never,
+    CompareFunc::Less,
+    CompareFunc::Equal,
+    CompareFunc::Lequal,
+    CompareFunc::Greater,
+    CompareFunc::Notequal,
+    CompareFunc::Gequal,
+    CompareFunc::Always,
+];
+
+/// GL table 4.1: whether a fragment passes `incoming FUNC stored` (the depth test compares
+/// the incoming window z with the stored depth; the stencil test compares the masked
+/// reference with the masked stored value).
+fn gl_compare<T: PartialOrd>(func: CompareFunc, incoming: T, stored: T) -> bool {
+    match func {
+        CompareFunc::Never => false,
+        CompareFunc::Less => incoming < stored,
+        CompareFunc::Equal => incoming == stored,
+        CompareFunc::Lequal => incoming <= stored,
+        CompareFunc::Greater => incoming > stored,
+        CompareFunc::Notequal => incoming != stored,
+        CompareFunc::Gequal => incoming >= stored,
+        CompareFunc::Always => true,
+    }
+}
+
+/// The largest value of an 8-bit stencil buffer, 2^8 − 1.
+const STENCIL_MAX: u8 = 0xff;
+
+/// glStencilOp on an 8-bit stencil value, then glStencilMask: only the bits set in
+/// `write_mask` take the new value, the others keep the stored one.
+fn gl_stencil_op(op: StencilOp, stored: u8, reference: u8, write_mask: u8) -> u8 {
+    let new = match op {
+        StencilOp::Keep => stored,
+        StencilOp::Zero => 0,
+        StencilOp::Replace => reference,
+        // GL_INCR / GL_DECR clamp to [0, 2^s − 1].
+        StencilOp::Incr => {
+            if stored == STENCIL_MAX {
+                STENCIL_MAX
+            } else {
+                stored + 1
+            }
+        }
+        StencilOp::Decr => {
+            if stored == 0 {
+                0
+            } else {
+                stored - 1
+            }
+        }
+        StencilOp::Invert => !stored,
+        // GL_INCR_WRAP / GL_DECR_WRAP wrap modulo 2^s.
+        StencilOp::IncrWrap => ((u16::from(stored) + 1) % 256) as u8,
+        StencilOp::DecrWrap => ((u16::from(stored) + 255) % 256) as u8,
+    };
+    (stored & !write_mask) | (new & write_mask)
+}
+
+/// Hand-computed cases of the two oracles above, so that a slip in them cannot hide behind a
+/// matching slip in the library.
+#[test]
+fn oracles_follow_the_gl_tables() {
+    let table = [
+        (CompareFunc::Never, [false, false, false]),
+        (CompareFunc::Less, [true, false, false]),
+        (CompareFunc::Equal, [false, true, false]),
+        (CompareFunc::Lequal, [true, true, false]),
+        (CompareFunc::Greater, [false, false, true]),
+        (CompareFunc::Notequal, [true, false, true]),
+        (CompareFunc::Gequal, [false, true, true]),
+        (CompareFunc::Always, [true, true, true]),
+    ];
+    for (func, [lt, eq, gt]) in table {
+        assert_eq!(gl_compare(func, 1u8, 2u8), lt, "{func:?} 1 vs 2");
+        assert_eq!(gl_compare(func, 2u8, 2u8), eq, "{func:?} 2 vs 2");
+        assert_eq!(gl_compare(func, 3u8, 2u8), gt, "{func:?} 3 vs 2");
+    }
+    let cases = [
+        (StencilOp::Keep, 0x5a, 0x5a),
+        (StencilOp::Zero, 0x5a, 0x00),
+        (StencilOp::Replace, 0x5a, 0xc3),
+        (StencilOp::Incr, 0x5a, 0x5b),
+        (StencilOp::Incr, 0xff, 0xff),
+        (StencilOp::Decr, 0x5a, 0x59),
+        (StencilOp::Decr, 0x00, 0x00),
+        (StencilOp::Invert, 0x5a, 0xa5),
+        (StencilOp::IncrWrap, 0xff, 0x00),
+        (StencilOp::DecrWrap, 0x00, 0xff),
+    ];
+    for (op, stored, expected) in cases {
+        assert_eq!(gl_stencil_op(op, stored, 0xc3, 0xff), expected, "{op:?}");
+    }
+    // Write mask 0x0f: the high nibble is kept.
+    assert_eq!(gl_stencil_op(StencilOp::Replace, 0x5a, 0xc3, 0x0f), 0x53);
+    assert_eq!(gl_stencil_op(StencilOp::Invert, 0x5a, 0, 0x81), 0xdb);
+}
+
 const ALL_STENCIL_OPS: [StencilOp; 8] = [
     StencilOp::Keep,
     StencilOp::Zero,
@@ -54,7 +158,7 @@ const ALL_STENCIL_OPS: [StencilOp; 8] = [
 
 /// Full-screen quad at object z `za` (depth test GL_ALWAYS), then a smaller quad at `zb` with
 /// the function under test. Per pixel: the second colour exactly where
-/// `func.passes(depth_b, depth_a)` holds, and the stored depth follows.
+/// `depth_b FUNC depth_a` holds (GL table 4.1), and the stored depth follows.
 #[test]
 fn every_depth_function_against_a_stored_depth() {
     gpu(|r| {
@@ -69,7 +173,7 @@ fn every_depth_function_against_a_stored_depth() {
             let second = rect(bx0 as f32, by0 as f32, bx1 as f32, by1 as f32, zb, GREEN);
             let da = ortho_window_depth(f64::from(za), 0.0, 1.0);
             let db = ortho_window_depth(f64::from(zb), 0.0, 1.0);
-            for func in CompareFunc::ALL {
+            for func in ALL_FUNCS {
                 let (image, depth, _) = render_all(
                     r,
                     &target,
@@ -80,7 +184,7 @@ fn every_depth_function_against_a_stored_depth() {
                         tris(&second, depth_state(func)),
                     ],
                 );
-                let passes = func.passes(db, da);
+                let passes = gl_compare(func, db, da);
                 for y in 0..h {
                     for x in 0..w {
                         let inside = (bx0..bx1).contains(&x) && (by0..by1).contains(&y);
@@ -125,7 +229,7 @@ fn depth_functions_per_pixel_on_a_slanted_quad() {
             v(0.0, h as f32, z0 as f32, GREEN),
         ];
         let stored = ortho_window_depth(0.0, 0.0, 1.0);
-        for func in CompareFunc::ALL {
+        for func in ALL_FUNCS {
             let image = render(
                 r,
                 &target,
@@ -145,7 +249,7 @@ fn depth_functions_per_pixel_on_a_slanted_quad() {
                         continue;
                     }
                     judged += 1;
-                    let expected = if func.passes(incoming, stored) {
+                    let expected = if gl_compare(func, incoming, stored) {
                         GREEN
                     } else {
                         RED
@@ -454,7 +558,7 @@ fn stencil_case(
         for x in 0..SW {
             let s = stored[(x / STRIPE) as usize].unwrap_or(clear_value);
             let depth_fails = y >= SH / 2;
-            let stencil_passes = face.func.passes(reference & value_mask, s & value_mask);
+            let stencil_passes = gl_compare(face.func, reference & value_mask, s & value_mask);
             let (op, drawn) = if !stencil_passes {
                 (face.fail, false)
             } else if depth_fails {
@@ -462,7 +566,7 @@ fn stencil_case(
             } else {
                 (face.pass, true)
             };
-            let expected = op.apply(s, reference, write_mask);
+            let expected = gl_stencil_op(op, s, reference, write_mask);
             let got = stencil[gl_index(SW, SH, x, y)];
             assert_eq!(
                 got, expected,
@@ -515,7 +619,7 @@ fn stencil_clear_value_is_stored() {
 fn every_stencil_function_with_reference_and_mask() {
     gpu(|r| {
         let target = r.create_target(SW, SH).expect("target");
-        for func in CompareFunc::ALL {
+        for func in ALL_FUNCS {
             for (reference, value_mask) in [
                 (0x80u32, 0xffu32),
                 (0x5a, 0xff),
@@ -670,6 +774,445 @@ fn stencil_state_follows_polygon_facing() {
                 }
             }
         }
+    });
+}
+
+/// Perpendicular distance from pixel centre (x, y) to the line through a–b, and where along
+/// a–b its foot lies (0 at a, 1 at b).
+fn line_distance_and_position(a: [f64; 2], b: [f64; 2], x: u32, y: u32) -> (f64, f64) {
+    let p = [f64::from(x) + 0.5, f64::from(y) + 0.5];
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    let t = ((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / (len * len);
+    let distance = ((p[1] - a[1]) * d[0] - (p[0] - a[0]) * d[1]).abs() / len;
+    (distance, t)
+}
+
+/// What the polygon-mode tests expect of one polygon at one pixel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Expect {
+    /// Must carry the polygon's stencil value.
+    Written,
+    /// Must not (unless another polygon writes it).
+    Untouched,
+    /// Near an edge of what GL draws: either.
+    Either,
+}
+
+/// Whether GL's rasterization of `poly` in `mode` (lines of width 1, points of `point_size`)
+/// covers pixel (x, y).
+fn polygon_mode_expectation(
+    poly: &[[f64; 2]],
+    mode: PolygonMode,
+    point_size: f64,
+    x: u32,
+    y: u32,
+) -> Expect {
+    match mode {
+        PolygonMode::Fill => match convex_coverage(poly, x, y, 0.01) {
+            Coverage::Inside => Expect::Written,
+            Coverage::Outside => Expect::Untouched,
+            Coverage::Edge => Expect::Either,
+        },
+        PolygonMode::Line => {
+            // Each edge is a 1-pixel-wide rectangle along the segment: centres well inside
+            // one are covered; centres more than a pixel from every edge are not.
+            let mut far = true;
+            for k in 0..poly.len() {
+                let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+                let (d, t) = line_distance_and_position(a, b, x, y);
+                if d < 0.4 && t > 0.05 && t < 0.95 {
+                    return Expect::Written;
+                }
+                if segment_distance(a, b, x, y) <= 1.0 {
+                    far = false;
+                }
+            }
+            if far {
+                Expect::Untouched
+            } else {
+                Expect::Either
+            }
+        }
+        PolygonMode::Point => {
+            // Squares of side `point_size` centred on the vertices (which the fixtures put
+            // on pixel centres, so there are no ties).
+            let c = [f64::from(x) + 0.5, f64::from(y) + 0.5];
+            let h = point_size / 2.0;
+            if poly
+                .iter()
+                .any(|p| (c[0] - p[0]).abs() < h && (c[1] - p[1]).abs() < h)
+            {
+                Expect::Written
+            } else {
+                Expect::Untouched
+            }
+        }
+    }
+}
+
+/// Two-sided stencil on the polygon-mode geometry-shader path: front state GL_ALWAYS /
+/// GL_REPLACE with reference 1, back state reference 2. GL keeps a polygon's facing for the
+/// lines and points its polygon mode produces, so the front-facing polygon's fill, edges or
+/// vertex squares write 1 and the back-facing one's write 2, whatever glFrontFace says. Facing
+/// is decided here from the signed area in GL window coordinates. Mixed modes per face take
+/// the shader path on their own; uniform non-fill modes are forced onto it.
+#[test]
+fn two_sided_stencil_on_the_polygon_mode_shader_path() {
+    use ashlar::render::{FacePolygonModes, PathOverrides};
+    let (w, h) = (64u32, 32u32);
+    // Vertices on pixel centres (point squares without ties); one triangle of each winding.
+    let left: Vec<[f64; 2]> = vec![[5.5, 4.5], [27.5, 7.5], [12.5, 27.5]];
+    let right: Vec<[f64; 2]> = vec![[36.5, 4.5], [45.5, 27.5], [59.5, 8.5]];
+    let polys = [left, right];
+    let ccw = polys.clone().map(|p| twice_signed_area(&p) > 0.0);
+    assert_eq!(ccw, [true, false], "one polygon of each winding");
+    let cases = [
+        (PolygonMode::Fill, PolygonMode::Line, 1.0, false),
+        (PolygonMode::Fill, PolygonMode::Point, 5.0, false),
+        (PolygonMode::Line, PolygonMode::Line, 1.0, true),
+        (PolygonMode::Point, PolygonMode::Point, 5.0, true),
+        (PolygonMode::Line, PolygonMode::Fill, 1.0, false),
+    ];
+    for (front_mode, back_mode, point_size, force) in cases {
+        let overrides = PathOverrides {
+            force_polygon_mode_shader: force,
+            ..PathOverrides::default()
+        };
+        with_overrides(overrides, |r| {
+            let target = r.create_target(w, h).expect("target");
+            let replace = |reference| StencilFace {
+                func: CompareFunc::Always,
+                reference,
+                pass: StencilOp::Replace,
+                ..StencilFace::default()
+            };
+            for front_face in [FrontFace::Ccw, FrontFace::Cw] {
+                let state = RasterState {
+                    front_face,
+                    polygon_mode: FacePolygonModes {
+                        front: front_mode,
+                        back: back_mode,
+                    },
+                    point_size: point_size as f32,
+                    stencil: StencilState {
+                        enabled: true,
+                        front: replace(1),
+                        back: replace(2),
+                    },
+                    ..RasterState::default()
+                };
+                let vs: Vec<Vec<_>> = polys
+                    .iter()
+                    .map(|p| {
+                        p.iter()
+                            .map(|q| v(q[0] as f32, q[1] as f32, 0.0, WHITE))
+                            .collect()
+                    })
+                    .collect();
+                let (_, _, stencil) = render_all(
+                    r,
+                    &target,
+                    clear(BLACK, 1.0, 0),
+                    pixel_ortho(w, h),
+                    &[tris(&vs[0], state), tris(&vs[1], state)],
+                );
+                let what = format!(
+                    "front {front_mode:?} back {back_mode:?} forced={force} {front_face:?}"
+                );
+                let mut written = [0usize; 2];
+                for y in 0..h {
+                    for x in 0..w {
+                        let got = stencil[gl_index(w, h, x, y)];
+                        let mut allowed = vec![0u8];
+                        let mut required = None;
+                        for (i, poly) in polys.iter().enumerate() {
+                            let front = ccw[i] == (front_face == FrontFace::Ccw);
+                            let (mode, value) = if front {
+                                (front_mode, 1u8)
+                            } else {
+                                (back_mode, 2u8)
+                            };
+                            match polygon_mode_expectation(poly, mode, point_size, x, y) {
+                                Expect::Written => {
+                                    required = Some(value);
+                                    written[i] += usize::from(got == value);
+                                }
+                                Expect::Either => allowed.push(value),
+                                Expect::Untouched => {}
+                            }
+                        }
+                        match required {
+                            Some(value) => {
+                                assert_eq!(got, value, "{what}: stencil at ({x},{y})")
+                            }
+                            None => assert!(
+                                allowed.contains(&got),
+                                "{what}: stencil {got} at ({x},{y}), allowed {allowed:?}"
+                            ),
+                        }
+                    }
+                }
+                assert!(
+                    written.iter().all(|&n| n >= 20),
+                    "{what}: written pixels per polygon {written:?}"
+                );
+            }
+        });
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Viewport
+
+/// GL window coordinates of NDC `ndc` under glViewport(x, y, w, h) (GL spec 13.6.1):
+/// x_w = x + (x_ndc + 1) · w / 2, likewise for y.
+fn ndc_to_window(ndc: [f64; 2], viewport: [f64; 4]) -> [f64; 2] {
+    [
+        viewport[0] + (ndc[0] + 1.0) * viewport[2] / 2.0,
+        viewport[1] + (ndc[1] + 1.0) * viewport[3] / 2.0,
+    ]
+}
+
+/// The NDC coordinate that lands on window coordinate `window` (one axis) under a viewport
+/// of origin `origin` and size `size`.
+fn window_to_ndc(window: f64, origin: f64, size: f64) -> f64 {
+    (window - origin) * 2.0 / size - 1.0
+}
+
+fn viewport_state(viewport: [i32; 4]) -> RasterState {
+    RasterState {
+        viewport: Some(viewport),
+        ..RasterState::default()
+    }
+}
+
+/// Checks that exactly the pixels whose centres lie in the window rectangle `[x0, x1) ×
+/// [y0, y1)` have `color` and all others `background`.
+fn assert_lit_rect(
+    image: &image::RgbaImage,
+    [x0, y0, x1, y1]: [f64; 4],
+    color: [f32; 4],
+    background: [f32; 4],
+    what: &str,
+) {
+    for y in 0..image.height() {
+        for x in 0..image.width() {
+            let (cx, cy) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
+            let inside = cx > x0 && cx < x1 && cy > y0 && cy < y1;
+            let expected = if inside { color } else { background };
+            assert_eq!(
+                gl_pixel(image, x, y),
+                rgba8(expected),
+                "{what} at ({x},{y})"
+            );
+        }
+    }
+}
+
+/// glViewport(8, 4, 16, 16) on a 32×32 target: a quad covering all of NDC lights exactly
+/// x in 8..24 and GL y in 4..20 (y up); a quad over part of NDC lands where the viewport
+/// transform puts it; pixels outside keep the clear colour (no scissor is set).
+#[test]
+fn sub_viewport_maps_ndc_to_its_window_rectangle() {
+    gpu(|r| {
+        let (w, h) = (32, 32);
+        let target = r.create_target(w, h).expect("target");
+        let viewport = [8, 4, 16, 16];
+        let vp = viewport.map(f64::from);
+        let full = rect(-1.0, -1.0, 1.0, 1.0, 0.0, GREEN);
+        let image = render(
+            r,
+            &target,
+            clear(BLUE, 1.0, 0),
+            glam::Mat4::IDENTITY,
+            &[tris(&full, viewport_state(viewport))],
+        );
+        assert_lit_rect(&image, [8.0, 4.0, 24.0, 20.0], GREEN, BLUE, "full NDC");
+        // Part of NDC: corners mapped by the viewport transform.
+        let (a, b) = ([-0.55, -0.3], [0.7, 0.45]);
+        let part = rect(a[0] as f32, a[1] as f32, b[0] as f32, b[1] as f32, 0.0, RED);
+        let image = render(
+            r,
+            &target,
+            clear(BLUE, 1.0, 0),
+            glam::Mat4::IDENTITY,
+            &[tris(&part, viewport_state(viewport))],
+        );
+        let (wa, wb) = (ndc_to_window(a, vp), ndc_to_window(b, vp));
+        assert_lit_rect(
+            &image,
+            [wa[0], wa[1], wb[0], wb[1]],
+            RED,
+            BLUE,
+            "part of NDC",
+        );
+    });
+}
+
+/// The polygon-mode geometry shader sizes points and lines in window pixels of the viewport:
+/// point-mode squares of size 3 centred on vertices that the viewport (8, 4, 16, 16) maps to
+/// pixel centres are exactly 3×3 pixels there.
+#[test]
+fn sub_viewport_on_the_polygon_mode_shader_path() {
+    use ashlar::render::{FacePolygonModes, PathOverrides};
+    with_overrides(
+        PathOverrides {
+            force_polygon_mode_shader: true,
+            ..PathOverrides::default()
+        },
+        |r| {
+            let (w, h) = (32, 32);
+            let target = r.create_target(w, h).expect("target");
+            let viewport = [8, 4, 16, 16];
+            let vp = viewport.map(f64::from);
+            let window: [[f64; 2]; 3] = [[10.5, 6.5], [21.5, 8.5], [14.5, 17.5]];
+            let vs: Vec<_> = window
+                .iter()
+                .map(|p| {
+                    v(
+                        window_to_ndc(p[0], vp[0], vp[2]) as f32,
+                        window_to_ndc(p[1], vp[1], vp[3]) as f32,
+                        0.0,
+                        WHITE,
+                    )
+                })
+                .collect();
+            let state = RasterState {
+                polygon_mode: FacePolygonModes::both(PolygonMode::Point),
+                point_size: 3.0,
+                ..viewport_state(viewport)
+            };
+            let image = render(
+                r,
+                &target,
+                clear(BLACK, 1.0, 0),
+                glam::Mat4::IDENTITY,
+                &[tris(&vs, state)],
+            );
+            for y in 0..h {
+                for x in 0..w {
+                    let c = [f64::from(x) + 0.5, f64::from(y) + 0.5];
+                    let lit = window
+                        .iter()
+                        .any(|p| (c[0] - p[0]).abs() < 1.5 && (c[1] - p[1]).abs() < 1.5);
+                    let expected = if lit { WHITE } else { BLACK };
+                    assert_eq!(gl_pixel(&image, x, y), rgba8(expected), "({x},{y})");
+                }
+            }
+        },
+    );
+}
+
+/// Viewports from user data that are empty, far outside the framebuffer or larger than the
+/// device allows never panic and never make invalid Vulkan calls. GL: an empty viewport
+/// draws nothing; the origin is clamped to VIEWPORT_BOUNDS_RANGE (at least ±2·max viewport
+/// size, far outside a 32×32 target) and the size to MAX_VIEWPORT_DIMS, so a quad inside
+/// such a viewport lands where the clamped transform puts it.
+#[test]
+fn degenerate_viewports_are_safe_and_follow_gl() {
+    gpu(|r| {
+        let (w, h) = (32, 32);
+        let target = r.create_target(w, h).expect("target");
+        let full = rect(-1.0, -1.0, 1.0, 1.0, 0.0, GREEN);
+        let nothing = [0.0; 4];
+        for viewport in [
+            [0, 0, 0, 10],
+            [0, 0, 10, 0],
+            [5, 5, 0, 0],
+            [0, 2_147_483_000, 64, 2000],
+            [-2_147_483_000, 0, 64, 64],
+            [0, -2_147_483_000, 64, 64],
+            [2_147_483_000, 2_147_483_000, i32::MAX, i32::MAX],
+            [i32::MIN, i32::MIN, i32::MAX, i32::MAX],
+        ] {
+            let image = render(
+                r,
+                &target,
+                clear(BLUE, 1.0, 0),
+                glam::Mat4::IDENTITY,
+                &[tris(&full, viewport_state(viewport))],
+            );
+            // All of NDC maps outside the framebuffer (or to no area at all) whichever way
+            // the origin is clamped: nothing is drawn.
+            assert_lit_rect(&image, nothing, GREEN, BLUE, &format!("{viewport:?}"));
+        }
+        // Negative sizes are GL_INVALID_VALUE: an error, not a panic.
+        for viewport in [[0, 0, -1, 10], [0, 0, 10, i32::MIN]] {
+            let mut pass = r.begin_pass(&target, &Clear::default()).expect("pass");
+            let err = pass
+                .draw(&ashlar::render::Draw {
+                    primitive: Primitive::Triangles,
+                    vertices: &full,
+                    edge_flags: None,
+                    modelview: glam::Mat4::IDENTITY,
+                    projection: glam::Mat4::IDENTITY,
+                    state: &viewport_state(viewport),
+                })
+                .expect_err("negative viewport size");
+            assert!(err.to_string().contains("viewport"), "{err}");
+            pass.end().expect("end");
+        }
+        // Sizes above the device maximum, in every direction: no panic, no invalid call.
+        for viewport in [
+            [0, 0, 1 << 30, 64],
+            [0, 0, 64, 1 << 30],
+            [0, 0, i32::MAX, i32::MAX],
+            [-(1 << 30), -(1 << 30), i32::MAX, i32::MAX],
+        ] {
+            render(
+                r,
+                &target,
+                clear(BLUE, 1.0, 0),
+                glam::Mat4::IDENTITY,
+                &[tris(&full, viewport_state(viewport))],
+            );
+        }
+        // A width above the device maximum is clamped to it: a quad over the first 20
+        // pixels of the clamped viewport lights exactly those.
+        let max_w = f64::from(r.device().info().limits.max_viewport_dimensions[0]);
+        clamped_viewport_case(r, &target, [0, 0, 1 << 30, 64], [max_w, 64.0]);
+    });
+}
+
+/// Draws a quad over window x 0..20 and y 0..10 of a viewport at the origin whose size GL
+/// clamps to `clamped`, and checks exactly those pixels are lit.
+fn clamped_viewport_case(r: &mut Renderer, target: &Target, viewport: [i32; 4], clamped: [f64; 2]) {
+    let x1 = window_to_ndc(20.0, 0.0, clamped[0]);
+    let y1 = window_to_ndc(10.0, 0.0, clamped[1]);
+    let quad = rect(-1.0, -1.0, x1 as f32, y1 as f32, 0.0, GREEN);
+    let image = render(
+        r,
+        target,
+        clear(BLUE, 1.0, 0),
+        glam::Mat4::IDENTITY,
+        &[tris(&quad, viewport_state(viewport))],
+    );
+    assert_lit_rect(
+        &image,
+        [0.0, 0.0, 20.0, 10.0],
+        GREEN,
+        BLUE,
+        &format!("{viewport:?} clamped to {clamped:?}"),
+    );
+}
+
+/// A height above the device maximum is clamped with the GL origin (the bottom edge) kept:
+/// glViewport(0, 0, 64, 2^30) on a 32×32 target behaves as glViewport(0, 0, 64, max).
+/// (Clamping the height after flipping to Vulkan's top-left origin would move the bottom edge
+/// far off-screen and draw nothing.)
+#[test]
+fn viewport_height_above_the_maximum_keeps_the_gl_origin() {
+    gpu(|r| {
+        let target = r.create_target(32, 32).expect("target");
+        let [max_w, max_h] = r
+            .device()
+            .info()
+            .limits
+            .max_viewport_dimensions
+            .map(f64::from);
+        clamped_viewport_case(r, &target, [0, 0, 64, 1 << 30], [64.0, max_h]);
+        clamped_viewport_case(r, &target, [0, 0, i32::MAX, i32::MAX], [max_w, max_h]);
     });
 }
 

@@ -14,7 +14,12 @@ use ashlar::render::{Clear, RasterState};
 use common::*;
 
 fn device() -> Arc<Device> {
-    Device::headless(Validation::WhenPresent, None).expect("a Vulkan device")
+    let device = Device::headless(Validation::WhenPresent, None).expect("a Vulkan device");
+    assert!(
+        !validation_demanded() || device.instance().validation_enabled(),
+        "ASHLAR_VALIDATION=1 but the device runs without the validation layer"
+    );
+    device
 }
 
 fn assert_clean(device: &Arc<Device>) {
@@ -85,6 +90,145 @@ fn mapped_writes_are_bounds_checked() {
     .expect("zero size is refused");
     assert!(err.to_string().contains("at least 1 byte"));
     drop(buffer);
+    assert_clean(&device);
+}
+
+/// A device-local buffer that the host fills through [`transfer::upload_to_buffer`] and reads
+/// back: `TRANSFER_SRC` so that `read_buffer` and raw copies may read it.
+fn readable_buffer(device: &Arc<Device>, name: &str, size: u64) -> Arc<Buffer> {
+    Arc::new(
+        Buffer::new(
+            device,
+            BufferDesc::device_local(
+                name,
+                size,
+                vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC,
+            ),
+        )
+        .expect("buffer"),
+    )
+}
+
+/// Deterministic bytes that differ from one `seed` to the next.
+fn pattern(len: usize, seed: u32) -> Vec<u8> {
+    (0..len as u32)
+        .map(|i| (i.wrapping_add(seed).wrapping_mul(2_654_435_761) >> 11) as u8)
+        .collect()
+}
+
+/// Re-uploading into bytes an earlier command read or wrote: write after read (a copy out of
+/// the buffer in the same command buffer, and `read_buffer` in an earlier submission) and
+/// write after write (overlapping uploads back to back). Every step must be clean under
+/// synchronization validation, and the data read back is the host model of the buffer: each
+/// upload overwrites exactly its range, last one wins.
+#[test]
+fn re_uploads_after_reads_and_writes_are_ordered() {
+    let device = device();
+    if device.instance().validation_enabled() {
+        assert!(
+            device.instance().sync_validation_enabled(),
+            "hazards would go unnoticed"
+        );
+    }
+    let size = 4096usize;
+    {
+        let mut commands = Commands::new(Arc::clone(&device)).expect("commands");
+        let buffer = readable_buffer(&device, "re-uploaded", size as u64);
+        let copy = readable_buffer(&device, "copy of the first contents", size as u64);
+        let mut model = vec![0u8; size];
+        // Records an upload and applies it to the host model of the buffer.
+        fn upload(
+            commands: &mut Commands,
+            (buffer, model): (&Arc<Buffer>, &mut [u8]),
+            offset: usize,
+            data: &[u8],
+        ) {
+            transfer::upload_to_buffer(commands, buffer, offset as u64, data).expect("upload");
+            model[offset..offset + data.len()].copy_from_slice(data);
+        }
+
+        // Upload A, then overwrite an overlapping range twice (write after write).
+        let a = pattern(size, 1);
+        upload(&mut commands, (&buffer, &mut model), 0, &a);
+        upload(
+            &mut commands,
+            (&buffer, &mut model),
+            1000,
+            &pattern(1500, 2),
+        );
+        upload(&mut commands, (&buffer, &mut model), 2000, &pattern(900, 3));
+        let after_writes = model.clone();
+
+        // A copy out of the buffer (a transfer read), then, in the same command buffer, A
+        // again over part of that range (write after read).
+        let cmd = commands.cmd().expect("cmd");
+        let region = vk::BufferCopy {
+            src_offset: 0,
+            dst_offset: 0,
+            size: size as u64,
+        };
+        // SAFETY: both buffers are live, `size` bytes long and kept alive until `finish`
+        // below; `cmd` records outside a render pass. The upload barrier before the copy
+        // makes its data visible to this transfer read.
+        unsafe {
+            device
+                .raw()
+                .cmd_copy_buffer(cmd, buffer.raw(), copy.raw(), &[region])
+        };
+        upload(&mut commands, (&buffer, &mut model), 512, &a[512..3072]);
+
+        // read_buffer submits and waits; the copy still holds the contents before the
+        // re-upload.
+        let back = transfer::read_buffer(&mut commands, &buffer).expect("readback");
+        assert!(back == model, "latest data after write after read");
+        let copied = transfer::read_buffer(&mut commands, &copy).expect("readback of copy");
+        assert!(
+            copied == after_writes,
+            "the copy read the data before the re-upload"
+        );
+        assert_ne!(after_writes, model, "the re-upload changed something");
+
+        // Upload again over what read_buffer just read (write after read across
+        // submissions), twice and overlapping, then read back once more.
+        upload(&mut commands, (&buffer, &mut model), 0, &pattern(2048, 4));
+        upload(&mut commands, (&buffer, &mut model), 1024, &a[1024..4096]);
+        let back = transfer::read_buffer(&mut commands, &buffer).expect("readback");
+        assert!(back == model, "latest data after read then re-upload");
+        assert_eq!(&back[1024..], &a[1024..]);
+        commands.finish().expect("finish");
+    }
+    assert_clean(&device);
+}
+
+/// `upload_to_buffer` keeps the destination alive itself: the caller may drop its `Arc`
+/// before the copy has run. The buffer is destroyed only once the submission completed (the
+/// validation layer reports destroying a buffer in use), and then it is released.
+#[test]
+fn upload_keeps_the_destination_alive_until_the_copy_ran() {
+    let device = device();
+    {
+        let mut commands = Commands::new(Arc::clone(&device)).expect("commands");
+        let buffer = readable_buffer(&device, "dropped early", 1 << 16);
+        let weak = Arc::downgrade(&buffer);
+        transfer::upload_to_buffer(&mut commands, &buffer, 0, &pattern(1 << 16, 5))
+            .expect("upload");
+        transfer::upload_to_buffer(&mut commands, &buffer, 100, &[9; 300]).expect("upload");
+        drop(buffer);
+        assert!(
+            weak.upgrade().is_some(),
+            "the pending submission holds the buffer"
+        );
+        commands.finish().expect("finish");
+        assert!(
+            weak.upgrade().is_none(),
+            "released once the submission completed"
+        );
+        // Never submitted at all: dropping the commands abandons the recording and releases
+        // the buffer, cleanly.
+        let buffer = readable_buffer(&device, "dropped before submission", 256);
+        transfer::upload_to_buffer(&mut commands, &buffer, 0, &[3; 256]).expect("upload");
+        drop(buffer);
+    }
     assert_clean(&device);
 }
 
@@ -275,6 +419,63 @@ fn depth_and_stencil_clear_independently() {
             .expect("depth")
             .iter()
             .all(|&d| (d - 0.75).abs() < 1e-6));
+    });
+}
+
+/// glClearDepth clamps its argument to [0, 1]: clearing with 2.0 stores the far plane (1.0)
+/// and with -1.0 the near plane (0.0), exactly; values inside the range are kept. A depth test
+/// after the clamped clear sees the clamped value (GL_LESS at window depth 0.5 passes against
+/// 1.0 and fails against 0.0).
+#[test]
+fn clear_depth_is_clamped_to_the_unit_range() {
+    gpu(|r| {
+        let (w, h) = (8u32, 8u32);
+        let target = r.create_target(w, h).expect("target");
+        let tol = depth_tolerance(r) as f32;
+        // A quad at object z 0: window depth 0.5 under glOrtho(.., -1, 1).
+        let quad = rect(0.0, 0.0, w as f32, h as f32, 0.0, GREEN);
+        let state = RasterState {
+            depth_test: true,
+            depth_func: ashlar::gpu::state::CompareFunc::Less,
+            depth_mask: false,
+            ..RasterState::default()
+        };
+        for (requested, stored) in [
+            (2.0f32, 1.0f32),
+            (-1.0, 0.0),
+            (1.0e9, 1.0),
+            (-0.0001, 0.0),
+            (f32::INFINITY, 1.0),
+            (f32::NEG_INFINITY, 0.0),
+            (0.625, 0.625),
+        ] {
+            let image = render(
+                r,
+                &target,
+                Clear {
+                    color: Some(BLACK),
+                    depth: Some(requested),
+                    stencil: Some(0),
+                },
+                pixel_ortho(w, h),
+                &[Object {
+                    primitive: Primitive::Triangles,
+                    vertices: &quad,
+                    state,
+                }],
+            );
+            let depth = r.read_depth(&target).expect("depth");
+            assert!(
+                depth.iter().all(|&d| (d - stored).abs() <= tol),
+                "clear depth {requested} stored {:?}, expected {stored}",
+                depth[0]
+            );
+            let color = if 0.5 < stored { GREEN } else { BLACK };
+            assert!(
+                image.pixels().all(|p| p.0 == rgba8(color)),
+                "clear depth {requested}: depth test against {stored}"
+            );
+        }
     });
 }
 

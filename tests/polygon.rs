@@ -1002,10 +1002,36 @@ fn quads_equal_their_triangles() {
     });
 }
 
-/// GL_QUAD_STRIP against GL_TRIANGLE_STRIP of the same vertices, GL_POLYGON against
-/// GL_TRIANGLE_FAN, smooth per-vertex colours, pixel for pixel.
+/// Twice the signed area of the triangle a, b, c (positive when counter-clockwise).
+fn cross(a: P2, b: P2, c: P2) -> f64 {
+    (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
+}
+
+/// Whether a polygon is strictly convex (every turn the same way), so that any triangulation
+/// covers the same pixels.
+fn strictly_convex(poly: &[P2]) -> bool {
+    let n = poly.len();
+    let turns: Vec<f64> = (0..n)
+        .map(|i| cross(poly[i], poly[(i + 1) % n], poly[(i + 2) % n]))
+        .collect();
+    turns.iter().all(|&t| t > 0.0) || turns.iter().all(|&t| t < 0.0)
+}
+
+/// GL_QUAD_STRIP and GL_POLYGON against references built here from the GL spec's definitions
+/// and triangulated differently from the library, pixel for pixel:
+///
+/// - quad strip: quad i is vertices (2i, 2i+1, 2i+3, 2i+2); the reference draws each quad as
+///   two GL_TRIANGLES split along the diagonal 2i–2i+3, where the library's strip uses
+///   2i+1–2i+2. In one colour (smooth) the two triangulations of a convex quad cover the same
+///   pixels; with GL_FLAT every quad has the colour of its provoking vertex 2i+3 (GL's table
+///   of provoking vertices), which the reference gives all three vertices of both triangles.
+/// - polygon: a convex heptagon against GL_TRIANGLES fanned from vertex 2 (the library's
+///   polygon is a fan from vertex 0), in one colour, and flat-shaded with the polygon's
+///   provoking vertex 0.
+///
+/// The references are also checked against the analytic coverage of the GL polygons.
 #[test]
-fn quad_strips_and_polygons_equal_strips_and_fans() {
+fn quad_strips_and_polygons_equal_differently_split_triangles() {
     gpu(|r| {
         let strip: Vec<P2> = (0..10)
             .map(|i| {
@@ -1020,14 +1046,60 @@ fn quad_strips_and_polygons_equal_strips_and_fans() {
                 ]
             })
             .collect();
+        let quads: Vec<[usize; 4]> = (0..strip.len() / 2 - 1)
+            .map(|i| [2 * i, 2 * i + 1, 2 * i + 3, 2 * i + 2])
+            .collect();
+        for q in &quads {
+            let poly: Vec<P2> = q.iter().map(|&k| strip[k]).collect();
+            assert!(strictly_convex(&poly), "fixture quad {q:?} is convex");
+        }
         let colors: Vec<_> = (0..strip.len())
             .map(|i| PALETTE[i % PALETTE.len()])
             .collect();
-        let vs = colored(&strip, &colors);
-        let s = RasterState::default();
-        let a = draw(r, (64, 64), &[(Primitive::QuadStrip, &vs, s)]);
-        let b = draw(r, (64, 64), &[(Primitive::TriangleStrip, &vs, s)]);
-        assert_same(&a, &b, "quad strip vs triangle strip");
+        let flat = RasterState {
+            shade_model: ShadeModel::Flat,
+            ..RasterState::default()
+        };
+        let smooth = RasterState::default();
+        // (shading, colour of each quad in the reference, colour of each strip vertex)
+        let provoking: Vec<_> = (0..quads.len()).map(|i| colors[2 * i + 3]).collect();
+        for (state, quad_colours, vertex_colours) in [
+            (
+                smooth,
+                vec![PALETTE[7]; quads.len()],
+                vec![PALETTE[7]; strip.len()],
+            ),
+            (flat, provoking, colors.clone()),
+        ] {
+            let vs = colored(&strip, &vertex_colours);
+            let mut reference = Vec::new();
+            for (i, q) in quads.iter().enumerate() {
+                let [a, b, c, d] = *q; // 2i, 2i+1, 2i+3, 2i+2
+                for k in [a, b, c, a, c, d] {
+                    reference.push(v(
+                        strip[k][0] as f32,
+                        strip[k][1] as f32,
+                        0.0,
+                        quad_colours[i],
+                    ));
+                }
+            }
+            let what = format!("quad strip {:?}", state.shade_model);
+            let got = draw(r, (64, 64), &[(Primitive::QuadStrip, &vs, state)]);
+            let want = draw(r, (64, 64), &[(Primitive::Triangles, &reference, smooth)]);
+            let polys: Vec<_> = quads
+                .iter()
+                .enumerate()
+                .map(|(i, q)| {
+                    (
+                        q.iter().map(|&k| strip[k]).collect::<Vec<P2>>(),
+                        rgba8(quad_colours[i]),
+                    )
+                })
+                .collect();
+            check_fill(&want, &polys, &format!("{what} reference"));
+            assert_same(&got, &want, &format!("{what} vs quads split along 2i-2i+3"));
+        }
 
         let polygon: Vec<P2> = (0..7)
             .map(|i| {
@@ -1035,11 +1107,39 @@ fn quad_strips_and_polygons_equal_strips_and_fans() {
                 [32.3 + 27.0 * a.cos(), 31.7 + 25.0 * a.sin()]
             })
             .collect();
-        let colors: Vec<_> = (0..polygon.len()).map(|i| PALETTE[i]).collect();
-        let vs = colored(&polygon, &colors);
-        let a = draw(r, (64, 64), &[(Primitive::Polygon, &vs, s)]);
-        let b = draw(r, (64, 64), &[(Primitive::TriangleFan, &vs, s)]);
-        assert_same(&a, &b, "polygon vs triangle fan");
+        assert!(strictly_convex(&polygon));
+        let n = polygon.len();
+        let colors: Vec<_> = (0..n).map(|i| PALETTE[i]).collect();
+        // Fan from vertex 2: (2, k, k+1) for the other vertices in order.
+        let fan: Vec<usize> = (1..n - 1)
+            .flat_map(|j| [2, (2 + j) % n, (3 + j) % n])
+            .collect();
+        for (state, polygon_colour, vertex_colour) in [
+            (smooth, PALETTE[7], vec![PALETTE[7]; n]),
+            (flat, colors[0], colors.clone()),
+        ] {
+            let vs = colored(&polygon, &vertex_colour);
+            let reference: Vec<_> = fan
+                .iter()
+                .map(|&k| {
+                    v(
+                        polygon[k][0] as f32,
+                        polygon[k][1] as f32,
+                        0.0,
+                        polygon_colour,
+                    )
+                })
+                .collect();
+            let what = format!("polygon {:?}", state.shade_model);
+            let got = draw(r, (64, 64), &[(Primitive::Polygon, &vs, state)]);
+            let want = draw(r, (64, 64), &[(Primitive::Triangles, &reference, smooth)]);
+            check_fill(
+                &want,
+                &[(polygon.clone(), rgba8(polygon_colour))],
+                &format!("{what} reference"),
+            );
+            assert_same(&got, &want, &format!("{what} vs a fan from vertex 2"));
+        }
     });
 }
 

@@ -326,11 +326,20 @@ pub fn to_segments(primitive: Primitive, count: usize) -> Vec<[u32; 2]> {
     }
 }
 
-/// A triangle fan's indices as a triangle list with the same triangles in the same order:
-/// (f0, f_i+1, f_i+2), so the last vertex (the provoking one in last-vertex mode) is kept.
-pub fn fan_to_list(fan: &[u32]) -> Vec<u32> {
+/// A triangle fan's indices as a triangle list with the same triangles in the same order.
+/// Vulkan's fan triangle i is (f_i+1, f_i+2, f0), with f_i+2 provoking in last-vertex mode.
+/// For smooth shading the list uses that vertex order, so interpolation rounds exactly as the
+/// native fan does; for flat shading (`flat`) it uses the rotation (f0, f_i+1, f_i+2), so the
+/// provoking vertex f_i+2 is last. Both keep the winding.
+pub fn fan_to_list(fan: &[u32], flat: bool) -> Vec<u32> {
     (0..fan.len().saturating_sub(2))
-        .flat_map(|i| [fan[0], fan[i + 1], fan[i + 2]])
+        .flat_map(|i| {
+            if flat {
+                [fan[0], fan[i + 1], fan[i + 2]]
+            } else {
+                [fan[i + 1], fan[i + 2], fan[0]]
+            }
+        })
         .collect()
 }
 

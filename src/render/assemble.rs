@@ -251,7 +251,7 @@ pub fn assemble<'a>(
             None => (0..assembled.vertices.len() as u32).collect(),
         };
         assembled.topology = Topology::TriangleList;
-        assembled.indices = Some(IndexData::U32(primitive::fan_to_list(&fan)));
+        assembled.indices = Some(IndexData::U32(primitive::fan_to_list(&fan, input.flat)));
     }
     Ok(Some(assembled))
 }
@@ -448,7 +448,7 @@ mod tests {
         assert_eq!(a.topology, Topology::TriangleList);
         assert_eq!(
             a.indices,
-            Some(IndexData::U32(vec![0, 1, 2, 0, 2, 3, 0, 3, 4]))
+            Some(IndexData::U32(vec![1, 2, 0, 2, 3, 0, 3, 4, 0]))
         );
     }
 }

@@ -10,11 +10,22 @@ use ashlar::gpu::{ColorVertex, ValidationLog};
 use ashlar::render::{Clear, Draw, PathOverrides, RasterState, Renderer, RendererOptions, Target};
 use glam::Mat4;
 
+/// Whether the environment demands validation (`ASHLAR_VALIDATION=1`, as `make test` sets).
+pub fn validation_demanded() -> bool {
+    std::env::var("ASHLAR_VALIDATION").as_deref() == Ok("1")
+}
+
 /// Runs `body` with a fresh renderer (validation on when the layer is installed) and fails
-/// the test if the validation layer reported any error, including at teardown.
+/// the test if the validation layer reported any error, including at teardown. With
+/// `ASHLAR_VALIDATION=1` the test also fails when validation did not actually come up, so a
+/// "validation-clean" result is never vacuous.
 pub fn with_renderer(options: RendererOptions, body: impl FnOnce(&mut Renderer)) {
     let mut renderer =
         Renderer::new(&options).expect("a Vulkan device (run scripts/install-deps.sh)");
+    assert!(
+        !validation_demanded() || renderer.device().instance().validation_enabled(),
+        "ASHLAR_VALIDATION=1 but the renderer runs without the validation layer"
+    );
     let log: Arc<ValidationLog> = Arc::clone(renderer.device().validation_log());
     body(&mut renderer);
     drop(renderer);
