@@ -1,6 +1,7 @@
 //! GL techniques built on `gpu`: targets, the GL draw model and its state.
 
 pub mod assemble;
+pub mod gl;
 pub mod pass;
 pub mod raster;
 pub mod renderer;
@@ -8,6 +9,7 @@ pub mod stream;
 pub mod target;
 
 pub use assemble::Elements;
+pub use gl::{ClientArray, ComponentType, GlContext, InterleavedFormat, MatrixMode, VertexArrays};
 pub use pass::{Draw, Pass, SubDraw};
 pub use raster::{FacePolygonModes, PathOverrides, RasterState};
 pub use renderer::{Clear, RenderStats, Renderer, RendererOptions};

@@ -338,6 +338,13 @@ impl<'r> Pass<'r> {
         self.bind_state(&placeholder);
         let vertex = self.stream(bytemuck::cast_slice(draw.vertices))?;
         let index = self.stream(bytemuck::cast_slice(&index_data))?;
+        // The index stream is bound at offset 0 and its position goes into each command's
+        // firstIndex instead: equivalent by the spec, and Mesa 22's lavapipe ignores the bound
+        // index-buffer offset in indirect draws (it draws nothing otherwise).
+        let index_base = (index.offset / 4) as u32;
+        for command in &mut commands {
+            command.first_index += index_base;
+        }
         let max_count = self
             .renderer
             .device
@@ -350,9 +357,7 @@ impl<'r> Pass<'r> {
         // SAFETY: stream chunks stay alive and unmodified until this submission completes.
         unsafe { vkd.cmd_bind_vertex_buffers(self.cmd, 0, &[vertex.buffer], &[vertex.offset]) };
         // SAFETY: as above; 16-byte aligned u32 indices.
-        unsafe {
-            vkd.cmd_bind_index_buffer(self.cmd, index.buffer, index.offset, vk::IndexType::UINT32)
-        };
+        unsafe { vkd.cmd_bind_index_buffer(self.cmd, index.buffer, 0, vk::IndexType::UINT32) };
         for chunk in commands.chunks(max_count) {
             let indirect = self.stream(bytemuck::cast_slice(chunk))?;
             let vkd = self.renderer.device.handle();

@@ -1,0 +1,681 @@
+//! GL's client-side state machine on top of [`Pass`]: the current state, the matrix stacks,
+//! the current vertex attributes, immediate mode (glBegin/glVertex/glEnd, SPEC D1) and vertex
+//! arrays from client memory (glVertexPointer … glInterleavedArrays, glDrawArrays,
+//! glDrawElements, glDrawRangeElements, glMultiDrawArrays/Elements; D3, D4).
+//!
+//! Immediate mode is the deliberately slow path, done as a driver does it: every glVertex
+//! call appends the current attributes to a CPU batch, and glEnd streams the batch into
+//! host-visible memory (the renderer's stream arena, which moves to a new chunk when one is
+//! full) and records one draw. Client arrays are read at draw time, so changing them between
+//! frames changes the picture. Normals and texture coordinates are gathered but not yet
+//! streamed: no program reads them until lighting and texturing exist.
+
+use glam::Mat4;
+
+use super::assemble::Elements;
+use super::pass::{Draw, Pass, SubDraw};
+use super::raster::RasterState;
+use crate::geometry::Primitive;
+use crate::gpu::vertex::ColorVertex;
+use crate::gpu::{Error, Result};
+use crate::math::stack::{MatrixStack, MODELVIEW_DEPTH, PROJECTION_DEPTH};
+
+/// Which matrix stack matrix calls change (GL: glMatrixMode).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MatrixMode {
+    /// GL_MODELVIEW.
+    #[default]
+    Modelview,
+    /// GL_PROJECTION.
+    Projection,
+}
+
+/// Component type of a client array (GL: the `type` of glVertexPointer/glColorPointer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ComponentType {
+    /// GL_FLOAT.
+    F32,
+    /// GL_UNSIGNED_BYTE, normalised to [0, 1] (colours).
+    U8Norm,
+}
+
+impl ComponentType {
+    fn size(self) -> usize {
+        match self {
+            Self::F32 => 4,
+            Self::U8Norm => 1,
+        }
+    }
+}
+
+/// One client array (GL: gl*Pointer(size, type, stride, pointer)) over bytes the caller
+/// owns. `stride` 0 means tightly packed, as in GL.
+#[derive(Clone, Copy, Debug)]
+pub struct ClientArray<'a> {
+    /// The bytes.
+    pub data: &'a [u8],
+    /// Components per element (2, 3 or 4).
+    pub size: usize,
+    /// Component type.
+    pub kind: ComponentType,
+    /// Bytes from one element to the next; 0 is `size` × component size.
+    pub stride: usize,
+    /// Byte offset of element 0.
+    pub offset: usize,
+}
+
+impl<'a> ClientArray<'a> {
+    /// A tightly packed `f32` array with `size` components.
+    pub fn f32(data: &'a [f32], size: usize) -> Self {
+        Self {
+            data: bytemuck::cast_slice(data),
+            size,
+            kind: ComponentType::F32,
+            stride: 0,
+            offset: 0,
+        }
+    }
+
+    fn stride(&self) -> usize {
+        if self.stride == 0 {
+            self.size * self.kind.size()
+        } else {
+            self.stride
+        }
+    }
+
+    /// Number of whole elements in the data.
+    pub fn len(&self) -> usize {
+        let element = self.size * self.kind.size();
+        if self.data.len() < self.offset + element {
+            0
+        } else {
+            (self.data.len() - self.offset - element) / self.stride() + 1
+        }
+    }
+
+    /// Whether it holds no whole element.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn read(&self, i: usize, out: &mut [f32; 4]) {
+        let base = self.offset + i * self.stride();
+        for (c, slot) in out.iter_mut().enumerate().take(self.size.min(4)) {
+            *slot = match self.kind {
+                ComponentType::F32 => {
+                    let at = base + 4 * c;
+                    f32::from_le_bytes([
+                        self.data[at],
+                        self.data[at + 1],
+                        self.data[at + 2],
+                        self.data[at + 3],
+                    ])
+                }
+                ComponentType::U8Norm => f32::from(self.data[base + c]) / 255.0,
+            };
+        }
+    }
+}
+
+/// glInterleavedArrays formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[allow(missing_docs)]
+pub enum InterleavedFormat {
+    V2f,
+    V3f,
+    C4ubV2f,
+    C4ubV3f,
+    C3fV3f,
+    N3fV3f,
+    C4fN3fV3f,
+    T2fV3f,
+    T4fV4f,
+    T2fC4ubV3f,
+    T2fC3fV3f,
+    T2fN3fV3f,
+    T2fC4fN3fV3f,
+    T4fC4fN3fV4f,
+}
+
+impl InterleavedFormat {
+    /// (texture coordinate size, colour (size, type), normal?, vertex size) of the format.
+    fn layout(self) -> (usize, Option<(usize, ComponentType)>, bool, usize) {
+        use ComponentType::{U8Norm, F32};
+        use InterleavedFormat as F;
+        match self {
+            F::V2f => (0, None, false, 2),
+            F::V3f => (0, None, false, 3),
+            F::C4ubV2f => (0, Some((4, U8Norm)), false, 2),
+            F::C4ubV3f => (0, Some((4, U8Norm)), false, 3),
+            F::C3fV3f => (0, Some((3, F32)), false, 3),
+            F::N3fV3f => (0, None, true, 3),
+            F::C4fN3fV3f => (0, Some((4, F32)), true, 3),
+            F::T2fV3f => (2, None, false, 3),
+            F::T4fV4f => (4, None, false, 4),
+            F::T2fC4ubV3f => (2, Some((4, U8Norm)), false, 3),
+            F::T2fC3fV3f => (2, Some((3, F32)), false, 3),
+            F::T2fN3fV3f => (2, None, true, 3),
+            F::T2fC4fN3fV3f => (2, Some((4, F32)), true, 3),
+            F::T4fC4fN3fV4f => (4, Some((4, F32)), true, 4),
+        }
+    }
+}
+
+/// The enabled client arrays (GL: glEnableClientState + gl*Pointer). A missing colour array
+/// means the current colour, as in GL.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct VertexArrays<'a> {
+    /// GL_VERTEX_ARRAY (required to draw).
+    pub position: Option<ClientArray<'a>>,
+    /// GL_COLOR_ARRAY.
+    pub color: Option<ClientArray<'a>>,
+    /// GL_NORMAL_ARRAY.
+    pub normal: Option<ClientArray<'a>>,
+    /// GL_TEXTURE_COORD_ARRAY.
+    pub tex_coord: Option<ClientArray<'a>>,
+    /// GL_EDGE_FLAG_ARRAY.
+    pub edge_flags: Option<&'a [bool]>,
+}
+
+impl<'a> VertexArrays<'a> {
+    /// glInterleavedArrays(format, stride, pointer): the arrays of one interleaved block.
+    /// `stride` 0 is the format's own size.
+    pub fn interleaved(format: InterleavedFormat, stride: usize, data: &'a [u8]) -> Self {
+        let (t, c, n, v) = format.layout();
+        let mut offset = 0;
+        let mut arrays = VertexArrays::default();
+        let tex = (t > 0).then(|| {
+            let a = (offset, t);
+            offset += 4 * t;
+            a
+        });
+        let color = c.map(|(size, kind)| {
+            let a = (offset, size, kind);
+            // C4UB takes 4 bytes; float colours 4 bytes a component.
+            offset += size * kind.size();
+            a
+        });
+        let normal = n.then(|| {
+            let a = offset;
+            offset += 12;
+            a
+        });
+        let position = offset;
+        offset += 4 * v;
+        let stride = if stride == 0 { offset } else { stride };
+        let array = |offset, size, kind| ClientArray {
+            data,
+            size,
+            kind,
+            stride,
+            offset,
+        };
+        arrays.tex_coord = tex.map(|(o, s)| array(o, s, ComponentType::F32));
+        arrays.color = color.map(|(o, s, k)| array(o, s, k));
+        arrays.normal = normal.map(|o| array(o, 3, ComponentType::F32));
+        arrays.position = Some(array(position, v, ComponentType::F32));
+        arrays
+    }
+
+    /// Vertices `first..first + count` as the renderer's vertex format, read now.
+    fn gather(
+        &self,
+        first: usize,
+        count: usize,
+        current_color: [f32; 4],
+    ) -> Result<Vec<ColorVertex>> {
+        let position = self.position.ok_or_else(|| {
+            Error::Usage("drawing vertex arrays needs a position array (GL_VERTEX_ARRAY)".into())
+        })?;
+        if !(2..=4).contains(&position.size) {
+            return Err(Error::OutOfRange {
+                what: "position array size".into(),
+                value: position.size.to_string(),
+                expected: "2, 3 or 4 components".into(),
+            });
+        }
+        let end = first + count;
+        for (name, array) in [("position", Some(position)), ("color", self.color)] {
+            if let Some(array) = array {
+                if array.len() < end {
+                    return Err(Error::OutOfRange {
+                        what: format!("{name} array"),
+                        value: format!("{} elements", array.len()),
+                        expected: format!("at least {end} for vertices {first}..{end}"),
+                    });
+                }
+            }
+        }
+        let mut out = Vec::with_capacity(count);
+        for i in first..end {
+            let mut p = [0.0, 0.0, 0.0, 1.0];
+            position.read(i, &mut p);
+            let w = if position.size == 4 && p[3] != 0.0 {
+                p[3]
+            } else {
+                1.0
+            };
+            let mut color = current_color;
+            if let Some(c) = &self.color {
+                color[3] = 1.0;
+                c.read(i, &mut color);
+            }
+            out.push(ColorVertex::new([p[0] / w, p[1] / w, p[2] / w], color));
+        }
+        Ok(out)
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Immediate {
+    primitive: Primitive,
+    vertices: Vec<ColorVertex>,
+    normals: Vec<[f32; 3]>,
+    tex_coords: Vec<[f32; 4]>,
+    edge_flags: Vec<bool>,
+}
+
+/// GL's state machine (one per "context"); persists across frames like GL state does.
+#[derive(Clone, Debug)]
+pub struct GlContext {
+    /// Fixed-function state (glEnable, glDepthFunc, …).
+    pub state: RasterState,
+    /// GL_MODELVIEW stack.
+    pub modelview: MatrixStack,
+    /// GL_PROJECTION stack.
+    pub projection: MatrixStack,
+    /// glMatrixMode.
+    pub matrix_mode: MatrixMode,
+    color: [f32; 4],
+    normal: [f32; 3],
+    tex_coord: [f32; 4],
+    edge_flag: bool,
+    immediate: Option<Immediate>,
+    error: Option<String>,
+}
+
+impl Default for GlContext {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl GlContext {
+    /// GL's initial state: identity matrices, white current colour, normal (0, 0, 1).
+    pub fn new() -> Self {
+        Self {
+            state: RasterState::default(),
+            modelview: MatrixStack::new(MODELVIEW_DEPTH),
+            projection: MatrixStack::new(PROJECTION_DEPTH),
+            matrix_mode: MatrixMode::Modelview,
+            color: [1.0; 4],
+            normal: [0.0, 0.0, 1.0],
+            tex_coord: [0.0, 0.0, 0.0, 1.0],
+            edge_flag: true,
+            immediate: None,
+            error: None,
+        }
+    }
+
+    /// The stack glMatrixMode selects.
+    pub fn matrix(&mut self) -> &mut MatrixStack {
+        match self.matrix_mode {
+            MatrixMode::Modelview => &mut self.modelview,
+            MatrixMode::Projection => &mut self.projection,
+        }
+    }
+
+    /// glColor4f.
+    pub fn color4(&mut self, r: f32, g: f32, b: f32, a: f32) {
+        self.color = [r, g, b, a];
+    }
+
+    /// glColor3f (alpha 1).
+    pub fn color3(&mut self, r: f32, g: f32, b: f32) {
+        self.color4(r, g, b, 1.0);
+    }
+
+    /// The current colour.
+    pub fn current_color(&self) -> [f32; 4] {
+        self.color
+    }
+
+    /// glNormal3f.
+    pub fn normal3(&mut self, x: f32, y: f32, z: f32) {
+        self.normal = [x, y, z];
+    }
+
+    /// glTexCoord2f.
+    pub fn tex_coord2(&mut self, s: f32, t: f32) {
+        self.tex_coord = [s, t, 0.0, 1.0];
+    }
+
+    /// glEdgeFlag.
+    pub fn edge_flag(&mut self, flag: bool) {
+        self.edge_flag = flag;
+    }
+
+    /// glBegin. Beginning twice is an error (GL_INVALID_OPERATION).
+    pub fn begin(&mut self, primitive: Primitive) -> Result<()> {
+        if let Some(open) = &self.immediate {
+            return Err(Error::Usage(format!(
+                "begin({}) inside begin({}) … end",
+                primitive.gl_name(),
+                open.primitive.gl_name()
+            )));
+        }
+        self.immediate = Some(Immediate {
+            primitive,
+            vertices: Vec::new(),
+            normals: Vec::new(),
+            tex_coords: Vec::new(),
+            edge_flags: Vec::new(),
+        });
+        Ok(())
+    }
+
+    /// glVertex3f: a vertex with the current attributes. Outside begin/end GL's result is
+    /// undefined; here the call is remembered and reported by the next `end`.
+    pub fn vertex3(&mut self, x: f32, y: f32, z: f32) {
+        match &mut self.immediate {
+            Some(batch) => {
+                batch.vertices.push(ColorVertex::new([x, y, z], self.color));
+                batch.normals.push(self.normal);
+                batch.tex_coords.push(self.tex_coord);
+                batch.edge_flags.push(self.edge_flag);
+            }
+            None => {
+                self.error
+                    .get_or_insert_with(|| "vertex called outside begin … end".into());
+            }
+        }
+    }
+
+    /// glVertex2f (z = 0).
+    pub fn vertex2(&mut self, x: f32, y: f32) {
+        self.vertex3(x, y, 0.0);
+    }
+
+    /// The matrices and state a draw uses now.
+    fn draw_of<'a>(
+        &'a self,
+        primitive: Primitive,
+        vertices: &'a [ColorVertex],
+        edge_flags: Option<&'a [bool]>,
+    ) -> Draw<'a> {
+        Draw {
+            primitive,
+            vertices,
+            edge_flags,
+            modelview: self.modelview.top(),
+            projection: self.projection.top(),
+            state: &self.state,
+        }
+    }
+
+    fn take_error(&mut self) -> Result<()> {
+        match self.error.take() {
+            Some(message) => Err(Error::Usage(message)),
+            None => Ok(()),
+        }
+    }
+
+    /// glEnd: streams the batch and records its draw into `pass`.
+    pub fn end(&mut self, pass: &mut Pass<'_>) -> Result<()> {
+        let batch = self.immediate.take();
+        self.take_error()?;
+        let batch = batch.ok_or_else(|| Error::Usage("end without begin".into()))?;
+        let flags = batch
+            .edge_flags
+            .contains(&false)
+            .then_some(batch.edge_flags.as_slice());
+        pass.draw(&self.draw_of(batch.primitive, &batch.vertices, flags))
+    }
+
+    fn no_open_begin(&self, call: &str) -> Result<()> {
+        match &self.immediate {
+            Some(open) => Err(Error::Usage(format!(
+                "{call} inside begin({}) … end",
+                open.primitive.gl_name()
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    /// glDrawArrays(primitive, first, count) from `arrays`, read now.
+    pub fn draw_arrays(
+        &mut self,
+        pass: &mut Pass<'_>,
+        primitive: Primitive,
+        arrays: &VertexArrays<'_>,
+        first: usize,
+        count: usize,
+    ) -> Result<()> {
+        self.no_open_begin("draw_arrays")?;
+        let vertices = arrays.gather(first, count, self.color)?;
+        let flags = edge_flag_range(arrays.edge_flags, first, count)?;
+        pass.draw(&self.draw_of(primitive, &vertices, flags))
+    }
+
+    /// glDrawElements(primitive, elements) from `arrays`: only the referenced vertices are
+    /// read.
+    pub fn draw_elements(
+        &mut self,
+        pass: &mut Pass<'_>,
+        primitive: Primitive,
+        arrays: &VertexArrays<'_>,
+        elements: Elements<'_>,
+    ) -> Result<()> {
+        self.draw_elements_in(pass, primitive, arrays, None, elements)
+    }
+
+    /// glDrawRangeElements(primitive, start, end, elements): every element must lie in
+    /// `start..=end`, the vertices read.
+    pub fn draw_range_elements(
+        &mut self,
+        pass: &mut Pass<'_>,
+        primitive: Primitive,
+        arrays: &VertexArrays<'_>,
+        start: u32,
+        end: u32,
+        elements: Elements<'_>,
+    ) -> Result<()> {
+        self.draw_elements_in(pass, primitive, arrays, Some((start, end)), elements)
+    }
+
+    fn draw_elements_in(
+        &mut self,
+        pass: &mut Pass<'_>,
+        primitive: Primitive,
+        arrays: &VertexArrays<'_>,
+        range: Option<(u32, u32)>,
+        elements: Elements<'_>,
+    ) -> Result<()> {
+        self.no_open_begin("draw_elements")?;
+        if elements.is_empty() {
+            return Ok(());
+        }
+        let (lo, hi) = match range {
+            Some((start, end)) if start <= end => (start, end),
+            Some((start, end)) => {
+                return Err(Error::OutOfRange {
+                    what: "draw_range_elements range".into(),
+                    value: format!("{start}..={end}"),
+                    expected: "start <= end".into(),
+                })
+            }
+            None => {
+                let values = (0..elements.len()).map(|i| elements.get(i));
+                (values.clone().min().unwrap_or(0), values.max().unwrap_or(0))
+            }
+        };
+        // Read only [lo, hi], then index it from 0 (what glDrawRangeElements lets a driver do).
+        let vertices = arrays.gather(lo as usize, (hi - lo) as usize + 1, self.color)?;
+        let flags = edge_flag_range(arrays.edge_flags, lo as usize, (hi - lo) as usize + 1)?;
+        let rebased = rebase(elements, lo)?;
+        let draw = self.draw_of(primitive, &vertices, flags);
+        pass.draw_range_elements(&draw, 0, hi - lo, rebased.as_elements())
+    }
+
+    /// glMultiDrawArrays(primitive, firsts, counts).
+    pub fn multi_draw_arrays(
+        &mut self,
+        pass: &mut Pass<'_>,
+        primitive: Primitive,
+        arrays: &VertexArrays<'_>,
+        ranges: &[(u32, u32)],
+    ) -> Result<()> {
+        self.no_open_begin("multi_draw_arrays")?;
+        let end = ranges
+            .iter()
+            .map(|&(first, count)| first as usize + count as usize)
+            .max()
+            .unwrap_or(0);
+        let vertices = arrays.gather(0, end, self.color)?;
+        let flags = edge_flag_range(arrays.edge_flags, 0, end)?;
+        let subs: Vec<SubDraw> = ranges
+            .iter()
+            .map(|&(first, count)| SubDraw::Range { first, count })
+            .collect();
+        pass.multi_draw(&self.draw_of(primitive, &vertices, flags), &subs)
+    }
+
+    /// glMultiDrawElements(primitive, element lists).
+    pub fn multi_draw_elements(
+        &mut self,
+        pass: &mut Pass<'_>,
+        primitive: Primitive,
+        arrays: &VertexArrays<'_>,
+        lists: &[Elements<'_>],
+    ) -> Result<()> {
+        self.no_open_begin("multi_draw_elements")?;
+        let end = lists
+            .iter()
+            .flat_map(|e| (0..e.len()).map(|i| e.get(i) as usize + 1))
+            .max()
+            .unwrap_or(0);
+        let vertices = arrays.gather(0, end, self.color)?;
+        let flags = edge_flag_range(arrays.edge_flags, 0, end)?;
+        let subs: Vec<SubDraw> = lists.iter().map(|&e| SubDraw::Elements(e)).collect();
+        pass.multi_draw(&self.draw_of(primitive, &vertices, flags), &subs)
+    }
+
+    /// The current modelview-projection, for callers that draw through [`Pass`] directly.
+    pub fn matrices(&self) -> (Mat4, Mat4) {
+        (self.modelview.top(), self.projection.top())
+    }
+}
+
+fn edge_flag_range(flags: Option<&[bool]>, first: usize, count: usize) -> Result<Option<&[bool]>> {
+    match flags {
+        None => Ok(None),
+        Some(flags) if flags.len() >= first + count => Ok(Some(&flags[first..first + count])),
+        Some(flags) => Err(Error::OutOfRange {
+            what: "edge flag array".into(),
+            value: format!("{} elements", flags.len()),
+            expected: format!("at least {}", first + count),
+        }),
+    }
+}
+
+enum Rebased {
+    U8(Vec<u8>),
+    U16(Vec<u16>),
+    U32(Vec<u32>),
+}
+
+impl Rebased {
+    fn as_elements(&self) -> Elements<'_> {
+        match self {
+            Self::U8(v) => Elements::U8(v),
+            Self::U16(v) => Elements::U16(v),
+            Self::U32(v) => Elements::U32(v),
+        }
+    }
+}
+
+/// Elements minus `lo`, in their own type; an element below `lo` is an error.
+fn rebase(elements: Elements<'_>, lo: u32) -> Result<Rebased> {
+    let check = |i: usize, e: u32| {
+        e.checked_sub(lo).ok_or_else(|| Error::OutOfRange {
+            what: format!("element {i}"),
+            value: e.to_string(),
+            expected: format!("an index in the range starting at {lo}"),
+        })
+    };
+    Ok(match elements {
+        Elements::U8(e) => Rebased::U8(
+            e.iter()
+                .enumerate()
+                .map(|(i, &x)| check(i, u32::from(x)).map(|v| v as u8))
+                .collect::<Result<_>>()?,
+        ),
+        Elements::U16(e) => Rebased::U16(
+            e.iter()
+                .enumerate()
+                .map(|(i, &x)| check(i, u32::from(x)).map(|v| v as u16))
+                .collect::<Result<_>>()?,
+        ),
+        Elements::U32(e) => Rebased::U32(
+            e.iter()
+                .enumerate()
+                .map(|(i, &x)| check(i, x))
+                .collect::<Result<_>>()?,
+        ),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interleaved_layouts_match_gl() {
+        // GL_C4UB_V3F: 4 colour bytes then 3 floats, stride 16.
+        let mut bytes = vec![255u8, 0, 51, 255];
+        for f in [1.0f32, 2.0, 3.0] {
+            bytes.extend(f.to_le_bytes());
+        }
+        let arrays = VertexArrays::interleaved(InterleavedFormat::C4ubV3f, 0, &bytes);
+        let v = arrays.gather(0, 1, [0.0; 4]).expect("one vertex");
+        assert_eq!(v[0].position, [1.0, 2.0, 3.0]);
+        assert_eq!(v[0].color, [1.0, 0.0, 0.2, 1.0]);
+        // GL_T2F_C4F_N3F_V3F: 2 + 4 + 3 + 3 floats = 48 bytes, vertex at 36.
+        let floats: Vec<f32> = (0..12).map(|i| i as f32).collect();
+        let arrays = VertexArrays::interleaved(
+            InterleavedFormat::T2fC4fN3fV3f,
+            0,
+            bytemuck::cast_slice(&floats),
+        );
+        let v = arrays.gather(0, 1, [0.0; 4]).expect("one vertex");
+        assert_eq!(v[0].position, [9.0, 10.0, 11.0]);
+        assert_eq!(v[0].color, [2.0, 3.0, 4.0, 5.0]);
+        assert_eq!(arrays.position.map(|p| p.stride), Some(48));
+    }
+
+    #[test]
+    fn missing_colour_array_uses_the_current_colour_and_short_arrays_are_errors() {
+        let positions = [0.0f32, 0.0, 1.0, 0.0];
+        let arrays = VertexArrays {
+            position: Some(ClientArray::f32(&positions, 2)),
+            ..Default::default()
+        };
+        let v = arrays
+            .gather(0, 2, [0.5, 0.5, 0.5, 1.0])
+            .expect("two vertices");
+        assert_eq!(v[1].color, [0.5, 0.5, 0.5, 1.0]);
+        let err = arrays.gather(1, 2, [1.0; 4]).expect_err("only 2 positions");
+        assert!(err.to_string().contains("at least 3"), "{err}");
+    }
+
+    #[test]
+    fn begin_end_misuse_is_reported() {
+        let mut gl = GlContext::new();
+        gl.begin(Primitive::Lines).expect("first begin");
+        assert!(gl.begin(Primitive::Points).is_err());
+        let mut gl = GlContext::new();
+        gl.vertex2(0.0, 0.0);
+        assert!(gl.take_error().is_err());
+    }
+}
