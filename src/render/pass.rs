@@ -76,13 +76,19 @@ const _: () = assert!(
     std::mem::size_of::<IndexedIndirect>() == std::mem::size_of::<vk::DrawIndexedIndirectCommand>()
 );
 
-/// A draw ready to record: pipeline, per-draw state and its geometry.
-struct Prepared<'a> {
+/// Pipeline and per-draw state of a draw, ready to bind.
+#[derive(Clone, Copy)]
+pub(crate) struct Setup {
     pipeline: vk::Pipeline,
     dynamic: DynamicState,
     viewport: vk::Viewport,
     scissor: vk::Rect2D,
     push: PushConstants,
+}
+
+/// A draw ready to record: its setup and its geometry.
+struct Prepared<'a> {
+    setup: Setup,
     geometry: Assembled<'a>,
 }
 
@@ -214,7 +220,7 @@ impl<'r> Pass<'r> {
             self.renderer.skipped_draws += 1;
             return Ok(());
         };
-        self.bind_state(&prepared);
+        self.bind_state(&prepared.setup);
         let vertex = self.stream(bytemuck::cast_slice(&prepared.geometry.vertices))?;
         let vkd = self.renderer.device.handle();
         // SAFETY: the stream chunk stays alive and unmodified until this submission completes.
@@ -308,34 +314,14 @@ impl<'r> Pass<'r> {
             });
             index_data.extend(indices.to_u32_vec());
             if prepared_first.is_none() {
-                prepared_first = Some((
-                    prepared.pipeline,
-                    prepared.dynamic,
-                    prepared.viewport,
-                    prepared.scissor,
-                    prepared.push,
-                    prepared.geometry.topology,
-                ));
+                prepared_first = Some(prepared.setup);
             }
         }
-        let Some((pipeline, dynamic, viewport, scissor, push, _)) = prepared_first else {
+        let Some(setup) = prepared_first else {
             self.renderer.skipped_draws += 1;
             return Ok(());
         };
-        let placeholder = Prepared {
-            pipeline,
-            dynamic,
-            viewport,
-            scissor,
-            push,
-            geometry: Assembled {
-                topology: Topology::TriangleList,
-                vertices: std::borrow::Cow::Borrowed(&[]),
-                vertex_offset: 0,
-                indices: None,
-            },
-        };
-        self.bind_state(&placeholder);
+        self.bind_state(&setup);
         let vertex = self.stream(bytemuck::cast_slice(draw.vertices))?;
         let index = self.stream(bytemuck::cast_slice(&index_data))?;
         // The index stream is bound at offset 0 and its position goes into each command's
@@ -425,18 +411,11 @@ impl<'r> Pass<'r> {
     ) -> Result<Option<Prepared<'a>>> {
         let state = draw.state;
         let hides_edges = draw.edge_flags.is_some_and(|flags| flags.contains(&false));
-        let Some(mut plan) = self.plan(draw, hides_edges)? else {
+        let Some(plan) = self.plan(draw, hides_edges)? else {
             return Ok(None);
         };
-        let renderer = &mut *self.renderer;
-        let features = *renderer.device.features();
-        let (width, height) = (self.target.width(), self.target.height());
-        let gl_viewport = state
-            .viewport
-            .unwrap_or([0, 0, width as i32, height as i32]);
-        let Some([vx, vy, vw, vh]) =
-            clamp_viewport(gl_viewport, height, &renderer.device.info().limits)
-        else {
+        let features = *self.renderer.device.features();
+        let Some([vx, vy, vw, vh]) = self.viewport_of(state) else {
             // A zero-sized viewport (GL: glViewport(x, y, 0, h)) rasterizes nothing.
             return Ok(None);
         };
@@ -456,7 +435,22 @@ impl<'r> Pass<'r> {
         let Some(geometry) = assemble::assemble(&input, caps)? else {
             return Ok(None);
         };
-        let topology = geometry.topology;
+        let setup = self.setup(plan, geometry.topology, draw, [vx, vy, vw, vh])?;
+        Ok(Some(Prepared { setup, geometry }))
+    }
+
+    /// Finishes a plan for `topology`: line rasterization, point-size checks, the pipeline
+    /// from the cache, and the per-draw state.
+    pub(crate) fn setup(
+        &mut self,
+        mut plan: raster::DrawPlan,
+        topology: Topology,
+        draw: &Draw<'_>,
+        viewport: [f32; 4],
+    ) -> Result<Setup> {
+        let state = draw.state;
+        let renderer = &mut *self.renderer;
+        let features = *renderer.device.features();
         plan.pipeline.topology = topology;
         let rasterizes_lines = matches!(topology, Topology::LineList | Topology::LineStrip)
             || (topology.is_triangles() && plan.pipeline.polygon_mode == PolygonMode::Line);
@@ -490,36 +484,44 @@ impl<'r> Pass<'r> {
             }
         }
         let pipeline = renderer.pipelines.get(&plan.pipeline)?;
-        let viewport = vk::Viewport {
-            x: vx,
-            y: vy,
-            width: vw,
-            height: vh,
-            min_depth: state.depth_range[0],
-            max_depth: state.depth_range[1],
-        };
+        let [vx, vy, vw, vh] = viewport;
         let mvp = gl_to_vulkan_clip() * draw.projection * draw.modelview;
-        Ok(Some(Prepared {
+        Ok(Setup {
             pipeline,
             dynamic: plan.pipeline.dynamic(),
-            viewport,
-            scissor: scissor_rect(state.scissor, width, height),
+            viewport: vk::Viewport {
+                x: vx,
+                y: vy,
+                width: vw,
+                height: vh,
+                min_depth: state.depth_range[0],
+                max_depth: state.depth_range[1],
+            },
+            scissor: scissor_rect(state.scissor, self.target.width(), self.target.height()),
             push: PushConstants {
                 mvp: mvp.to_cols_array(),
-                viewport: [vx, vy, vw, vh],
+                viewport,
                 point_size: state.point_size,
                 line_width: state.line_width,
                 face_modes: plan.face_modes,
                 reserved: 0,
             },
-            geometry,
-        }))
+        })
+    }
+
+    /// The Vulkan viewport of a draw's state, `None` when it has no area.
+    pub(crate) fn viewport_of(&self, state: &RasterState) -> Option<[f32; 4]> {
+        let (width, height) = (self.target.width(), self.target.height());
+        let gl_viewport = state
+            .viewport
+            .unwrap_or([0, 0, width as i32, height as i32]);
+        clamp_viewport(gl_viewport, height, &self.renderer.device.info().limits)
     }
 
     /// Binds the pipeline and records the per-draw state that changed since the last draw.
     /// Dynamic state and push constants persist across binds of pipelines that all declare
     /// them (every pipeline of the cache shares the layout and dynamic states).
-    fn bind_state(&mut self, p: &Prepared<'_>) {
+    pub(crate) fn bind_state(&mut self, p: &Setup) {
         let vkd = self.renderer.device.handle();
         let cmd = self.cmd;
         if p.pipeline != self.bound_pipeline {
