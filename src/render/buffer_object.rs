@@ -20,7 +20,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use crate::gpu::buffer::{Buffer, BufferDesc, MemoryKind};
+use crate::gpu::buffer::{Buffer, BufferDesc};
 use crate::gpu::command::{Commands, Serial};
 use crate::gpu::{transfer, Error, Result};
 
@@ -53,7 +53,10 @@ struct Backing {
 
 impl Backing {
     fn new(buffer: Buffer) -> Self {
-        Self { buffer: Arc::new(buffer), last_use: AtomicU64::new(0) }
+        Self {
+            buffer: Arc::new(buffer),
+            last_use: AtomicU64::new(0),
+        }
     }
 
     fn busy(&self, completed: Serial) -> bool {
@@ -71,6 +74,9 @@ pub struct BufferObject {
     backings: Vec<Backing>,
     current: usize,
     renames: u64,
+    /// Largest element of the whole buffer read as u8/u16/u32, computed on first need and
+    /// dropped on every update: draws validate indices without scanning them each time.
+    max_element: [std::sync::OnceLock<u32>; 3],
 }
 
 impl std::fmt::Debug for BufferObject {
@@ -95,7 +101,14 @@ fn usage(kind: BufferKind) -> vk::BufferUsageFlags {
 impl BufferObject {
     /// glBufferData(target, data, hint): creates the storage and fills it. Records a staging
     /// copy for static buffers, so it must be called outside a render pass.
-    pub fn new(commands: &mut Commands, name: &str, kind: BufferKind, hint: UsageHint, data: &[u8], frames_in_flight: usize) -> Result<Self> {
+    pub fn new(
+        commands: &mut Commands,
+        name: &str,
+        kind: BufferKind,
+        hint: UsageHint,
+        data: &[u8],
+        frames_in_flight: usize,
+    ) -> Result<Self> {
         if data.is_empty() {
             return Err(Error::OutOfRange {
                 what: format!("size of buffer object {name:?}"),
@@ -113,9 +126,12 @@ impl BufferObject {
         for copy in 0..copies {
             let label = format!("{name} ({hint:?} {copy})");
             let buffer = match hint {
-                UsageHint::Static => Buffer::new(&device, BufferDesc::device_local(label, size, usage(kind)))?,
+                UsageHint::Static => {
+                    Buffer::new(&device, BufferDesc::device_local(label, size, usage(kind)))?
+                }
                 UsageHint::Dynamic | UsageHint::Stream => {
-                    let mut buffer = Buffer::new(&device, BufferDesc::upload(label, size, usage(kind)))?;
+                    let mut buffer =
+                        Buffer::new(&device, BufferDesc::upload(label, size, usage(kind)))?;
                     buffer.write(0, data)?;
                     buffer
                 }
@@ -125,7 +141,16 @@ impl BufferObject {
         if hint == UsageHint::Static {
             transfer::upload_to_buffer(commands, &backings[0].buffer, 0, data)?;
         }
-        Ok(Self { name: name.to_owned(), hint, kind, shadow: data.to_vec(), backings, current: 0, renames: 0 })
+        Ok(Self {
+            name: name.to_owned(),
+            hint,
+            kind,
+            shadow: data.to_vec(),
+            backings,
+            current: 0,
+            renames: 0,
+            max_element: Default::default(),
+        })
     }
 
     /// Its usage hint.
@@ -158,19 +183,59 @@ impl BufferObject {
         self.renames
     }
 
+    /// The name given at creation.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The largest index in the whole buffer read as `size`-byte elements (1, 2 or 4).
+    pub(crate) fn max_element(&self, size: usize) -> u32 {
+        let slot = match size {
+            1 => 0,
+            2 => 1,
+            _ => 2,
+        };
+        *self.max_element[slot].get_or_init(|| match size {
+            1 => self
+                .shadow
+                .iter()
+                .copied()
+                .map(u32::from)
+                .max()
+                .unwrap_or(0),
+            2 => self
+                .shadow
+                .chunks_exact(2)
+                .map(|c| u32::from(u16::from_le_bytes([c[0], c[1]])))
+                .max()
+                .unwrap_or(0),
+            _ => self
+                .shadow
+                .chunks_exact(4)
+                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                .max()
+                .unwrap_or(0),
+        })
+    }
+
     /// The buffer draws read now, marked as read by submission `serial`. Returns it to be
     /// kept alive by the submission when this is its first use in it.
     pub(crate) fn use_in(&self, serial: Serial) -> (vk::Buffer, Option<Arc<Buffer>>) {
         let backing = &self.backings[self.current];
         let previous = backing.last_use.swap(serial, Ordering::Relaxed);
         let first_use = previous != serial;
-        (backing.buffer.raw(), first_use.then(|| Arc::clone(&backing.buffer)))
+        (
+            backing.buffer.raw(),
+            first_use.then(|| Arc::clone(&backing.buffer)),
+        )
     }
 
     /// glBufferSubData(offset, data). Must be called outside a render pass (static buffers
     /// record a copy). Never writes memory a recorded or submitted draw still reads.
     pub fn sub_data(&mut self, commands: &mut Commands, offset: usize, data: &[u8]) -> Result<()> {
-        let end = offset.checked_add(data.len()).filter(|&end| end <= self.shadow.len());
+        let end = offset
+            .checked_add(data.len())
+            .filter(|&end| end <= self.shadow.len());
         let Some(end) = end else {
             return Err(Error::OutOfRange {
                 what: format!("sub_data of buffer object {:?}", self.name),
@@ -182,6 +247,7 @@ impl BufferObject {
             return Ok(());
         }
         self.shadow[offset..end].copy_from_slice(data);
+        self.max_element = Default::default();
         // Draws recorded into the open command buffer count as users too: they have not run.
         commands.retire()?;
         let completed = commands.completed_serial();
@@ -194,14 +260,16 @@ impl BufferObject {
                 let backing = &mut self.backings[0];
                 if backing.busy(completed) {
                     self.renames += 1;
-                    self.backings[0] = self.fresh_copy(commands, 0)?;
+                    self.backings[0] = self.fresh_copy(commands)?;
                     return Ok(());
                 }
                 write_mapped(&mut self.backings[0], offset as u64, data, &self.name)
             }
             UsageHint::Stream => {
                 let n = self.backings.len();
-                let next = (1..=n).map(|k| (self.current + k) % n).find(|&i| !self.backings[i].busy(completed));
+                let next = (1..=n)
+                    .map(|k| (self.current + k) % n)
+                    .find(|&i| !self.backings[i].busy(completed));
                 let next = match next {
                     Some(i) => i,
                     None => {
@@ -235,23 +303,25 @@ impl BufferObject {
         self.sub_data(commands, 0, data)
     }
 
-    /// A new host-visible copy holding the shadow, replacing copy `index` (renaming).
-    fn fresh_copy(&self, commands: &mut Commands, index: usize) -> Result<Backing> {
+    /// A new host-visible copy holding the shadow (renaming). The old copy stays alive
+    /// through the submissions that hold it (keep-alive), so it may be dropped here.
+    fn fresh_copy(&self, commands: &mut Commands) -> Result<Backing> {
         let device = Arc::clone(commands.device());
         let label = format!("{} ({:?} renamed {})", self.name, self.hint, self.renames);
-        let mut buffer = Buffer::new(&device, BufferDesc::upload(label, self.shadow.len() as u64, usage(self.kind)))?;
+        let mut buffer = Buffer::new(
+            &device,
+            BufferDesc::upload(label, self.shadow.len() as u64, usage(self.kind)),
+        )?;
         buffer.write(0, &self.shadow)?;
-        // The old copy stays alive through the submissions that hold it (keep-alive), so
-        // dropping our reference here is safe.
-        let _ = index;
-        debug_assert_eq!(buffer.desc().memory, MemoryKind::Upload);
         Ok(Backing::new(buffer))
     }
 }
 
 fn write_mapped(backing: &mut Backing, offset: u64, data: &[u8], name: &str) -> Result<()> {
     let buffer = Arc::get_mut(&mut backing.buffer).ok_or_else(|| {
-        Error::Usage(format!("buffer object {name:?} is still referenced by a submission it was not marked busy for"))
+        Error::Usage(format!(
+            "buffer object {name:?} is still referenced by a submission it was not marked busy for"
+        ))
     })?;
     buffer.write(offset, data)
 }

@@ -1,6 +1,7 @@
 //! GL techniques built on `gpu`: targets, the GL draw model and its state.
 
 pub mod assemble;
+pub mod buffer_object;
 pub mod gl;
 pub mod pass;
 pub mod raster;
@@ -9,8 +10,9 @@ pub mod stream;
 pub mod target;
 
 pub use assemble::Elements;
+pub use buffer_object::{BufferKind, BufferObject, UsageHint};
 pub use gl::{ClientArray, ComponentType, GlContext, InterleavedFormat, MatrixMode, VertexArrays};
-pub use pass::{Draw, Pass, SubDraw};
+pub use pass::{BufferDraw, BufferSource, Draw, IndexSize, Pass, SubDraw};
 pub use raster::{FacePolygonModes, PathOverrides, RasterState};
 pub use renderer::{Clear, RenderStats, Renderer, RendererOptions};
 pub use target::{Target, TargetDesc};

@@ -6,6 +6,7 @@ use ash::vk;
 use glam::Mat4;
 
 use super::assemble::{self, Assembled, AssemblyCaps, AssemblyInput, Elements};
+use super::buffer_object::{BufferKind, BufferObject};
 use super::raster::{self, RasterState};
 use super::renderer::Renderer;
 use super::target::Target;
@@ -29,6 +30,76 @@ pub struct Draw<'a> {
     /// GL_MODELVIEW.
     pub modelview: Mat4,
     /// GL_PROJECTION (GL convention).
+    pub projection: Mat4,
+    /// Fixed-function state.
+    pub state: &'a RasterState,
+}
+
+/// Size of the indices in an index buffer object (GL: glDrawElements' type).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum IndexSize {
+    /// GL_UNSIGNED_BYTE.
+    U8,
+    /// GL_UNSIGNED_SHORT.
+    U16,
+    /// GL_UNSIGNED_INT.
+    U32,
+}
+
+impl IndexSize {
+    /// Bytes per index.
+    pub fn bytes(self) -> usize {
+        match self {
+            Self::U8 => 1,
+            Self::U16 => 2,
+            Self::U32 => 4,
+        }
+    }
+
+    fn vk(self) -> vk::IndexType {
+        match self {
+            Self::U8 => vk::IndexType::UINT8_EXT,
+            Self::U16 => vk::IndexType::UINT16,
+            Self::U32 => vk::IndexType::UINT32,
+        }
+    }
+}
+
+/// Where a buffer-object draw takes its vertices.
+#[derive(Clone, Copy, Debug)]
+pub enum BufferSource<'a> {
+    /// glDrawArrays(first, count) from the bound GL_ARRAY_BUFFER.
+    Arrays {
+        /// First vertex.
+        first: u32,
+        /// Vertex count.
+        count: u32,
+    },
+    /// glDrawElements(count, type, offset) from the bound GL_ELEMENT_ARRAY_BUFFER.
+    Elements {
+        /// The index buffer.
+        indices: &'a BufferObject,
+        /// Index size.
+        size: IndexSize,
+        /// First index (the GL offset divided by the index size).
+        first: u32,
+        /// Index count.
+        count: u32,
+    },
+}
+
+/// A draw from buffer objects: vertices (and indices) already in GPU memory.
+#[derive(Clone, Copy, Debug)]
+pub struct BufferDraw<'a> {
+    /// GL primitive type.
+    pub primitive: Primitive,
+    /// The vertex buffer (GL_ARRAY_BUFFER), holding `ColorVertex`es.
+    pub vertices: &'a BufferObject,
+    /// Which vertices.
+    pub source: BufferSource<'a>,
+    /// GL_MODELVIEW.
+    pub modelview: Mat4,
+    /// GL_PROJECTION.
     pub projection: Mat4,
     /// Fixed-function state.
     pub state: &'a RasterState,
@@ -364,6 +435,217 @@ impl<'r> Pass<'r> {
         Ok(())
     }
 
+    /// Records a draw from buffer objects. On the native path the vertex (and index) buffers
+    /// are bound as they are, nothing is streamed but generated indices for GL's converted
+    /// primitives; the paths that rebuild vertices on the CPU read the buffers' shadows.
+    pub fn draw_buffers(&mut self, d: &BufferDraw<'_>) -> Result<()> {
+        let stride = std::mem::size_of::<ColorVertex>();
+        let vbo = d.vertices;
+        if vbo.kind() != BufferKind::Vertices || vbo.size() % stride != 0 {
+            return Err(Error::Usage(format!(
+                "buffer object {:?} is not a vertex buffer of whole {stride}-byte vertices",
+                vbo.name()
+            )));
+        }
+        let vertex_count = (vbo.size() / stride) as u64;
+        match d.source {
+            BufferSource::Arrays { first, count } => {
+                if u64::from(first) + u64::from(count) > vertex_count {
+                    return Err(Error::OutOfRange {
+                        what: format!("vertices of buffer object {:?}", vbo.name()),
+                        value: format!("first {first}, count {count}"),
+                        expected: format!("a range inside its {vertex_count} vertices"),
+                    });
+                }
+            }
+            BufferSource::Elements {
+                indices,
+                size,
+                first,
+                count,
+            } => {
+                let end = (u64::from(first) + u64::from(count)) * size.bytes() as u64;
+                if indices.kind() != BufferKind::Indices || end > indices.size() as u64 {
+                    return Err(Error::OutOfRange {
+                        what: format!("indices of buffer object {:?}", indices.name()),
+                        value: format!("first {first}, count {count} of {size:?}"),
+                        expected: format!("a range inside its {} bytes", indices.size()),
+                    });
+                }
+                if u64::from(indices.max_element(size.bytes())) >= vertex_count {
+                    // Only an error if the drawn range really holds such an index.
+                    let bad = typed_elements(indices.contents(), size, first, count)
+                        .iter_max()
+                        .filter(|&m| u64::from(m) >= vertex_count);
+                    if let Some(m) = bad {
+                        return Err(Error::OutOfRange {
+                            what: format!("an index of buffer object {:?}", indices.name()),
+                            value: m.to_string(),
+                            expected: format!(
+                                "below the vertex count {vertex_count} of {:?}",
+                                vbo.name()
+                            ),
+                        });
+                    }
+                }
+            }
+        }
+        let draw = Draw {
+            primitive: d.primitive,
+            vertices: &[],
+            edge_flags: None,
+            modelview: d.modelview,
+            projection: d.projection,
+            state: d.state,
+        };
+        let Some(plan) = self.plan(&draw, false)? else {
+            self.renderer.skipped_draws += 1;
+            return Ok(());
+        };
+        let features = *self.renderer.device.features();
+        let count = match d.source {
+            BufferSource::Arrays { count, .. } | BufferSource::Elements { count, .. } => {
+                count as usize
+            }
+        };
+        let direct = d.primitive.draws_all_natively(count);
+        let fan_ok = features.triangle_fans
+            || d.primitive.native_topology() != Some(Topology::TriangleFan)
+                && d.primitive != Primitive::Polygon;
+        let index_ok = match d.source {
+            BufferSource::Elements {
+                size: IndexSize::U8,
+                ..
+            } => features.index_type_uint8 || !direct,
+            _ => true,
+        };
+        if plan.path != raster::GeometryPath::Native || !fan_ok || !index_ok {
+            // The CPU-side paths: rebuild from the shadows and stream, like client arrays.
+            let vertices: Vec<ColorVertex> = bytemuck::pod_collect_to_vec(vbo.contents());
+            return match d.source {
+                BufferSource::Arrays { first, count } => {
+                    let range = first as usize..first as usize + count as usize;
+                    self.draw(&Draw {
+                        vertices: &vertices[range],
+                        ..draw
+                    })
+                }
+                BufferSource::Elements {
+                    indices,
+                    size,
+                    first,
+                    count,
+                } => {
+                    let typed = typed_elements(indices.contents(), size, first, count);
+                    self.draw_elements(
+                        &Draw {
+                            vertices: &vertices,
+                            ..draw
+                        },
+                        typed.as_elements(),
+                    )
+                }
+            };
+        }
+        let Some(viewport) = self.viewport_of(d.state) else {
+            self.renderer.skipped_draws += 1;
+            return Ok(());
+        };
+        let flat = d.state.shade_model == ShadeModel::Flat;
+        // (topology, generated indices to stream, vertex offset)
+        let (topology, generated, vertex_offset) = match d.source {
+            BufferSource::Arrays { first, .. } if direct => {
+                (d.primitive.native_topology(), None, first as i32)
+            }
+            BufferSource::Arrays { first, .. } => {
+                let native = crate::geometry::primitive::to_native(d.primitive, count, flat);
+                (Some(native.topology), Some(native.indices), first as i32)
+            }
+            BufferSource::Elements { .. } if direct => (d.primitive.native_topology(), None, 0),
+            BufferSource::Elements {
+                indices,
+                size,
+                first,
+                ..
+            } => {
+                let native = crate::geometry::primitive::to_native(d.primitive, count, flat);
+                let typed = typed_elements(indices.contents(), size, first, count as u32);
+                let composed = native
+                    .indices
+                    .iter()
+                    .map(|&i| typed.get(i as usize))
+                    .collect();
+                (Some(native.topology), Some(composed), 0)
+            }
+        };
+        let Some(topology) = topology else {
+            self.renderer.skipped_draws += 1;
+            return Ok(());
+        };
+        if generated.as_ref().is_some_and(|g: &Vec<u32>| g.is_empty()) {
+            self.renderer.skipped_draws += 1;
+            return Ok(());
+        }
+        let setup = self.setup(plan, topology, &draw, viewport)?;
+        self.bind_state(&setup);
+        let serial = self.renderer.commands.open_serial()?;
+        let (vertex_buffer, keep) = vbo.use_in(serial);
+        if let Some(keep) = keep {
+            self.renderer.commands.keep_alive(keep)?;
+        }
+        let vkd = self.renderer.device.handle();
+        // SAFETY: the buffer object's current copy is kept alive by this submission and no
+        // update writes it while a recorded draw reads it (see buffer_object).
+        unsafe { vkd.cmd_bind_vertex_buffers(self.cmd, 0, &[vertex_buffer], &[0]) };
+        match (d.source, generated) {
+            (BufferSource::Arrays { first, .. }, None) => {
+                // SAFETY: first + count lies inside the vertex buffer (checked above).
+                unsafe { vkd.cmd_draw(self.cmd, count as u32, 1, first, 0) };
+            }
+            (
+                BufferSource::Elements {
+                    indices,
+                    size,
+                    first,
+                    ..
+                },
+                None,
+            ) => {
+                let (index_buffer, keep) = indices.use_in(serial);
+                if let Some(keep) = keep {
+                    self.renderer.commands.keep_alive(keep)?;
+                }
+                let vkd = self.renderer.device.handle();
+                // SAFETY: as for the vertex buffer; the index type is supported (UINT8 only
+                // with its extension, checked above).
+                unsafe { vkd.cmd_bind_index_buffer(self.cmd, index_buffer, 0, size.vk()) };
+                // SAFETY: the indices first..first+count lie in the buffer and every index is
+                // below the vertex count (checked above).
+                unsafe { vkd.cmd_draw_indexed(self.cmd, count as u32, 1, first, 0, 0) };
+            }
+            (_, Some(generated)) => {
+                let slice = self.stream(bytemuck::cast_slice(&generated))?;
+                let vkd = self.renderer.device.handle();
+                // SAFETY: streamed indices, 16-byte aligned.
+                unsafe {
+                    vkd.cmd_bind_index_buffer(
+                        self.cmd,
+                        slice.buffer,
+                        slice.offset,
+                        vk::IndexType::UINT32,
+                    )
+                };
+                // SAFETY: generated indices plus the vertex offset address vertices inside the
+                // buffer (conversion of a checked range).
+                unsafe {
+                    vkd.cmd_draw_indexed(self.cmd, generated.len() as u32, 1, 0, vertex_offset, 0)
+                };
+            }
+        }
+        self.renderer.draws += 1;
+        Ok(())
+    }
+
     fn multi_draw_loop(&mut self, draw: &Draw<'_>, sub_draws: &[SubDraw<'_>]) -> Result<()> {
         for sub in sub_draws {
             match *sub {
@@ -639,6 +921,53 @@ pub fn scissor_rect(scissor: Option<[i32; 4]>, width: u32, height: u32) -> vk::R
             width: (x1 - x0).max(0) as u32,
             height: (bottom - top).max(0) as u32,
         },
+    }
+}
+
+/// Indices `first..first + count` of an index buffer's bytes, in their type.
+enum TypedElements {
+    U8(Vec<u8>),
+    U16(Vec<u16>),
+    U32(Vec<u32>),
+}
+
+impl TypedElements {
+    fn as_elements(&self) -> Elements<'_> {
+        match self {
+            Self::U8(v) => Elements::U8(v),
+            Self::U16(v) => Elements::U16(v),
+            Self::U32(v) => Elements::U32(v),
+        }
+    }
+
+    fn get(&self, i: usize) -> u32 {
+        self.as_elements().get(i)
+    }
+
+    fn iter_max(&self) -> Option<u32> {
+        let e = self.as_elements();
+        (0..e.len()).map(|i| e.get(i)).max()
+    }
+}
+
+fn typed_elements(bytes: &[u8], size: IndexSize, first: u32, count: u32) -> TypedElements {
+    let start = first as usize * size.bytes();
+    let end = start + count as usize * size.bytes();
+    let bytes = &bytes[start.min(bytes.len())..end.min(bytes.len())];
+    match size {
+        IndexSize::U8 => TypedElements::U8(bytes.to_vec()),
+        IndexSize::U16 => TypedElements::U16(
+            bytes
+                .chunks_exact(2)
+                .map(|c| u16::from_le_bytes([c[0], c[1]]))
+                .collect(),
+        ),
+        IndexSize::U32 => TypedElements::U32(
+            bytes
+                .chunks_exact(4)
+                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                .collect(),
+        ),
     }
 }
 

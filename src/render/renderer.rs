@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::buffer_object::{BufferKind, BufferObject, UsageHint};
 use super::pass::Pass;
 use super::raster::PathOverrides;
 use super::stream::StreamArena;
@@ -86,6 +87,7 @@ pub struct Renderer {
     pub(crate) pipelines: PipelineCache,
     pub(crate) stream: StreamArena,
     pub(crate) overrides: PathOverrides,
+    pub(crate) frames_in_flight: usize,
     pub(crate) draws: u64,
     pub(crate) skipped_draws: u64,
     pub(crate) device: Arc<Device>,
@@ -109,6 +111,7 @@ impl Renderer {
             pipelines: PipelineCache::new(&device)?,
             stream: StreamArena::new(&device),
             overrides,
+            frames_in_flight: 2,
             draws: 0,
             skipped_draws: 0,
             device,
@@ -134,6 +137,51 @@ impl Renderer {
             bytes_streamed: self.stream.bytes_streamed(),
             submissions: self.commands.submissions(),
         }
+    }
+
+    /// glGenBuffers + glBufferData: a buffer object holding `data`, its memory chosen by
+    /// `hint` (see `render::buffer_object`). Streamed buffers get one copy per frame in
+    /// flight (`frames_in_flight`, default 2) plus one. Call outside a render pass.
+    pub fn create_buffer(
+        &mut self,
+        name: &str,
+        kind: BufferKind,
+        hint: UsageHint,
+        data: &[u8],
+    ) -> Result<BufferObject> {
+        BufferObject::new(
+            &mut self.commands,
+            name,
+            kind,
+            hint,
+            data,
+            self.frames_in_flight,
+        )
+    }
+
+    /// glBufferSubData. Call outside a render pass; never races a draw that reads the buffer.
+    pub fn buffer_sub_data(
+        &mut self,
+        buffer: &mut BufferObject,
+        offset: usize,
+        data: &[u8],
+    ) -> Result<()> {
+        buffer.sub_data(&mut self.commands, offset, data)
+    }
+
+    /// glBufferData with the buffer's size: replaces its contents.
+    pub fn buffer_data(&mut self, buffer: &mut BufferObject, data: &[u8]) -> Result<()> {
+        buffer.data(&mut self.commands, data)
+    }
+
+    /// How many frames may be in flight (for streamed buffer rings and `wait_for_frames`).
+    pub fn set_frames_in_flight(&mut self, frames: usize) {
+        self.frames_in_flight = frames.clamp(1, 8);
+    }
+
+    /// Frames allowed in flight.
+    pub fn frames_in_flight(&self) -> usize {
+        self.frames_in_flight
     }
 
     /// Creates a `width × height` target.
