@@ -10,6 +10,7 @@ pub mod error;
 pub mod image;
 pub mod instance;
 pub mod pipeline;
+pub mod query;
 pub mod render_pass;
 pub mod shader;
 pub mod state;

@@ -6,12 +6,15 @@ use ash::vk;
 use glam::Mat4;
 
 use super::assemble::{self, Assembled, AssemblyCaps, AssemblyInput, Elements};
+use std::sync::Arc;
+
 use super::buffer_object::{BufferKind, BufferObject};
 use super::raster::{self, RasterState};
 use super::renderer::Renderer;
 use super::target::Target;
 use crate::geometry::Primitive;
 use crate::gpu::pipeline::{DynamicState, LineRasterization};
+use crate::gpu::query::{QueryKind, QueryPool};
 use crate::gpu::shader::PushConstants;
 use crate::gpu::state::{PolygonMode, ShadeModel, Topology};
 use crate::gpu::vertex::ColorVertex;
@@ -644,6 +647,31 @@ impl<'r> Pass<'r> {
         }
         self.renderer.draws += 1;
         Ok(())
+    }
+
+    /// Writes GPU timestamp `index` of `pool` once every earlier command has finished
+    /// (bottom of pipe). The pool must have been reset before the pass; the submission keeps
+    /// it alive.
+    pub fn write_timestamp(&mut self, pool: &Arc<QueryPool>, index: u32) -> Result<()> {
+        pool.write_timestamp(self.cmd, index, vk::PipelineStageFlags::BOTTOM_OF_PIPE)?;
+        self.renderer.commands.keep_alive(Arc::clone(pool))
+    }
+
+    /// Begins pipeline-statistics query `index` (ended by [`Pass::end_statistics`] in the
+    /// same pass).
+    pub fn begin_statistics(&mut self, pool: &Arc<QueryPool>, index: u32) -> Result<()> {
+        if pool.kind() != QueryKind::PipelineStatistics {
+            return Err(Error::Usage(
+                "begin_statistics needs a pipeline-statistics pool".into(),
+            ));
+        }
+        pool.begin(self.cmd, index)?;
+        self.renderer.commands.keep_alive(Arc::clone(pool))
+    }
+
+    /// Ends pipeline-statistics query `index`.
+    pub fn end_statistics(&mut self, pool: &Arc<QueryPool>, index: u32) -> Result<()> {
+        pool.end(self.cmd, index)
     }
 
     fn multi_draw_loop(&mut self, draw: &Draw<'_>, sub_draws: &[SubDraw<'_>]) -> Result<()> {

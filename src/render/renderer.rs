@@ -12,6 +12,7 @@ use super::stream::StreamArena;
 use super::target::{Target, TargetDesc};
 use crate::gpu::command::{Commands, Serial};
 use crate::gpu::pipeline::{CacheStats, PipelineCache};
+use crate::gpu::query::{QueryKind, QueryPool};
 use crate::gpu::render_pass::Load;
 use crate::gpu::{transfer, Device, Error, Result, Validation};
 
@@ -172,6 +173,24 @@ impl Renderer {
     /// glBufferData with the buffer's size: replaces its contents.
     pub fn buffer_data(&mut self, buffer: &mut BufferObject, data: &[u8]) -> Result<()> {
         buffer.data(&mut self.commands, data)
+    }
+
+    /// A query pool for GPU timestamps or pipeline statistics (SPEC D6).
+    pub fn create_queries(&self, kind: QueryKind, count: u32) -> Result<Arc<QueryPool>> {
+        Ok(Arc::new(QueryPool::new(&self.device, kind, count)?))
+    }
+
+    /// Records the reset of a query pool; call outside a render pass before writing it.
+    pub fn reset_queries(&mut self, pool: &Arc<QueryPool>) -> Result<()> {
+        pool.reset(&mut self.commands)?;
+        self.commands.keep_alive(Arc::clone(pool))
+    }
+
+    /// Writes a GPU timestamp outside a render pass, after all earlier commands.
+    pub fn write_timestamp(&mut self, pool: &Arc<QueryPool>, index: u32) -> Result<()> {
+        let cmd = self.commands.cmd()?;
+        pool.write_timestamp(cmd, index, vk::PipelineStageFlags::BOTTOM_OF_PIPE)?;
+        self.commands.keep_alive(Arc::clone(pool))
     }
 
     /// How many frames may be in flight (for streamed buffer rings and `wait_for_frames`).
