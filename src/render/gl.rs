@@ -13,8 +13,11 @@
 use glam::Mat4;
 
 use super::assemble::Elements;
-use super::pass::{Draw, Pass, SubDraw};
+use super::display_list::{DisplayLists, ListMode, ListOp, MatrixOp, Recording, MAX_NESTING};
+use super::pass::{BufferDraw, BufferSource, Draw, Pass, SubDraw};
 use super::raster::RasterState;
+use super::raster::StatePatch;
+use super::renderer::Renderer;
 use crate::geometry::Primitive;
 use crate::gpu::vertex::ColorVertex;
 use crate::gpu::{Error, Result};
@@ -292,6 +295,7 @@ pub struct GlContext {
     tex_coord: [f32; 4],
     edge_flag: bool,
     immediate: Option<Immediate>,
+    compiling: Option<Recording>,
     error: Option<String>,
 }
 
@@ -314,6 +318,7 @@ impl GlContext {
             tex_coord: [0.0, 0.0, 0.0, 1.0],
             edge_flag: true,
             immediate: None,
+            compiling: None,
             error: None,
         }
     }
@@ -329,6 +334,10 @@ impl GlContext {
     /// glColor4f.
     pub fn color4(&mut self, r: f32, g: f32, b: f32, a: f32) {
         self.color = [r, g, b, a];
+        if let (Some(list), None) = (&mut self.compiling, &self.immediate) {
+            // Outside begin/end the colour is state the list leaves behind.
+            list.ops.push(ListOp::Color([r, g, b, a]));
+        }
     }
 
     /// glColor3f (alpha 1).
@@ -421,8 +430,12 @@ impl GlContext {
         }
     }
 
-    /// glEnd: streams the batch and records its draw into `pass`.
+    /// glEnd: streams the batch and records its draw into `pass`; while a list is being
+    /// compiled the batch goes into the list instead (the pass is not used).
     pub fn end(&mut self, pass: &mut Pass<'_>) -> Result<()> {
+        if self.compiling.is_some() {
+            return self.end_recorded();
+        }
         let batch = self.immediate.take();
         self.take_error()?;
         let batch = batch.ok_or_else(|| Error::Usage("end without begin".into()))?;
@@ -431,6 +444,235 @@ impl GlContext {
             .contains(&false)
             .then_some(batch.edge_flags.as_slice());
         pass.draw(&self.draw_of(batch.primitive, &batch.vertices, flags))
+    }
+
+    /// glEnd while compiling a list (no pass needed): the batch becomes a draw of the list.
+    pub fn end_recorded(&mut self) -> Result<()> {
+        let batch = self.immediate.take();
+        self.take_error()?;
+        let batch = batch.ok_or_else(|| Error::Usage("end without begin".into()))?;
+        let list = self
+            .compiling
+            .as_mut()
+            .ok_or_else(|| Error::Usage("end_recorded outside new_list … end_list".into()))?;
+        let first = list.vertices.len() as u32;
+        list.ops.push(ListOp::Draw {
+            primitive: batch.primitive,
+            first,
+            count: batch.vertices.len() as u32,
+        });
+        list.vertices.extend_from_slice(&batch.vertices);
+        list.edge_flags.extend_from_slice(&batch.edge_flags);
+        Ok(())
+    }
+
+    /// glNewList(name, mode): following begin/end batches, matrix and state operations and
+    /// list calls are recorded into list `name` until [`GlContext::end_list`]. Compiling
+    /// inside a compile is an error (GL_INVALID_OPERATION), as is name 0 (GL_INVALID_VALUE).
+    pub fn new_list(&mut self, name: u32, mode: ListMode) -> Result<()> {
+        if let Some(open) = &self.compiling {
+            return Err(Error::Usage(format!(
+                "new_list({name}) while list {} is being compiled",
+                open.name
+            )));
+        }
+        self.no_open_begin("new_list")?;
+        if name == 0 {
+            return Err(Error::Usage(
+                "display list name 0 is not a valid name".into(),
+            ));
+        }
+        self.compiling = Some(Recording {
+            name,
+            mode,
+            ops: Vec::new(),
+            vertices: Vec::new(),
+            edge_flags: Vec::new(),
+            color_before: self.color,
+        });
+        Ok(())
+    }
+
+    /// Whether a list is being compiled.
+    pub fn is_compiling(&self) -> bool {
+        self.compiling.is_some()
+    }
+
+    /// glEndList: compiles the recorded list into `lists` (its vertices go to device-local
+    /// memory; call outside a render pass). Returns the list's name when it was begun with
+    /// [`ListMode::CompileAndExecute`]: the caller executes it with `call_list`.
+    pub fn end_list(
+        &mut self,
+        renderer: &mut Renderer,
+        lists: &mut DisplayLists,
+    ) -> Result<Option<u32>> {
+        self.no_open_begin("end_list")?;
+        let recording = self
+            .compiling
+            .take()
+            .ok_or_else(|| Error::Usage("end_list without new_list".into()))?;
+        // GL_COMPILE does not execute glColor: the current colour is what it was before.
+        self.color = recording.color_before;
+        let execute = (recording.mode == ListMode::CompileAndExecute).then_some(recording.name);
+        lists.compile(&mut renderer.commands, recording)?;
+        Ok(execute)
+    }
+
+    /// glCallList(name): runs the list with the state and matrices current now; its matrix
+    /// and state operations persist afterwards, as in GL. A name without a list does nothing.
+    /// While compiling, the call is recorded instead.
+    pub fn call_list(
+        &mut self,
+        pass: &mut Pass<'_>,
+        lists: &DisplayLists,
+        name: u32,
+    ) -> Result<()> {
+        if let Some(list) = &mut self.compiling {
+            list.ops.push(ListOp::Call(name));
+            return Ok(());
+        }
+        self.no_open_begin("call_list")?;
+        self.run_list(pass, lists, name, 1)
+    }
+
+    /// glCallLists(names): each list in turn (GL's list base is added by the caller).
+    pub fn call_lists(
+        &mut self,
+        pass: &mut Pass<'_>,
+        lists: &DisplayLists,
+        names: &[u32],
+    ) -> Result<()> {
+        for &name in names {
+            self.call_list(pass, lists, name)?;
+        }
+        Ok(())
+    }
+
+    /// A call to list `name` recorded into the list being compiled (no pass needed).
+    pub fn record_call_list(&mut self, name: u32) -> Result<()> {
+        let list = self
+            .compiling
+            .as_mut()
+            .ok_or_else(|| Error::Usage("record_call_list outside new_list … end_list".into()))?;
+        list.ops.push(ListOp::Call(name));
+        Ok(())
+    }
+
+    fn run_list(
+        &mut self,
+        pass: &mut Pass<'_>,
+        lists: &DisplayLists,
+        name: u32,
+        depth: usize,
+    ) -> Result<()> {
+        if depth > MAX_NESTING {
+            return Err(Error::Usage(format!(
+                "display lists nest deeper than {MAX_NESTING} (GL_MAX_LIST_NESTING)"
+            )));
+        }
+        let Some(list) = lists.get(name) else {
+            return Ok(());
+        };
+        for op in list.ops() {
+            match op {
+                ListOp::Draw {
+                    primitive,
+                    first,
+                    count,
+                } => {
+                    let Some(vertices) = &list.vertices else {
+                        continue;
+                    };
+                    let draw = BufferDraw {
+                        primitive: *primitive,
+                        vertices,
+                        source: BufferSource::Arrays {
+                            first: *first,
+                            count: *count,
+                        },
+                        modelview: self.modelview.top(),
+                        projection: self.projection.top(),
+                        state: &self.state,
+                    };
+                    pass.draw_buffers_with_flags(&draw, list.edge_flags.as_deref())?;
+                }
+                ListOp::Matrix(mode, op) => {
+                    let stack = match mode {
+                        MatrixMode::Modelview => &mut self.modelview,
+                        MatrixMode::Projection => &mut self.projection,
+                    };
+                    apply_matrix_op(stack, *op)?;
+                }
+                ListOp::State(patch) => patch.apply(&mut self.state),
+                ListOp::Color(c) => self.color = *c,
+                ListOp::Call(inner) => self.run_list(pass, lists, *inner, depth + 1)?,
+            }
+        }
+        Ok(())
+    }
+
+    fn matrix_op(&mut self, op: MatrixOp) -> Result<()> {
+        let mode = self.matrix_mode;
+        if let Some(list) = &mut self.compiling {
+            list.ops.push(ListOp::Matrix(mode, op));
+            return Ok(());
+        }
+        apply_matrix_op(self.matrix(), op)
+    }
+
+    /// glPushMatrix on the current stack (recorded while compiling).
+    pub fn push_matrix(&mut self) -> Result<()> {
+        self.matrix_op(MatrixOp::Push)
+    }
+
+    /// glPopMatrix.
+    pub fn pop_matrix(&mut self) -> Result<()> {
+        self.matrix_op(MatrixOp::Pop)
+    }
+
+    /// glLoadIdentity.
+    pub fn load_identity(&mut self) -> Result<()> {
+        self.matrix_op(MatrixOp::Load(Mat4::IDENTITY))
+    }
+
+    /// glLoadMatrix.
+    pub fn load_matrix(&mut self, m: Mat4) -> Result<()> {
+        self.matrix_op(MatrixOp::Load(m))
+    }
+
+    /// glMultMatrix.
+    pub fn mult_matrix(&mut self, m: Mat4) -> Result<()> {
+        self.matrix_op(MatrixOp::Mult(m))
+    }
+
+    /// glTranslatef.
+    pub fn translate(&mut self, x: f32, y: f32, z: f32) -> Result<()> {
+        self.mult_matrix(Mat4::from_translation(glam::Vec3::new(x, y, z)))
+    }
+
+    /// glRotatef(degrees, axis); a zero axis changes nothing.
+    pub fn rotate(&mut self, degrees: f32, x: f32, y: f32, z: f32) -> Result<()> {
+        let axis = glam::Vec3::new(x, y, z);
+        if axis.length_squared() == 0.0 {
+            return Ok(());
+        }
+        self.mult_matrix(Mat4::from_axis_angle(
+            axis.normalize(),
+            degrees.to_radians(),
+        ))
+    }
+
+    /// glScalef.
+    pub fn scale(&mut self, x: f32, y: f32, z: f32) -> Result<()> {
+        self.mult_matrix(Mat4::from_scale(glam::Vec3::new(x, y, z)))
+    }
+
+    /// State changes (glEnable, glDepthFunc, …), recorded while compiling.
+    pub fn patch_state(&mut self, patch: StatePatch) {
+        match &mut self.compiling {
+            Some(list) => list.ops.push(ListOp::State(patch)),
+            None => patch.apply(&mut self.state),
+        }
     }
 
     fn no_open_begin(&self, call: &str) -> Result<()> {
@@ -564,6 +806,21 @@ impl GlContext {
     /// The current modelview-projection, for callers that draw through [`Pass`] directly.
     pub fn matrices(&self) -> (Mat4, Mat4) {
         (self.modelview.top(), self.projection.top())
+    }
+}
+
+fn apply_matrix_op(stack: &mut MatrixStack, op: MatrixOp) -> Result<()> {
+    match op {
+        MatrixOp::Push => stack.push().map_err(|e| Error::Usage(e.to_string())),
+        MatrixOp::Pop => stack.pop().map_err(|e| Error::Usage(e.to_string())),
+        MatrixOp::Load(m) => {
+            stack.load(m);
+            Ok(())
+        }
+        MatrixOp::Mult(m) => {
+            stack.mult(m);
+            Ok(())
+        }
     }
 }
 

@@ -2,6 +2,7 @@
 
 pub mod assemble;
 pub mod buffer_object;
+pub mod display_list;
 pub mod gl;
 pub mod pass;
 pub mod raster;
@@ -11,8 +12,9 @@ pub mod target;
 
 pub use assemble::Elements;
 pub use buffer_object::{BufferKind, BufferObject, UsageHint};
+pub use display_list::{DisplayList, DisplayLists, ListMode, ListOp, MatrixOp};
 pub use gl::{ClientArray, ComponentType, GlContext, InterleavedFormat, MatrixMode, VertexArrays};
 pub use pass::{BufferDraw, BufferSource, Draw, IndexSize, Pass, SubDraw};
-pub use raster::{FacePolygonModes, PathOverrides, RasterState};
+pub use raster::{FacePolygonModes, PathOverrides, RasterState, StatePatch};
 pub use renderer::{Clear, RenderStats, Renderer, RendererOptions};
 pub use target::{Target, TargetDesc};

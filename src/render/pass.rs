@@ -442,6 +442,15 @@ impl<'r> Pass<'r> {
     /// are bound as they are, nothing is streamed but generated indices for GL's converted
     /// primitives; the paths that rebuild vertices on the CPU read the buffers' shadows.
     pub fn draw_buffers(&mut self, d: &BufferDraw<'_>) -> Result<()> {
+        self.draw_buffers_with_flags(d, None)
+    }
+
+    /// [`Pass::draw_buffers`] with GL edge flags, one per vertex of the vertex buffer.
+    pub(crate) fn draw_buffers_with_flags(
+        &mut self,
+        d: &BufferDraw<'_>,
+        edge_flags: Option<&[bool]>,
+    ) -> Result<()> {
         let stride = std::mem::size_of::<ColorVertex>();
         let vbo = d.vertices;
         if vbo.kind() != BufferKind::Vertices || vbo.size() % stride != 0 {
@@ -501,7 +510,8 @@ impl<'r> Pass<'r> {
             projection: d.projection,
             state: d.state,
         };
-        let Some(plan) = self.plan(&draw, false)? else {
+        let hides_edges = edge_flags.is_some_and(|f| f.contains(&false));
+        let Some(plan) = self.plan(&draw, hides_edges)? else {
             self.renderer.skipped_draws += 1;
             return Ok(());
         };
@@ -528,8 +538,10 @@ impl<'r> Pass<'r> {
             return match d.source {
                 BufferSource::Arrays { first, count } => {
                     let range = first as usize..first as usize + count as usize;
+                    let edge_flags = edge_flags.map(|f| &f[range.clone()]);
                     self.draw(&Draw {
                         vertices: &vertices[range],
+                        edge_flags,
                         ..draw
                     })
                 }
@@ -543,6 +555,7 @@ impl<'r> Pass<'r> {
                     self.draw_elements(
                         &Draw {
                             vertices: &vertices,
+                            edge_flags,
                             ..draw
                         },
                         typed.as_elements(),

@@ -87,6 +87,69 @@ impl Default for RasterState {
     }
 }
 
+/// A change to some fields of [`RasterState`] (GL: the glEnable/glDepthFunc/… calls a display
+/// list records). Unset fields keep the state current when the patch is applied.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StatePatch {
+    /// glEnable/glDisable(GL_DEPTH_TEST).
+    pub depth_test: Option<bool>,
+    /// glDepthFunc.
+    pub depth_func: Option<CompareFunc>,
+    /// glDepthMask.
+    pub depth_mask: Option<bool>,
+    /// glDepthRange.
+    pub depth_range: Option<[f32; 2]>,
+    /// glCullFace with GL_CULL_FACE.
+    pub cull_face: Option<CullFace>,
+    /// glFrontFace.
+    pub front_face: Option<FrontFace>,
+    /// glPolygonMode.
+    pub polygon_mode: Option<FacePolygonModes>,
+    /// glShadeModel.
+    pub shade_model: Option<ShadeModel>,
+    /// glLineWidth.
+    pub line_width: Option<f32>,
+    /// glPointSize.
+    pub point_size: Option<f32>,
+    /// glScissor with GL_SCISSOR_TEST (`Some(None)` disables it).
+    pub scissor: Option<Option<[i32; 4]>>,
+    /// glBlendFunc with GL_BLEND (`Some(None)` disables it).
+    pub blend: Option<Option<BlendState>>,
+    /// glColorMask.
+    pub color_mask: Option<ColorMask>,
+    /// The stencil test and its state.
+    pub stencil: Option<StencilState>,
+}
+
+impl StatePatch {
+    /// Applies the set fields to `state`.
+    pub fn apply(&self, state: &mut RasterState) {
+        macro_rules! set {
+            ($($field:ident),*) => {$(
+                if let Some(v) = self.$field {
+                    state.$field = v;
+                }
+            )*};
+        }
+        set!(
+            depth_test,
+            depth_func,
+            depth_mask,
+            depth_range,
+            cull_face,
+            front_face,
+            polygon_mode,
+            shade_model,
+            line_width,
+            point_size,
+            scissor,
+            blend,
+            color_mask,
+            stencil
+        );
+    }
+}
+
 /// How a draw's vertices reach the GPU.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GeometryPath {
