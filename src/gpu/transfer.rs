@@ -45,6 +45,69 @@ fn same_device(commands: &Commands, device: &Arc<super::Device>, what: &str) -> 
     }
 }
 
+/// A synchronization scope: pipeline stages and the accesses made in them.
+type Scope = (vk::PipelineStageFlags, vk::AccessFlags);
+
+/// Records a barrier on `size` bytes of `buffer` at `offset`: every `src` access before every
+/// `dst` access. Outside a render pass only.
+fn buffer_barrier(
+    commands: &mut Commands,
+    buffer: vk::Buffer,
+    offset: u64,
+    size: u64,
+    src: Scope,
+    dst: Scope,
+) -> Result<()> {
+    let cmd = commands.cmd()?;
+    let barrier = vk::BufferMemoryBarrier::default()
+        .src_access_mask(src.1)
+        .dst_access_mask(dst.1)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(buffer)
+        .offset(offset)
+        .size(size);
+    // SAFETY: `cmd` records outside a render pass (callers never transfer inside one); the
+    // barrier names a live buffer of this device; every stage named is supported (geometry
+    // only with the feature, see buffer_use_scope).
+    unsafe {
+        commands.device().handle().cmd_pipeline_barrier(
+            cmd,
+            src.0,
+            dst.0,
+            vk::DependencyFlags::empty(),
+            &[],
+            std::slice::from_ref(&barrier),
+            &[],
+        )
+    };
+    Ok(())
+}
+
+/// The tail of every readback: make the staging buffer's transfer write visible to the host,
+/// submit, wait, and copy `len` bytes out.
+fn finish_readback(commands: &mut Commands, staging: &Buffer, len: u64) -> Result<Vec<u8>> {
+    buffer_barrier(
+        commands,
+        staging.raw(),
+        0,
+        vk::WHOLE_SIZE,
+        (
+            vk::PipelineStageFlags::TRANSFER,
+            vk::AccessFlags::TRANSFER_WRITE,
+        ),
+        (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ),
+    )?;
+    commands.finish()?;
+    let bytes = staging.mapped().ok_or_else(|| {
+        Error::Usage(format!(
+            "readback buffer {:?} is not mapped",
+            staging.desc().name
+        ))
+    })?;
+    Ok(bytes[..len as usize].to_vec())
+}
+
 /// Records the upload of `data` to `dst` at `offset` through a staging buffer (the upload
 /// path of device-local buffers): a barrier after every earlier use of the range (write after
 /// read, write after write), the copy, and a barrier making the write visible to every later
@@ -81,39 +144,18 @@ pub fn upload_to_buffer(
         ),
     )?;
     staging.write(0, data)?;
-    let cmd = commands.cmd()?;
-    let (use_stages, use_access) = buffer_use_scope(device.features().geometry_shader);
-    let range_barrier = |src: vk::AccessFlags, dst_access: vk::AccessFlags| {
-        vk::BufferMemoryBarrier::default()
-            .src_access_mask(src)
-            .dst_access_mask(dst_access)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .buffer(dst.raw())
-            .offset(offset)
-            .size(data.len() as u64)
-    };
-    let before = range_barrier(
-        vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE,
+    let size = data.len() as u64;
+    let uses = buffer_use_scope(device.features().geometry_shader);
+    let transfer_write = (
+        vk::PipelineStageFlags::TRANSFER,
         vk::AccessFlags::TRANSFER_WRITE,
     );
-    // SAFETY: `cmd` records outside a render pass; the barrier names a live buffer of this
-    // device; every stage named is supported (geometry only with the feature).
-    unsafe {
-        device.handle().cmd_pipeline_barrier(
-            cmd,
-            use_stages,
-            vk::PipelineStageFlags::TRANSFER,
-            vk::DependencyFlags::empty(),
-            &[],
-            std::slice::from_ref(&before),
-            &[],
-        )
-    };
+    buffer_barrier(commands, dst.raw(), offset, size, uses, transfer_write)?;
+    let cmd = commands.cmd()?;
     let region = vk::BufferCopy {
         src_offset: 0,
         dst_offset: offset,
-        size: data.len() as u64,
+        size,
     };
     // SAFETY: both buffers are live, the region is in range, `cmd` records outside a pass.
     unsafe {
@@ -121,26 +163,13 @@ pub fn upload_to_buffer(
             .handle()
             .cmd_copy_buffer(cmd, staging.raw(), dst.raw(), &[region])
     };
-    let after = range_barrier(vk::AccessFlags::TRANSFER_WRITE, use_access);
-    // SAFETY: as for the first barrier.
-    unsafe {
-        device.handle().cmd_pipeline_barrier(
-            cmd,
-            vk::PipelineStageFlags::TRANSFER,
-            use_stages,
-            vk::DependencyFlags::empty(),
-            &[],
-            std::slice::from_ref(&after),
-            &[],
-        )
-    };
+    buffer_barrier(commands, dst.raw(), offset, size, transfer_write, uses)?;
     commands.keep_alive(staging)?;
     commands.keep_alive(Arc::clone(dst))
 }
 
 /// Copies all of `src` into host memory through a readback buffer. Submits and waits. The
-/// barrier before the copy orders every earlier write of the buffer (transfer or shader)
-/// before it.
+/// barrier before the copy orders every earlier use of the buffer before it.
 pub fn read_buffer(commands: &mut Commands, src: &Buffer) -> Result<Vec<u8>> {
     same_device(
         commands,
@@ -152,68 +181,25 @@ pub fn read_buffer(commands: &mut Commands, src: &Buffer) -> Result<Vec<u8>> {
         &device,
         BufferDesc::readback(format!("readback of {}", src.desc().name), src.size()),
     )?;
+    let uses = buffer_use_scope(device.features().geometry_shader);
+    let transfer_read = (
+        vk::PipelineStageFlags::TRANSFER,
+        vk::AccessFlags::TRANSFER_READ,
+    );
+    buffer_barrier(commands, src.raw(), 0, vk::WHOLE_SIZE, uses, transfer_read)?;
     let cmd = commands.cmd()?;
-    let before = vk::BufferMemoryBarrier::default()
-        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE | vk::AccessFlags::SHADER_WRITE)
-        .dst_access_mask(vk::AccessFlags::TRANSFER_READ)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .buffer(src.raw())
-        .offset(0)
-        .size(vk::WHOLE_SIZE);
-    // SAFETY: `cmd` records outside a render pass; the barrier names a live buffer.
-    unsafe {
-        device.handle().cmd_pipeline_barrier(
-            cmd,
-            vk::PipelineStageFlags::TRANSFER
-                | vk::PipelineStageFlags::VERTEX_SHADER
-                | vk::PipelineStageFlags::FRAGMENT_SHADER,
-            vk::PipelineStageFlags::TRANSFER,
-            vk::DependencyFlags::empty(),
-            &[],
-            std::slice::from_ref(&before),
-            &[],
-        )
-    };
     let region = vk::BufferCopy {
         src_offset: 0,
         dst_offset: 0,
         size: src.size(),
     };
-    // SAFETY: both buffers are live and `size` bytes long.
+    // SAFETY: both buffers are live and `size` bytes long; `cmd` records outside a pass.
     unsafe {
         device
             .handle()
             .cmd_copy_buffer(cmd, src.raw(), staging.raw(), &[region])
     };
-    let after = vk::BufferMemoryBarrier::default()
-        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-        .dst_access_mask(vk::AccessFlags::HOST_READ)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .buffer(staging.raw())
-        .offset(0)
-        .size(vk::WHOLE_SIZE);
-    // SAFETY: as above.
-    unsafe {
-        device.handle().cmd_pipeline_barrier(
-            cmd,
-            vk::PipelineStageFlags::TRANSFER,
-            vk::PipelineStageFlags::HOST,
-            vk::DependencyFlags::empty(),
-            &[],
-            std::slice::from_ref(&after),
-            &[],
-        )
-    };
-    commands.finish()?;
-    let bytes = staging.mapped().ok_or_else(|| {
-        Error::Usage(format!(
-            "readback buffer for {:?} is not mapped",
-            src.desc().name
-        ))
-    })?;
-    Ok(bytes[..src.size() as usize].to_vec())
+    finish_readback(commands, &staging, src.size())
 }
 
 /// Copies one aspect of `image` to host memory, tightly packed rows, row 0 first (the top row
@@ -277,29 +263,5 @@ pub fn read_image(
             &[region],
         )
     };
-    let barrier = vk::BufferMemoryBarrier::default()
-        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-        .dst_access_mask(vk::AccessFlags::HOST_READ)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .buffer(staging.raw())
-        .offset(0)
-        .size(size);
-    // SAFETY: as above.
-    unsafe {
-        device.handle().cmd_pipeline_barrier(
-            cmd,
-            vk::PipelineStageFlags::TRANSFER,
-            vk::PipelineStageFlags::HOST,
-            vk::DependencyFlags::empty(),
-            &[],
-            std::slice::from_ref(&barrier),
-            &[],
-        )
-    };
-    commands.finish()?;
-    let bytes = staging.mapped().ok_or_else(|| {
-        Error::Usage(format!("readback buffer for {:?} is not mapped", desc.name))
-    })?;
-    Ok(bytes[..size as usize].to_vec())
+    finish_readback(commands, &staging, size)
 }

@@ -12,7 +12,7 @@
 
 use glam::Mat4;
 
-use super::assemble::Elements;
+use super::assemble::{Elements, OwnedElements};
 use super::display_list::{DisplayLists, ListMode, ListOp, MatrixOp, Recording, MAX_NESTING};
 use super::pass::{BufferDraw, BufferSource, Draw, Pass, SubDraw};
 use super::raster::RasterState;
@@ -755,7 +755,7 @@ impl GlContext {
         // Read only [lo, hi], then index it from 0 (what glDrawRangeElements lets a driver do).
         let vertices = arrays.gather(lo as usize, (hi - lo) as usize + 1, self.color)?;
         let flags = edge_flag_range(arrays.edge_flags, lo as usize, (hi - lo) as usize + 1)?;
-        let rebased = rebase(elements, lo)?;
+        let rebased = OwnedElements::rebased(elements, lo)?;
         let draw = self.draw_of(primitive, &vertices, flags);
         pass.draw_range_elements(&draw, 0, hi - lo, rebased.as_elements())
     }
@@ -834,53 +834,6 @@ fn edge_flag_range(flags: Option<&[bool]>, first: usize, count: usize) -> Result
             expected: format!("at least {}", first + count),
         }),
     }
-}
-
-enum Rebased {
-    U8(Vec<u8>),
-    U16(Vec<u16>),
-    U32(Vec<u32>),
-}
-
-impl Rebased {
-    fn as_elements(&self) -> Elements<'_> {
-        match self {
-            Self::U8(v) => Elements::U8(v),
-            Self::U16(v) => Elements::U16(v),
-            Self::U32(v) => Elements::U32(v),
-        }
-    }
-}
-
-/// Elements minus `lo`, in their own type; an element below `lo` is an error.
-fn rebase(elements: Elements<'_>, lo: u32) -> Result<Rebased> {
-    let check = |i: usize, e: u32| {
-        e.checked_sub(lo).ok_or_else(|| Error::OutOfRange {
-            what: format!("element {i}"),
-            value: e.to_string(),
-            expected: format!("an index in the range starting at {lo}"),
-        })
-    };
-    Ok(match elements {
-        Elements::U8(e) => Rebased::U8(
-            e.iter()
-                .enumerate()
-                .map(|(i, &x)| check(i, u32::from(x)).map(|v| v as u8))
-                .collect::<Result<_>>()?,
-        ),
-        Elements::U16(e) => Rebased::U16(
-            e.iter()
-                .enumerate()
-                .map(|(i, &x)| check(i, u32::from(x)).map(|v| v as u16))
-                .collect::<Result<_>>()?,
-        ),
-        Elements::U32(e) => Rebased::U32(
-            e.iter()
-                .enumerate()
-                .map(|(i, &x)| check(i, x))
-                .collect::<Result<_>>()?,
-        ),
-    })
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@
 use ash::vk;
 use glam::Mat4;
 
-use super::assemble::{self, Assembled, AssemblyCaps, AssemblyInput, Elements};
+use super::assemble::{self, Assembled, AssemblyCaps, AssemblyInput, Elements, OwnedElements};
 use std::sync::Arc;
 
 use super::buffer_object::{BufferKind, BufferObject};
@@ -486,7 +486,7 @@ impl<'r> Pass<'r> {
                 }
                 if u64::from(indices.max_element(size.bytes())) >= vertex_count {
                     // Only an error if the drawn range really holds such an index.
-                    let bad = typed_elements(indices.contents(), size, first, count)
+                    let bad = OwnedElements::from_bytes(indices.contents(), size, first, count)
                         .iter_max()
                         .filter(|&m| u64::from(m) >= vertex_count);
                     if let Some(m) = bad {
@@ -551,7 +551,7 @@ impl<'r> Pass<'r> {
                     first,
                     count,
                 } => {
-                    let typed = typed_elements(indices.contents(), size, first, count);
+                    let typed = OwnedElements::from_bytes(indices.contents(), size, first, count);
                     self.draw_elements(
                         &Draw {
                             vertices: &vertices,
@@ -585,7 +585,8 @@ impl<'r> Pass<'r> {
                 ..
             } => {
                 let native = crate::geometry::primitive::to_native(d.primitive, count, flat);
-                let typed = typed_elements(indices.contents(), size, first, count as u32);
+                let typed =
+                    OwnedElements::from_bytes(indices.contents(), size, first, count as u32);
                 let composed = native
                     .indices
                     .iter()
@@ -962,53 +963,6 @@ pub fn scissor_rect(scissor: Option<[i32; 4]>, width: u32, height: u32) -> vk::R
             width: (x1 - x0).max(0) as u32,
             height: (bottom - top).max(0) as u32,
         },
-    }
-}
-
-/// Indices `first..first + count` of an index buffer's bytes, in their type.
-enum TypedElements {
-    U8(Vec<u8>),
-    U16(Vec<u16>),
-    U32(Vec<u32>),
-}
-
-impl TypedElements {
-    fn as_elements(&self) -> Elements<'_> {
-        match self {
-            Self::U8(v) => Elements::U8(v),
-            Self::U16(v) => Elements::U16(v),
-            Self::U32(v) => Elements::U32(v),
-        }
-    }
-
-    fn get(&self, i: usize) -> u32 {
-        self.as_elements().get(i)
-    }
-
-    fn iter_max(&self) -> Option<u32> {
-        let e = self.as_elements();
-        (0..e.len()).map(|i| e.get(i)).max()
-    }
-}
-
-fn typed_elements(bytes: &[u8], size: IndexSize, first: u32, count: u32) -> TypedElements {
-    let start = first as usize * size.bytes();
-    let end = start + count as usize * size.bytes();
-    let bytes = &bytes[start.min(bytes.len())..end.min(bytes.len())];
-    match size {
-        IndexSize::U8 => TypedElements::U8(bytes.to_vec()),
-        IndexSize::U16 => TypedElements::U16(
-            bytes
-                .chunks_exact(2)
-                .map(|c| u16::from_le_bytes([c[0], c[1]]))
-                .collect(),
-        ),
-        IndexSize::U32 => TypedElements::U32(
-            bytes
-                .chunks_exact(4)
-                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                .collect(),
-        ),
     }
 }
 
