@@ -257,6 +257,11 @@ pub fn assemble<'a>(
     Ok(Some(assembled))
 }
 
+/// Whether indices are 0, 1, 2, … (drawable without an index buffer).
+pub(crate) fn is_identity(indices: &[u32]) -> bool {
+    indices.iter().enumerate().all(|(i, &v)| v as usize == i)
+}
+
 fn expanded(topology: Topology, vertices: Vec<ColorVertex>) -> Assembled<'static> {
     Assembled {
         topology,
@@ -288,6 +293,12 @@ fn native<'a>(
             let native = primitive::to_native(input.primitive, count, input.flat);
             if native.indices.is_empty() {
                 return None;
+            }
+            if is_identity(&native.indices) {
+                // A smooth quad strip is a triangle strip, a smooth polygon a fan, of the same
+                // vertices: no index buffer.
+                let used = &vertices[..native.indices.len()];
+                return Some(Assembled { topology: native.topology, vertices: Cow::Borrowed(used), vertex_offset: 0, indices: None });
             }
             Some(Assembled {
                 topology: native.topology,

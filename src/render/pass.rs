@@ -575,7 +575,12 @@ impl<'r> Pass<'r> {
             }
             BufferSource::Arrays { first, .. } => {
                 let native = crate::geometry::primitive::to_native(d.primitive, count, flat);
-                (Some(native.topology), Some(native.indices), first as i32)
+                if native.indices.len() == count && assemble::is_identity(&native.indices) {
+                    // Smooth quad strips and polygons draw their vertices as they are.
+                    (Some(native.topology), None, first as i32)
+                } else {
+                    (Some(native.topology), Some(native.indices), first as i32)
+                }
             }
             BufferSource::Elements { .. } if direct => (d.primitive.native_topology(), None, 0),
             BufferSource::Elements {
