@@ -298,7 +298,12 @@ fn native<'a>(
                 // A smooth quad strip is a triangle strip, a smooth polygon a fan, of the same
                 // vertices: no index buffer.
                 let used = &vertices[..native.indices.len()];
-                return Some(Assembled { topology: native.topology, vertices: Cow::Borrowed(used), vertex_offset: 0, indices: None });
+                return Some(Assembled {
+                    topology: native.topology,
+                    vertices: Cow::Borrowed(used),
+                    vertex_offset: 0,
+                    indices: None,
+                });
             }
             Some(Assembled {
                 topology: native.topology,
