@@ -322,3 +322,109 @@ fn names_misuse_and_deletion() {
         assert_eq!(lists.gen_lists(1), a);
     });
 }
+
+/// The secondary-command-buffer replay renders exactly what primary replay renders, over
+/// several frames, recording each call slot's secondary once and replaying it afterwards.
+#[test]
+fn secondary_replay_equals_primary_replay_and_records_once() {
+    gpu(|r| {
+        let target = r.create_target(W, H).expect("target");
+        let mut lists = DisplayLists::default();
+        let mut gl = GlContext::new();
+        let name = lists.gen_lists(2);
+        let with_state = name + 1;
+        for (list, patch) in [(name, false), (with_state, true)] {
+            gl.new_list(list, ListMode::Compile).expect("new list");
+            if patch {
+                // A state change inside the list: replayed into the primary instead.
+                gl.patch_state(StatePatch {
+                    shade_model: Some(ShadeModel::Flat),
+                    ..StatePatch::default()
+                });
+            }
+            gl.begin(Primitive::QuadStrip).expect("begin");
+            for i in 0..=6 {
+                let a = i as f32 / 6.0 * std::f32::consts::TAU;
+                gl.color3(i as f32 / 6.0, 0.3, 1.0 - i as f32 / 6.0);
+                gl.vertex2(3.0 * a.cos(), 3.0 * a.sin());
+                gl.vertex2(1.2 * a.cos(), 1.2 * a.sin());
+            }
+            gl.end_recorded().expect("end");
+            gl.end_list(r, &mut lists).expect("compile");
+        }
+        let place = |gl: &mut GlContext, k: usize| {
+            gl.load_identity().expect("identity");
+            gl.translate(
+                4.0 + (k % 20) as f32 * 3.0,
+                4.0 + (k / 20 % 14) as f32 * 3.0,
+                0.0,
+            )
+            .expect("translate");
+        };
+        let mut reference = None;
+        for frame_index in 0..4 {
+            let replayed = frame_index > 0;
+            lists.begin_frame(r).expect("begin frame");
+            let image = frame(r, &target, &mut gl, |gl, pass| {
+                gl.state.shade_model = ShadeModel::Smooth;
+                for k in 0..300 {
+                    place(gl, k);
+                    if replayed {
+                        gl.call_list_replayed(pass, &mut lists, name)
+                            .expect("replayed call");
+                    } else {
+                        gl.call_list(pass, &lists, name).expect("primary call");
+                    }
+                    if k % 50 == 0 {
+                        // Inline work between list calls (the pass switches instances).
+                        triangle(gl);
+                        gl.end(pass).expect("inline triangle");
+                    }
+                }
+                place(gl, 299);
+                gl.call_list_replayed(pass, &mut lists, with_state)
+                    .expect("falls back to primary replay");
+            });
+            match &reference {
+                None => reference = Some(image),
+                Some(reference) => {
+                    let differing = reference
+                        .pixels()
+                        .zip(image.pixels())
+                        .filter(|(a, b)| a != b)
+                        .count();
+                    assert_eq!(
+                        differing, 0,
+                        "frame {frame_index}: secondaries differ from primary replay"
+                    );
+                }
+            }
+            if frame_index >= 1 {
+                // Frame 1 records 300 secondaries (one per call slot and ring copy); frames 2-3
+                // use the other ring copies (frames in flight 2 → 3 copies), then replay.
+                let recorded = lists.secondaries_recorded();
+                assert_eq!(
+                    recorded,
+                    300 * frame_index.min(3) as u64,
+                    "after frame {frame_index}"
+                );
+            }
+        }
+        // A fourth replayed frame reuses the first ring copy's secondaries: nothing new.
+        lists.begin_frame(r).expect("begin frame");
+        frame(r, &target, &mut gl, |gl, pass| {
+            for k in 0..300 {
+                place(gl, k);
+                gl.call_list_replayed(pass, &mut lists, name)
+                    .expect("replayed call");
+            }
+        });
+        assert_eq!(
+            lists.secondaries_recorded(),
+            900,
+            "steady state: replay only"
+        );
+        lists.delete_lists(name, 2);
+        r.finish().expect("finish");
+    });
+}

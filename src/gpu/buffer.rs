@@ -164,6 +164,43 @@ impl Buffer {
         self.allocation.as_ref()?.mapped_slice()
     }
 
+    /// Writes through the mapping while other owners may hold the buffer (an `Arc` kept alive
+    /// by submissions).
+    ///
+    /// # Safety
+    /// No submitted or recorded GPU work may read `offset..offset + bytes.len()` until the
+    /// write is done, and no `&[u8]` from [`Buffer::mapped`] may be alive during the call.
+    pub unsafe fn write_shared(&self, offset: u64, bytes: &[u8]) -> Result<()> {
+        let size = self.desc.size;
+        let end = offset
+            .checked_add(bytes.len() as u64)
+            .filter(|&end| end <= size);
+        if end.is_none() {
+            return Err(Error::OutOfRange {
+                what: format!("write to buffer {:?}", self.desc.name),
+                value: format!("{} bytes at offset {offset}", bytes.len()),
+                expected: format!("a range inside its {size} bytes"),
+            });
+        }
+        let ptr = self
+            .allocation
+            .as_ref()
+            .and_then(|a| a.mapped_ptr())
+            .ok_or_else(|| {
+                Error::Usage(format!("buffer {:?} is not host-visible", self.desc.name))
+            })?;
+        // SAFETY: the range is inside the mapped allocation (checked above); the caller
+        // guarantees no concurrent reader on the GPU or the host.
+        unsafe {
+            std::ptr::copy_nonoverlapping(
+                bytes.as_ptr(),
+                (ptr.as_ptr() as *mut u8).add(offset as usize),
+                bytes.len(),
+            )
+        };
+        Ok(())
+    }
+
     /// The mapped bytes of a host-visible buffer, writable.
     pub fn mapped_mut(&mut self) -> Option<&mut [u8]> {
         self.allocation.as_mut()?.mapped_slice_mut()

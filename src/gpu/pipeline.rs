@@ -31,6 +31,12 @@ pub enum Program {
     Color,
     /// Per-vertex colour of the provoking vertex (GL_FLAT).
     ColorFlat,
+    /// Per-vertex colour with the modelview-projection read per instance from vertex binding
+    /// 1 (four vec4 columns): draws recorded once into secondary command buffers.
+    ColorInstanced {
+        /// GL_FLAT.
+        flat: bool,
+    },
     /// GL polygon modes per face with edge flags, through `shaders/polygon_modes.geom`;
     /// needs `geometryShader`.
     PolygonModes {
@@ -65,6 +71,30 @@ impl Program {
                 spirv::COLOR_FLAT_FRAG,
             ),
         ];
+        const COLOR_INSTANCED: &[(vk::ShaderStageFlags, &str, &[u8])] = &[
+            (
+                vk::ShaderStageFlags::VERTEX,
+                "color_instanced.vert",
+                spirv::COLOR_INSTANCED_VERT,
+            ),
+            (
+                vk::ShaderStageFlags::FRAGMENT,
+                "color.frag",
+                spirv::COLOR_FRAG,
+            ),
+        ];
+        const COLOR_INSTANCED_FLAT: &[(vk::ShaderStageFlags, &str, &[u8])] = &[
+            (
+                vk::ShaderStageFlags::VERTEX,
+                "color_instanced_flat.vert",
+                spirv::COLOR_INSTANCED_FLAT_VERT,
+            ),
+            (
+                vk::ShaderStageFlags::FRAGMENT,
+                "color_flat.frag",
+                spirv::COLOR_FLAT_FRAG,
+            ),
+        ];
         const POLYGON_MODES: &[(vk::ShaderStageFlags, &str, &[u8])] = &[
             (
                 vk::ShaderStageFlags::VERTEX,
@@ -85,6 +115,8 @@ impl Program {
         match self {
             Self::Color => COLOR,
             Self::ColorFlat => COLOR_FLAT,
+            Self::ColorInstanced { flat: false } => COLOR_INSTANCED,
+            Self::ColorInstanced { flat: true } => COLOR_INSTANCED_FLAT,
             Self::PolygonModes { .. } => POLYGON_MODES,
         }
     }
@@ -464,8 +496,21 @@ impl PipelineCache {
             stages.push(info);
         }
 
-        let bindings = [ColorVertex::binding()];
-        let attributes = ColorVertex::attributes(desc.program.reads_flags());
+        let mut bindings = vec![ColorVertex::binding()];
+        let mut attributes = ColorVertex::attributes(desc.program.reads_flags());
+        if matches!(desc.program, Program::ColorInstanced { .. }) {
+            bindings.push(vk::VertexInputBindingDescription {
+                binding: 1,
+                stride: 64,
+                input_rate: vk::VertexInputRate::INSTANCE,
+            });
+            attributes.extend((0..4).map(|column| vk::VertexInputAttributeDescription {
+                location: 3 + column,
+                binding: 1,
+                format: vk::Format::R32G32B32A32_SFLOAT,
+                offset: 16 * column,
+            }));
+        }
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
             .vertex_attribute_descriptions(&attributes);

@@ -109,6 +109,8 @@ impl DisplayList {
 /// The list namespace of a context (GL: display lists are shared per context).
 #[derive(Default)]
 pub struct DisplayLists {
+    /// Secondary-command-buffer replay state, made on the first replayed call.
+    pub(crate) replay: Option<super::list_secondary::Replay>,
     lists: BTreeMap<u32, DisplayList>,
     /// Names handed out by glGenLists (compiled or not) until glDeleteLists.
     reserved: BTreeSet<u32>,
@@ -156,7 +158,49 @@ impl DisplayLists {
         for name in first..first.saturating_add(range) {
             self.lists.remove(&name);
             self.reserved.remove(&name);
+            if let Some(replay) = &mut self.replay {
+                replay.forget_list(name);
+            }
         }
+    }
+
+    /// Starts a frame for lists replayed from secondary command buffers
+    /// ([`super::GlContext::call_list_replayed`]): call slots restart and the next copy of
+    /// the matrix ring is used, after waiting for the frame that last read it (at most
+    /// frames-in-flight frames back).
+    pub fn begin_frame(&mut self, renderer: &mut super::Renderer) -> Result<()> {
+        if let Some(replay) = &mut self.replay {
+            let serial = replay.begin_frame();
+            renderer.commands.wait(serial)?;
+        }
+        Ok(())
+    }
+
+    /// A list and the replay state, borrowed together.
+    pub(crate) fn list_and_replay(
+        &mut self,
+        name: u32,
+    ) -> (
+        Option<&DisplayList>,
+        &mut Option<super::list_secondary::Replay>,
+    ) {
+        (self.lists.get(&name), &mut self.replay)
+    }
+
+    /// Secondary command buffers recorded so far.
+    pub fn secondaries_recorded(&self) -> u64 {
+        self.replay.as_ref().map_or(0, |r| r.recorded)
+    }
+
+    /// Whether a list can be replayed from a secondary: only draws (and colours), no matrix
+    /// or state operations or nested calls, no edge flags.
+    pub(crate) fn replayable(list: &DisplayList) -> bool {
+        list.vertices.is_some()
+            && list.edge_flags.is_none()
+            && list
+                .ops
+                .iter()
+                .all(|op| matches!(op, ListOp::Draw { .. } | ListOp::Color(_)))
     }
 
     /// Number of compiled lists.
@@ -199,6 +243,9 @@ impl DisplayLists {
             .contains(&false)
             .then_some(recording.edge_flags);
         self.reserved.insert(recording.name);
+        if let Some(replay) = &mut self.replay {
+            replay.forget_list(recording.name);
+        }
         self.lists.insert(
             recording.name,
             DisplayList {

@@ -13,7 +13,10 @@
 use glam::Mat4;
 
 use super::assemble::{Elements, OwnedElements};
+use std::sync::Arc;
+
 use super::display_list::{DisplayLists, ListMode, ListOp, MatrixOp, Recording, MAX_NESTING};
+use super::list_secondary::{state_key, Replay};
 use super::pass::{BufferDraw, BufferSource, Draw, Pass, SubDraw};
 use super::raster::RasterState;
 use super::raster::StatePatch;
@@ -533,6 +536,114 @@ impl GlContext {
         }
         self.no_open_begin("call_list")?;
         self.run_list(pass, lists, name, 1)
+    }
+
+    /// glCallList through a pre-recorded secondary command buffer (see
+    /// `render::list_secondary`): the same image as [`GlContext::call_list`], with the
+    /// list's commands recorded once per call slot and replayed with vkCmdExecuteCommands.
+    /// Lists or states the secondary path cannot express are replayed into the primary.
+    /// Call [`DisplayLists::begin_frame`] once per frame.
+    pub fn call_list_replayed(
+        &mut self,
+        pass: &mut Pass<'_>,
+        lists: &mut DisplayLists,
+        name: u32,
+    ) -> Result<()> {
+        if let Some(list) = &mut self.compiling {
+            list.ops.push(ListOp::Call(name));
+            return Ok(());
+        }
+        self.no_open_begin("call_list")?;
+        let Some(list) = lists.get(name) else {
+            return Ok(());
+        };
+        let flat = self.state.shade_model == crate::gpu::state::ShadeModel::Flat;
+        let features = *pass.renderer().device().features();
+        let mut draws = Vec::new();
+        let mut replayable = DisplayLists::replayable(list);
+        for op in list.ops() {
+            if let ListOp::Draw {
+                primitive,
+                first,
+                count,
+            } = *op
+            {
+                // Draws the secondary can hold: the native path, no generated indices.
+                let plan = pass.plan_for(primitive, &self.state)?;
+                let native = plan.is_some_and(|p| p.path == super::raster::GeometryPath::Native);
+                let direct = primitive.draws_all_natively(count as usize)
+                    || super::assemble::is_identity(
+                        &crate::geometry::primitive::to_native(primitive, count as usize, flat)
+                            .indices,
+                    );
+                let fans = features.triangle_fans
+                    || !matches!(primitive, Primitive::TriangleFan | Primitive::Polygon);
+                replayable &= native && direct && fans;
+                draws.push((primitive, first, count));
+            }
+        }
+        if !replayable {
+            return self.run_list(pass, lists, name, 1);
+        }
+        let serial = pass.open_serial()?;
+        let frames = pass.renderer().frames_in_flight();
+        let device = Arc::clone(pass.renderer().device());
+        let (list, replay) = lists.list_and_replay(name);
+        let Some(list) = list else { return Ok(()) };
+        let replay = match replay {
+            Some(replay) => replay,
+            None => replay.insert(Replay::new(&device, frames, 0)?),
+        };
+        let (slot, index) = match replay.next_slot(name) {
+            Some(found) => found,
+            None => {
+                // Every matrix slot is taken: start over with twice the room. Submissions that
+                // used the old secondaries keep their pool and matrices alive.
+                let capacity = replay.capacity() * 2;
+                let recorded = replay.recorded;
+                *replay = Replay::new(&device, replay.ring_len() - 1, capacity)?;
+                replay.recorded = recorded;
+                replay
+                    .next_slot(name)
+                    .ok_or_else(|| Error::Usage("no display-list call slot".into()))?
+            }
+        };
+        let mvp = (crate::math::gl_to_vulkan_clip() * self.projection.top() * self.modelview.top())
+            .to_cols_array();
+        let (matrices, ring_copy) = replay.write_matrix(index, &mvp, serial)?;
+        let key = state_key(
+            &self.state,
+            pass.target().formats(),
+            pass.target().width(),
+            pass.target().height(),
+        );
+        let pool = Arc::clone(&replay.pool);
+        let vbo = list
+            .vertices
+            .as_ref()
+            .ok_or_else(|| Error::Usage("list without vertices".into()))?;
+        let (vertex_buffer, keep_vbo) = vbo.use_in(serial);
+        let secondary = match replay.cached(name, slot, key) {
+            Some(cmd) => cmd,
+            None => {
+                let cmd = pass.record_list_secondary(
+                    &pool,
+                    &draws,
+                    vertex_buffer,
+                    matrices,
+                    u64::from(index) * 64,
+                    &self.state,
+                )?;
+                replay.insert(name, slot, key, cmd);
+                cmd
+            }
+        };
+        pass.keep_alive(pool)?;
+        pass.keep_alive(ring_copy)?;
+        if let Some(keep) = keep_vbo {
+            pass.keep_alive(keep)?;
+        }
+        pass.execute_secondary(secondary)
     }
 
     /// glCallLists(names): each list in turn (GL's list base is added by the caller).

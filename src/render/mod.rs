@@ -4,6 +4,7 @@ pub mod assemble;
 pub mod buffer_object;
 pub mod display_list;
 pub mod gl;
+pub mod list_secondary;
 pub mod pass;
 pub mod raster;
 pub mod renderer;

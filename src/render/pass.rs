@@ -15,6 +15,7 @@ use super::target::Target;
 use crate::geometry::Primitive;
 use crate::gpu::pipeline::{DynamicState, LineRasterization};
 use crate::gpu::query::{QueryKind, QueryPool};
+use crate::gpu::render_pass::Load;
 use crate::gpu::shader::PushConstants;
 use crate::gpu::state::{PolygonMode, ShadeModel, Topology};
 use crate::gpu::vertex::ColorVertex;
@@ -133,6 +134,11 @@ pub struct Pass<'r> {
     last_scissor: Option<[i32; 4]>,
     last_push: Option<PushConstants>,
     last_dynamic: Option<DynamicState>,
+    /// What the current render pass instance records: inline commands or secondaries.
+    contents: vk::SubpassContents,
+    /// Pipeline-statistics queries begun and not yet ended (they may not span a switch of
+    /// the render pass instance).
+    open_statistics: u32,
 }
 
 /// VkDrawIndexedIndirectCommand, byte for byte, as a plain-old-data value to stream.
@@ -240,6 +246,8 @@ impl<'r> Pass<'r> {
             last_scissor: None,
             last_push: None,
             last_dynamic: None,
+            contents: vk::SubpassContents::INLINE,
+            open_statistics: 0,
         }
     }
 
@@ -294,7 +302,7 @@ impl<'r> Pass<'r> {
             self.renderer.skipped_draws += 1;
             return Ok(());
         };
-        self.bind_state(&prepared.setup);
+        self.bind_state(&prepared.setup)?;
         let vertex = self.stream(bytemuck::cast_slice(&prepared.geometry.vertices))?;
         let vkd = self.renderer.device.handle();
         // SAFETY: the stream chunk stays alive and unmodified until this submission completes.
@@ -395,7 +403,7 @@ impl<'r> Pass<'r> {
             self.renderer.skipped_draws += 1;
             return Ok(());
         };
-        self.bind_state(&setup);
+        self.bind_state(&setup)?;
         let vertex = self.stream(bytemuck::cast_slice(draw.vertices))?;
         let index = self.stream(bytemuck::cast_slice(&index_data))?;
         // The index stream is bound at offset 0 and its position goes into each command's
@@ -609,7 +617,7 @@ impl<'r> Pass<'r> {
             return Ok(());
         }
         let setup = self.setup(plan, topology, &draw, viewport)?;
-        self.bind_state(&setup);
+        self.bind_state(&setup)?;
         let serial = self.renderer.commands.open_serial()?;
         let (vertex_buffer, keep) = vbo.use_in(serial);
         if let Some(keep) = keep {
@@ -672,6 +680,7 @@ impl<'r> Pass<'r> {
     /// (bottom of pipe). The pool must have been reset before the pass; the submission keeps
     /// it alive.
     pub fn write_timestamp(&mut self, pool: &Arc<QueryPool>, index: u32) -> Result<()> {
+        self.ensure_contents(vk::SubpassContents::INLINE)?;
         pool.write_timestamp(self.cmd, index, vk::PipelineStageFlags::BOTTOM_OF_PIPE)?;
         self.renderer.commands.keep_alive(Arc::clone(pool))
     }
@@ -684,13 +693,17 @@ impl<'r> Pass<'r> {
                 "begin_statistics needs a pipeline-statistics pool".into(),
             ));
         }
+        self.ensure_contents(vk::SubpassContents::INLINE)?;
         pool.begin(self.cmd, index)?;
+        self.open_statistics += 1;
         self.renderer.commands.keep_alive(Arc::clone(pool))
     }
 
     /// Ends pipeline-statistics query `index`.
     pub fn end_statistics(&mut self, pool: &Arc<QueryPool>, index: u32) -> Result<()> {
-        pool.end(self.cmd, index)
+        pool.end(self.cmd, index)?;
+        self.open_statistics = self.open_statistics.saturating_sub(1);
+        Ok(())
     }
 
     fn multi_draw_loop(&mut self, draw: &Draw<'_>, sub_draws: &[SubDraw<'_>]) -> Result<()> {
@@ -850,7 +863,8 @@ impl<'r> Pass<'r> {
     /// Binds the pipeline and records the per-draw state that changed since the last draw.
     /// Dynamic state and push constants persist across binds of pipelines that all declare
     /// them (every pipeline of the cache shares the layout and dynamic states).
-    pub(crate) fn bind_state(&mut self, p: &Setup) {
+    pub(crate) fn bind_state(&mut self, p: &Setup) -> Result<()> {
+        self.ensure_contents(vk::SubpassContents::INLINE)?;
         let vkd = self.renderer.device.handle();
         let cmd = self.cmd;
         if p.pipeline != self.bound_pipeline {
@@ -895,6 +909,201 @@ impl<'r> Pass<'r> {
                 )
             };
         }
+        Ok(())
+    }
+
+    /// Makes the current render pass instance record `contents`. Vulkan 1.0 cannot mix inline
+    /// commands and secondary command buffers in one subpass, so switching ends the instance
+    /// and begins another that keeps every attachment (load op LOAD). The primary's bound
+    /// state is undefined afterwards and is recorded again by the next draw.
+    pub(crate) fn ensure_contents(&mut self, contents: vk::SubpassContents) -> Result<()> {
+        if self.contents == contents {
+            return Ok(());
+        }
+        if self.open_statistics > 0 {
+            return Err(Error::Usage(
+                "a pipeline-statistics query cannot span display-list calls replayed from secondary command buffers".into(),
+            ));
+        }
+        let device = std::sync::Arc::clone(&self.renderer.device);
+        let render_pass = self
+            .target
+            .render_pass(&device, Load::Keep, Load::Keep, Load::Keep)?;
+        let inner = &self.target.inner;
+        let begin = vk::RenderPassBeginInfo::default()
+            .render_pass(render_pass.raw())
+            .framebuffer(inner.framebuffer.raw())
+            .render_area(vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent: inner.framebuffer.extent(),
+            });
+        // SAFETY: the previous instance was begun on this command buffer and is ended once.
+        unsafe { device.handle().cmd_end_render_pass(self.cmd) };
+        // SAFETY: the pass is compatible with the framebuffer, whose attachments stay in their
+        // attachment layouts (initial = final layout); LOAD needs no clear values.
+        unsafe {
+            device
+                .handle()
+                .cmd_begin_render_pass(self.cmd, &begin, contents)
+        };
+        self.renderer.commands.keep_alive(render_pass)?;
+        self.contents = contents;
+        self.forget_bound_state();
+        Ok(())
+    }
+
+    /// The plan of a draw of `primitive` under `state` in this pass.
+    pub(crate) fn plan_for(
+        &self,
+        primitive: Primitive,
+        state: &RasterState,
+    ) -> Result<Option<raster::DrawPlan>> {
+        let draw = Draw {
+            primitive,
+            vertices: &[],
+            edge_flags: None,
+            modelview: Mat4::IDENTITY,
+            projection: Mat4::IDENTITY,
+            state,
+        };
+        self.plan(&draw, false)
+    }
+
+    /// The serial the pass's commands will be submitted as.
+    pub(crate) fn open_serial(&mut self) -> Result<crate::gpu::Serial> {
+        self.renderer.commands.open_serial()
+    }
+
+    /// Keeps `object` alive until the pass's submission completed.
+    pub(crate) fn keep_alive(&mut self, object: impl std::any::Any + Send + Sync) -> Result<()> {
+        self.renderer.commands.keep_alive(object)
+    }
+
+    /// Records the draws of a display list into a new secondary command buffer that reads
+    /// its modelview-projection from `matrices` at `matrix_offset` (one per instance), under
+    /// `state` and this target's size and formats. Every draw must be drawable natively
+    /// without generated indices (the caller checks).
+    pub(crate) fn record_list_secondary(
+        &mut self,
+        pool: &super::list_secondary::SecondaryPool,
+        draws: &[(Primitive, u32, u32)],
+        vertex_buffer: vk::Buffer,
+        matrices: vk::Buffer,
+        matrix_offset: u64,
+        state: &RasterState,
+    ) -> Result<vk::CommandBuffer> {
+        let device = Arc::clone(&self.renderer.device);
+        let render_pass = self
+            .target
+            .render_pass(&device, Load::Keep, Load::Keep, Load::Keep)?;
+        let mut setups = Vec::with_capacity(draws.len());
+        for &(primitive, first, count) in draws {
+            let draw = Draw {
+                primitive,
+                vertices: &[],
+                edge_flags: None,
+                modelview: Mat4::IDENTITY,
+                projection: Mat4::IDENTITY,
+                state,
+            };
+            let Some(mut plan) = self.plan(&draw, false)? else {
+                continue;
+            };
+            let Some(viewport) = self.viewport_of(state) else {
+                continue;
+            };
+            let flat = state.shade_model == ShadeModel::Flat;
+            let topology = match primitive.native_topology() {
+                Some(t) => t,
+                None => {
+                    crate::geometry::primitive::to_native(primitive, count as usize, flat).topology
+                }
+            };
+            plan.pipeline.program = crate::gpu::Program::ColorInstanced { flat };
+            let mut setup = self.setup(plan, topology, &draw, viewport)?;
+            // The matrix comes from the instance attribute.
+            setup.push.mvp = [0.0; 16];
+            setups.push((setup, first, count));
+        }
+        let cmd = pool.allocate()?;
+        let inheritance = vk::CommandBufferInheritanceInfo::default()
+            .render_pass(render_pass.raw())
+            .subpass(0);
+        let begin = vk::CommandBufferBeginInfo::default()
+            .flags(
+                vk::CommandBufferUsageFlags::RENDER_PASS_CONTINUE
+                    | vk::CommandBufferUsageFlags::SIMULTANEOUS_USE,
+            )
+            .inheritance_info(&inheritance);
+        let vkd = device.handle();
+        // SAFETY: a fresh secondary of this device; the inherited pass is compatible with the
+        // target's, in which it will be executed (subpass 0).
+        unsafe { vkd.begin_command_buffer(cmd, &begin) }.map_err(|result| Error::Vulkan {
+            call: "vkBeginCommandBuffer",
+            result,
+        })?;
+        for (setup, first, count) in &setups {
+            // SAFETY: recording state of `cmd`, inside the inherited render pass; every
+            // pipeline was made for a compatible pass and declares these dynamic states.
+            unsafe { vkd.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, setup.pipeline) };
+            record_dynamic_state(vkd, cmd, &setup.dynamic);
+            // SAFETY: as above; viewport and scissor were clamped to the device limits.
+            unsafe { vkd.cmd_set_viewport(cmd, 0, std::slice::from_ref(&setup.viewport)) };
+            // SAFETY: as above.
+            unsafe { vkd.cmd_set_scissor(cmd, 0, std::slice::from_ref(&setup.scissor)) };
+            // SAFETY: the range matches the shared layout's push-constant range.
+            unsafe {
+                vkd.cmd_push_constants(
+                    cmd,
+                    self.renderer.pipelines.layout(),
+                    self.renderer.pipelines.push_constant_stages(),
+                    0,
+                    bytemuck::bytes_of(&setup.push),
+                )
+            };
+            // SAFETY: the list's vertex buffer and the matrix ring copy outlive every
+            // submission that executes this secondary (kept alive at each execution).
+            unsafe {
+                vkd.cmd_bind_vertex_buffers(cmd, 0, &[vertex_buffer, matrices], &[0, matrix_offset])
+            };
+            // SAFETY: first + count lies in the list's vertex buffer; instance 0 reads the
+            // slot's matrix.
+            unsafe { vkd.cmd_draw(cmd, *count, 1, *first, 0) };
+        }
+        // SAFETY: `cmd` is recording.
+        unsafe { vkd.end_command_buffer(cmd) }.map_err(|result| Error::Vulkan {
+            call: "vkEndCommandBuffer",
+            result,
+        })?;
+        self.renderer.commands.keep_alive(render_pass)?;
+        Ok(cmd)
+    }
+
+    /// Executes a recorded secondary in a render pass instance for secondaries.
+    pub(crate) fn execute_secondary(&mut self, secondary: vk::CommandBuffer) -> Result<()> {
+        self.ensure_contents(vk::SubpassContents::SECONDARY_COMMAND_BUFFERS)?;
+        // SAFETY: the instance records secondaries; the secondary was recorded with
+        // SIMULTANEOUS_USE for a compatible pass; what it references is kept alive by the
+        // caller for this submission.
+        unsafe {
+            self.renderer
+                .device
+                .handle()
+                .cmd_execute_commands(self.cmd, &[secondary])
+        };
+        // The primary's bound state is undefined after vkCmdExecuteCommands.
+        self.forget_bound_state();
+        self.renderer.draws += 1;
+        Ok(())
+    }
+
+    /// After secondaries ran (or a new pass instance began) nothing bound is known.
+    pub(crate) fn forget_bound_state(&mut self) {
+        self.bound_pipeline = vk::Pipeline::null();
+        self.last_viewport = None;
+        self.last_scissor = None;
+        self.last_push = None;
+        self.last_dynamic = None;
     }
 
     /// Ends the render pass.

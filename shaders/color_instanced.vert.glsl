@@ -1,0 +1,25 @@
+// Vertex-colour program whose modelview-projection comes from a per-instance attribute
+// (binding 1) instead of the push constants: the draws of pre-recorded secondary command
+// buffers (display lists), whose matrices change per call while the commands do not.
+// Included by color_instanced.vert and color_instanced_flat.vert.
+#include "common.glsl"
+
+layout(location = 0) in vec3 in_position;
+layout(location = 1) in vec4 in_color;
+layout(location = 3) in vec4 in_mvp0;
+layout(location = 4) in vec4 in_mvp1;
+layout(location = 5) in vec4 in_mvp2;
+layout(location = 6) in vec4 in_mvp3;
+
+#ifdef FLAT
+layout(location = 0) flat out vec4 v_color;
+#else
+layout(location = 0) out vec4 v_color;
+#endif
+
+void main() {
+    mat4 mvp = mat4(in_mvp0, in_mvp1, in_mvp2, in_mvp3);
+    gl_Position = mvp * vec4(in_position, 1.0);
+    gl_PointSize = pc.point_size;
+    v_color = in_color;
+}

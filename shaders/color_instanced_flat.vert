@@ -1,0 +1,3 @@
+#version 450
+#define FLAT
+#include "color_instanced.vert.glsl"
