@@ -1,6 +1,8 @@
 //! Per-draw costs of the data paths (SPEC D1–D5): recording one draw of the same small
 //! quad-strip ring through immediate mode, client vertex arrays, a static vertex buffer
-//! object, and a display-list call; and updating 1 KiB of a buffer object per usage hint.
+//! object, a display-list call replayed into the primary ("display_list") and one replayed
+//! from its pre-recorded secondary command buffer ("list_secondary", warm: recorded in the
+//! warm-up); and updating 1 KiB of a buffer object per usage hint.
 //!
 //! Each recording benchmark records a frame of `DRAWS` draws into one render pass and times
 //! only the recording (begin_pass … draws … end); the frame is then submitted and waited for
@@ -130,14 +132,16 @@ enum Path {
     ClientArrays,
     VboStatic,
     DisplayList,
+    DisplayListSecondary,
 }
 
 impl Path {
-    const ALL: [Path; 4] = [
+    const ALL: [Path; 5] = [
         Path::VboStatic,
         Path::Immediate,
         Path::ClientArrays,
         Path::DisplayList,
+        Path::DisplayListSecondary,
     ];
 
     fn name(self) -> &'static str {
@@ -146,6 +150,7 @@ impl Path {
             Path::ClientArrays => "client_arrays",
             Path::VboStatic => "vbo_static",
             Path::DisplayList => "display_list",
+            Path::DisplayListSecondary => "list_secondary",
         }
     }
 }
@@ -200,6 +205,9 @@ fn record_frame(f: &mut Fixture, path: Path) -> Duration {
                     })
                     .expect("vbo"),
                 Path::DisplayList => gl.call_list(&mut pass, &f.lists, f.list).expect("call"),
+                Path::DisplayListSecondary => gl
+                    .call_list_replayed(&mut pass, &mut f.lists, f.list)
+                    .expect("replayed call"),
             }
         }
         pass.end().expect("end");

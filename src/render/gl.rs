@@ -554,45 +554,39 @@ impl GlContext {
             return Ok(());
         }
         self.no_open_begin("call_list")?;
-        let Some(list) = lists.get(name) else {
+        if !lists.is_list(name) {
             return Ok(());
-        };
-        let flat = self.state.shade_model == crate::gpu::state::ShadeModel::Flat;
-        let features = *pass.renderer().device().features();
-        let mut draws = Vec::new();
-        let mut replayable = DisplayLists::replayable(list);
-        for op in list.ops() {
-            if let ListOp::Draw {
-                primitive,
-                first,
-                count,
-            } = *op
-            {
-                // Draws the secondary can hold: the native path, no generated indices.
-                let plan = pass.plan_for(primitive, &self.state)?;
-                let native = plan.is_some_and(|p| p.path == super::raster::GeometryPath::Native);
-                let direct = primitive.draws_all_natively(count as usize)
-                    || super::assemble::is_identity(
-                        &crate::geometry::primitive::to_native(primitive, count as usize, flat)
-                            .indices,
-                    );
-                let fans = features.triangle_fans
-                    || !matches!(primitive, Primitive::TriangleFan | Primitive::Polygon);
-                replayable &= native && direct && fans;
-                draws.push((primitive, first, count));
-            }
         }
-        if !replayable {
-            return self.run_list(pass, lists, name, 1);
-        }
-        let serial = pass.open_serial()?;
+        let key = state_key(
+            &self.state,
+            pass.target().formats(),
+            pass.target().width(),
+            pass.target().height(),
+        );
         let frames = pass.renderer().frames_in_flight();
         let device = Arc::clone(pass.renderer().device());
+        if lists.replay.is_none() {
+            lists.replay = Some(Replay::new(&device, frames, 0)?);
+        }
+        // What the list's draws are under this state, decided once per (list, state).
+        let cached_plan = lists.replay.as_ref().and_then(|r| r.plan(name, key));
+        let draws = match cached_plan {
+            Some(draws) => draws,
+            None => {
+                let draws = self.replay_plan(pass, lists, name)?;
+                if let Some(replay) = &mut lists.replay {
+                    replay.set_plan(name, key, draws.clone());
+                }
+                draws
+            }
+        };
+        let Some(draws) = draws else {
+            return self.run_list(pass, lists, name, 1);
+        };
+        let serial = pass.open_serial()?;
         let (list, replay) = lists.list_and_replay(name);
-        let Some(list) = list else { return Ok(()) };
-        let replay = match replay {
-            Some(replay) => replay,
-            None => replay.insert(Replay::new(&device, frames, 0)?),
+        let (Some(list), Some(replay)) = (list, replay) else {
+            return Ok(());
         };
         let (slot, index) = match replay.next_slot(name) {
             Some(found) => found,
@@ -610,14 +604,7 @@ impl GlContext {
         };
         let mvp = (crate::math::gl_to_vulkan_clip() * self.projection.top() * self.modelview.top())
             .to_cols_array();
-        let (matrices, ring_copy) = replay.write_matrix(index, &mvp, serial)?;
-        let key = state_key(
-            &self.state,
-            pass.target().formats(),
-            pass.target().width(),
-            pass.target().height(),
-        );
-        let pool = Arc::clone(&replay.pool);
+        let (matrices, first_use_of_copy) = replay.write_matrix(index, &mvp, serial)?;
         let vbo = list
             .vertices
             .as_ref()
@@ -626,6 +613,7 @@ impl GlContext {
         let secondary = match replay.cached(name, slot, key) {
             Some(cmd) => cmd,
             None => {
+                let pool = Arc::clone(&replay.pool);
                 let cmd = pass.record_list_secondary(
                     &pool,
                     &draws,
@@ -638,12 +626,57 @@ impl GlContext {
                 cmd
             }
         };
-        pass.keep_alive(pool)?;
-        pass.keep_alive(ring_copy)?;
+        // The pool and this frame's matrix copy are kept alive once per submission.
+        if let Some((pool, copy)) = first_use_of_copy {
+            pass.keep_alive(pool)?;
+            pass.keep_alive(copy)?;
+        }
         if let Some(keep) = keep_vbo {
             pass.keep_alive(keep)?;
         }
         pass.execute_secondary(secondary)
+    }
+
+    /// The draws of list `name` if all of them can live in a secondary under the current
+    /// state (the native path, no generated indices), else `None`.
+    fn replay_plan(
+        &self,
+        pass: &Pass<'_>,
+        lists: &DisplayLists,
+        name: u32,
+    ) -> Result<Option<super::list_secondary::ReplayDraws>> {
+        let Some(list) = lists.get(name) else {
+            return Ok(None);
+        };
+        if !DisplayLists::replayable(list) {
+            return Ok(None);
+        }
+        let flat = self.state.shade_model == crate::gpu::state::ShadeModel::Flat;
+        let features = *pass.renderer().device().features();
+        let mut draws = Vec::new();
+        for op in list.ops() {
+            if let ListOp::Draw {
+                primitive,
+                first,
+                count,
+            } = *op
+            {
+                let plan = pass.plan_for(primitive, &self.state)?;
+                let native = plan.is_some_and(|p| p.path == super::raster::GeometryPath::Native);
+                let direct = primitive.draws_all_natively(count as usize)
+                    || super::assemble::is_identity(
+                        &crate::geometry::primitive::to_native(primitive, count as usize, flat)
+                            .indices,
+                    );
+                let fans = features.triangle_fans
+                    || !matches!(primitive, Primitive::TriangleFan | Primitive::Polygon);
+                if !(native && direct && fans) {
+                    return Ok(None);
+                }
+                draws.push((primitive, first, count));
+            }
+        }
+        Ok(Some(draws.into()))
     }
 
     /// glCallLists(names): each list in turn (GL's list base is added by the caller).

@@ -77,8 +77,12 @@ impl Drop for SecondaryPool {
 
 struct RingCopy {
     buffer: Arc<Buffer>,
+    /// Last submission that reads it (and was handed its keep-alive).
     last_use: Serial,
 }
+
+/// The draws of a list as a secondary holds them: (primitive, first vertex, count).
+pub(crate) type ReplayDraws = Arc<[(crate::geometry::Primitive, u32, u32)]>;
 
 /// Key of a recorded secondary.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -98,6 +102,8 @@ pub(crate) struct Replay {
     slot_index: HashMap<(u32, u32), u32>,
     calls: HashMap<u32, u32>,
     cache: HashMap<Key, vk::CommandBuffer>,
+    /// Per (list, state key): its draws, or `None` when it must be replayed into the primary.
+    plans: HashMap<(u32, u64), Option<ReplayDraws>>,
     /// Secondaries recorded so far (for tests and benches).
     pub(crate) recorded: u64,
 }
@@ -135,6 +141,7 @@ impl Replay {
             slot_index: HashMap::new(),
             calls: HashMap::new(),
             cache: HashMap::new(),
+            plans: HashMap::new(),
             recorded: 0,
         })
     }
@@ -175,12 +182,15 @@ impl Replay {
     }
 
     /// Writes the call's matrix into this frame's ring copy, marked as read by `serial`.
+    /// Returns the copy's buffer and, on its first use by `serial`, the pool and the copy to
+    /// keep alive for that submission.
+    #[allow(clippy::type_complexity)]
     pub(crate) fn write_matrix(
         &mut self,
         index: u32,
         mvp: &[f32; 16],
         serial: Serial,
-    ) -> Result<(vk::Buffer, Arc<Buffer>)> {
+    ) -> Result<(vk::Buffer, Option<(Arc<SecondaryPool>, Arc<Buffer>)>)> {
         let copy = &mut self.ring[self.current];
         // SAFETY: this ring copy is not read by any submitted frame (begin_frame waited for its
         // last user), and within the frame each call slot owns its 64 bytes, written before
@@ -189,8 +199,19 @@ impl Replay {
             copy.buffer
                 .write_shared(u64::from(index) * 64, bytemuck::cast_slice(mvp))
         }?;
+        let first_use = copy.last_use != serial;
         copy.last_use = copy.last_use.max(serial);
-        Ok((copy.buffer.raw(), Arc::clone(&copy.buffer)))
+        let keep = first_use.then(|| (Arc::clone(&self.pool), Arc::clone(&copy.buffer)));
+        Ok((copy.buffer.raw(), keep))
+    }
+
+    /// The cached replay plan of `list` under `state`.
+    pub(crate) fn plan(&self, list: u32, state: u64) -> Option<Option<ReplayDraws>> {
+        self.plans.get(&(list, state)).cloned()
+    }
+
+    pub(crate) fn set_plan(&mut self, list: u32, state: u64, draws: Option<ReplayDraws>) {
+        self.plans.insert((list, state), draws);
     }
 
     pub(crate) fn cached(&self, list: u32, slot: u32, state: u64) -> Option<vk::CommandBuffer> {
@@ -220,6 +241,7 @@ impl Replay {
     /// Forgets every secondary of `list` (when it is deleted or replaced).
     pub(crate) fn forget_list(&mut self, list: u32) {
         self.cache.retain(|key, _| key.list != list);
+        self.plans.retain(|&(l, _), _| l != list);
     }
 }
 
