@@ -12,6 +12,9 @@ packages=(
   glslang-dev             # static glslang libraries shaderc needs
   spirv-tools             # SPIRV-Tools static libraries and spirv-val
   glslang-tools           # glslangValidator, handy for shader debugging
+  pkg-config              # finds fontconfig for the bench plots
+  libfontconfig1-dev      # font lookup for the bench plots (plotters)
+  fonts-dejavu-core       # the font the plots' labels use
 )
 
 missing=()

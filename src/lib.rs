@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 #![warn(unsafe_op_in_unsafe_fn)]
 
+pub mod bench;
 pub mod error;
 pub mod geometry;
 pub mod gpu;

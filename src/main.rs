@@ -40,6 +40,40 @@ enum Command {
         #[arg(long, value_parser = parse_size)]
         size: Option<(u32, u32)>,
     },
+    /// Run every data path (immediate, vertex arrays, VBOs, display lists) over the same
+    /// scene and report frame, recording, submit and GPU times (see README "Benchmarks").
+    Bench {
+        /// A short sweep that finishes in under a minute on a 2-core CPU.
+        #[arg(long)]
+        quick: bool,
+        /// Object (torus) counts, comma separated (default 1,100,1000,10000; quick 1,100,1000).
+        #[arg(long, value_delimiter = ',')]
+        objects: Option<Vec<usize>>,
+        /// Tube segments per torus.
+        #[arg(long)]
+        sides: Option<usize>,
+        /// Ring segments per torus (one quad strip each).
+        #[arg(long)]
+        rings: Option<usize>,
+        /// Measured frames per cell.
+        #[arg(long)]
+        frames: Option<usize>,
+        /// Warm-up frames per cell.
+        #[arg(long)]
+        warmup: Option<usize>,
+        /// Strategies, comma separated (default all; the first is the ratio baseline).
+        #[arg(long, value_delimiter = ',', value_enum)]
+        strategies: Option<Vec<ashlar::bench::Strategy>>,
+        /// Target size WIDTHxHEIGHT.
+        #[arg(long, value_parser = parse_size)]
+        size: Option<(u32, u32)>,
+        /// Directory for bench.json, bench.csv and bench.png (created if missing).
+        #[arg(long, default_value = "out/bench")]
+        out: PathBuf,
+        /// No progress bar.
+        #[arg(long)]
+        no_progress: bool,
+    },
     /// Render the built-in scenes (the textbook's figures) into a directory.
     Demo {
         /// Output directory (created if missing).
@@ -197,6 +231,60 @@ fn render(
     Ok(())
 }
 
+fn bench(
+    device: &Option<String>,
+    options: &ashlar::bench::BenchOptions,
+    out: &Path,
+) -> ashlar::Result<()> {
+    let io_error = |path: &Path, e: std::io::Error| ashlar::Error::Output {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    if options.objects.is_empty() || options.strategies.is_empty() {
+        return Err(ashlar::Error::Output {
+            path: out.to_path_buf(),
+            message: "nothing to run: give at least one object count and one strategy".into(),
+        });
+    }
+    std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
+    let mut renderer = Renderer::new(&RendererOptions {
+        device: device.clone(),
+        // Benchmarks measure the renderer, not the validation layer (ASHLAR_VALIDATION=1 still
+        // turns it on).
+        validation: Validation::Off,
+        ..RendererOptions::default()
+    })?;
+    let report = ashlar::bench::run(&mut renderer, options)?;
+    print!("{}", ashlar::bench::table(&report));
+    let json = out.join("bench.json");
+    let text = serde_json::to_string_pretty(&report).map_err(|e| ashlar::Error::Output {
+        path: json.clone(),
+        message: e.to_string(),
+    })?;
+    std::fs::write(&json, text).map_err(|e| io_error(&json, e))?;
+    let csv = out.join("bench.csv");
+    std::fs::write(&csv, ashlar::bench::csv(&report)).map_err(|e| io_error(&csv, e))?;
+    let plot = out.join("bench.png");
+    match ashlar::bench::plot::write(&report, &plot) {
+        Ok(()) => println!(
+            "wrote {}, {}, {}",
+            json.display(),
+            csv.display(),
+            plot.display()
+        ),
+        Err(message) => {
+            println!("wrote {}, {}", json.display(), csv.display());
+            eprintln!("warning: no plot ({}): {message}", plot.display());
+        }
+    }
+    if report.cells.iter().any(|c| !c.identical) {
+        eprintln!(
+            "warning: some strategies rendered a different image than vbo_static (column 'same')"
+        );
+    }
+    Ok(())
+}
+
 fn demo(device: &Option<String>, out: &Path) -> ashlar::Result<()> {
     std::fs::create_dir_all(out).map_err(|e| ashlar::Error::Output {
         path: out.to_path_buf(),
@@ -230,6 +318,40 @@ fn main() -> ExitCode {
             size,
         } => render(&cli.device, scene, output, *size),
         Command::Demo { out } => demo(&cli.device, out),
+        Command::Bench {
+            quick,
+            objects,
+            sides,
+            rings,
+            frames,
+            warmup,
+            strategies,
+            size,
+            out,
+            no_progress,
+        } => {
+            let mut options = if *quick {
+                ashlar::bench::BenchOptions::quick()
+            } else {
+                ashlar::bench::BenchOptions::full()
+            };
+            if let Some(objects) = objects {
+                options.objects = objects.clone();
+            }
+            options.sides = sides.unwrap_or(options.sides);
+            options.rings = rings.unwrap_or(options.rings);
+            options.frames = frames.unwrap_or(options.frames).max(1);
+            options.warmup = warmup.unwrap_or(options.warmup);
+            if let Some(strategies) = strategies {
+                options.strategies = strategies.clone();
+            }
+            if let Some((w, h)) = size {
+                options.width = *w;
+                options.height = *h;
+            }
+            options.progress = !no_progress && std::io::IsTerminal::is_terminal(&std::io::stderr());
+            bench(&cli.device, &options, out)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

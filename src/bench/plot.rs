@@ -1,0 +1,77 @@
+//! The bench plot: frame time against object count, one line per strategy, log-log.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::{Report, Strategy};
+
+/// Writes the plot as a PNG. Errors are returned as text (the caller reports them; the table,
+/// JSON and CSV do not depend on the plot).
+pub fn write(report: &Report, path: &Path) -> Result<(), String> {
+    let root = BitMapBackend::new(path, (960, 640)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let xs: Vec<f64> = report.options.objects.iter().map(|&n| n as f64).collect();
+    let (x_min, x_max) = (
+        xs.iter().copied().fold(f64::INFINITY, f64::min),
+        xs.iter().copied().fold(0.0, f64::max),
+    );
+    let ys: Vec<f64> = report
+        .cells
+        .iter()
+        .map(|c| c.frame.median_ms.max(1e-4))
+        .collect();
+    let (y_min, y_max) = (
+        ys.iter().copied().fold(f64::INFINITY, f64::min),
+        ys.iter().copied().fold(0.0, f64::max),
+    );
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "ms per frame vs tori ({} triangles each), {}",
+                report.triangles_per_object, report.device
+            ),
+            ("sans-serif", 20),
+        )
+        .margin(16)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(
+            (x_min.max(1.0) * 0.8..x_max * 1.25).log_scale(),
+            (y_min * 0.8..y_max * 1.25).log_scale(),
+        )
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("objects (tori) per frame")
+        .y_desc("frame time, ms (median)")
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (k, strategy) in report.options.strategies.iter().enumerate() {
+        let color = Palette99::pick(k).to_rgba();
+        let points: Vec<(f64, f64)> = report
+            .cells
+            .iter()
+            .filter(|c| c.strategy == *strategy)
+            .map(|c| (c.objects as f64, c.frame.median_ms.max(1e-4)))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
+            .map_err(|e| e.to_string())?
+            .label(Strategy::name(*strategy))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+        chart
+            .draw_series(points.iter().map(|&p| Circle::new(p, 3, color.filled())))
+            .map_err(|e| e.to_string())?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}

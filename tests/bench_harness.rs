@@ -1,0 +1,77 @@
+//! `ashlar bench`: every strategy renders the same image for the same scene (pixel-exact),
+//! the sweep reports every cell, and the CLI writes its table, JSON, CSV and plot.
+
+mod common;
+
+use ashlar::bench::{self, BenchOptions, Strategy};
+
+#[test]
+fn every_strategy_renders_the_baseline_image() {
+    common::gpu(|r| {
+        let options = BenchOptions {
+            objects: vec![1, 12],
+            frames: 2,
+            warmup: 1,
+            progress: false,
+            ..BenchOptions::quick()
+        };
+        let report = bench::run(r, &options).expect("bench runs");
+        assert_eq!(report.cells.len(), 2 * Strategy::ALL.len());
+        for cell in &report.cells {
+            assert!(
+                cell.identical,
+                "{:?} with {} objects differs from vbo_static",
+                cell.strategy, cell.objects
+            );
+            assert!(cell.draws >= cell.objects, "{cell:?}");
+            assert!(
+                cell.frame.min_ms <= cell.frame.median_ms
+                    && cell.frame.median_ms <= cell.frame.max_ms
+            );
+        }
+        let csv = bench::csv(&report);
+        assert_eq!(csv.lines().count(), 1 + report.cells.len());
+        assert!(bench::table(&report).contains("list_secondary"));
+    });
+}
+
+#[test]
+fn the_cli_writes_table_json_csv_and_plot() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let result = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+        .args([
+            "bench",
+            "--quick",
+            "--objects",
+            "1,4",
+            "--frames",
+            "1",
+            "--warmup",
+            "0",
+            "--strategies",
+            "vbo-static,immediate",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .expect("run ashlar");
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert!(
+        stdout.contains("vbo_static") && stdout.contains("immediate"),
+        "{stdout}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("bench.json")).expect("json"))
+            .expect("valid JSON");
+    assert_eq!(json["cells"].as_array().map(Vec::len), Some(4));
+    assert!(std::fs::read_to_string(dir.path().join("bench.csv"))
+        .expect("csv")
+        .starts_with("strategy,objects"));
+    let plot = image::open(dir.path().join("bench.png")).expect("a PNG plot");
+    assert_eq!((plot.width(), plot.height()), (960, 640));
+}
