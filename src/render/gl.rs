@@ -530,8 +530,7 @@ impl GlContext {
         lists: &DisplayLists,
         name: u32,
     ) -> Result<()> {
-        if let Some(list) = &mut self.compiling {
-            list.ops.push(ListOp::Call(name));
+        if self.record_call_if_compiling(name) {
             return Ok(());
         }
         self.no_open_begin("call_list")?;
@@ -549,8 +548,7 @@ impl GlContext {
         lists: &mut DisplayLists,
         name: u32,
     ) -> Result<()> {
-        if let Some(list) = &mut self.compiling {
-            list.ops.push(ListOp::Call(name));
+        if self.record_call_if_compiling(name) {
             return Ok(());
         }
         self.no_open_begin("call_list")?;
@@ -677,6 +675,17 @@ impl GlContext {
             }
         }
         Ok(Some(draws.into()))
+    }
+
+    /// While compiling, a list call is recorded, not executed (GL_COMPILE).
+    fn record_call_if_compiling(&mut self, name: u32) -> bool {
+        match &mut self.compiling {
+            Some(list) => {
+                list.ops.push(ListOp::Call(name));
+                true
+            }
+            None => false,
+        }
     }
 
     /// glCallLists(names): each list in turn (GL's list base is added by the caller).

@@ -39,6 +39,21 @@ pub struct Draw<'a> {
     pub state: &'a RasterState,
 }
 
+impl<'a> Draw<'a> {
+    /// A draw with no vertices and identity matrices: what planning and pipeline setup need
+    /// of a draw whose vertices live elsewhere (buffer objects, secondaries).
+    pub(crate) fn state_only(primitive: Primitive, state: &'a RasterState) -> Self {
+        Self {
+            primitive,
+            vertices: &[],
+            edge_flags: None,
+            modelview: Mat4::IDENTITY,
+            projection: Mat4::IDENTITY,
+            state,
+        }
+    }
+}
+
 /// Size of the indices in an index buffer object (GL: glDrawElements' type).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum IndexSize {
@@ -958,15 +973,7 @@ impl<'r> Pass<'r> {
         primitive: Primitive,
         state: &RasterState,
     ) -> Result<Option<raster::DrawPlan>> {
-        let draw = Draw {
-            primitive,
-            vertices: &[],
-            edge_flags: None,
-            modelview: Mat4::IDENTITY,
-            projection: Mat4::IDENTITY,
-            state,
-        };
-        self.plan(&draw, false)
+        self.plan(&Draw::state_only(primitive, state), false)
     }
 
     /// The serial the pass's commands will be submitted as.
@@ -998,14 +1005,7 @@ impl<'r> Pass<'r> {
             .render_pass(&device, Load::Keep, Load::Keep, Load::Keep)?;
         let mut setups = Vec::with_capacity(draws.len());
         for &(primitive, first, count) in draws {
-            let draw = Draw {
-                primitive,
-                vertices: &[],
-                edge_flags: None,
-                modelview: Mat4::IDENTITY,
-                projection: Mat4::IDENTITY,
-                state,
-            };
+            let draw = Draw::state_only(primitive, state);
             let Some(mut plan) = self.plan(&draw, false)? else {
                 continue;
             };
