@@ -70,6 +70,9 @@ enum Command {
         /// Directory for bench.json, bench.csv and bench.png (created if missing).
         #[arg(long, default_value = "out/bench")]
         out: PathBuf,
+        /// Frames in flight: the CPU records frame N+1 while up to N−1 earlier ones render.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=8))]
+        frames_in_flight: u8,
         /// No progress bar.
         #[arg(long)]
         no_progress: bool,
@@ -328,6 +331,7 @@ fn main() -> ExitCode {
             strategies,
             size,
             out,
+            frames_in_flight,
             no_progress,
         } => {
             let mut options = if *quick {
@@ -349,6 +353,7 @@ fn main() -> ExitCode {
                 options.width = *w;
                 options.height = *h;
             }
+            options.frames_in_flight = usize::from(*frames_in_flight);
             options.progress = !no_progress && std::io::IsTerminal::is_terminal(&std::io::stderr());
             bench(&cli.device, &options, out)
         }

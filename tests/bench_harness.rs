@@ -75,3 +75,28 @@ fn the_cli_writes_table_json_csv_and_plot() {
     let plot = image::open(dir.path().join("bench.png")).expect("a PNG plot");
     assert_eq!((plot.width(), plot.height()), (960, 640));
 }
+
+/// With three frames in flight the CPU records ahead of the GPU: per-frame updates (dynamic
+/// and stream buffers, the display-list matrix ring, timestamp pools) must not race, which
+/// validation with synchronization checks, and the images stay the baseline's.
+#[test]
+fn frames_in_flight_keep_every_strategy_correct() {
+    common::gpu(|r| {
+        let options = BenchOptions {
+            objects: vec![8],
+            frames: 4,
+            warmup: 1,
+            frames_in_flight: 3,
+            progress: false,
+            ..BenchOptions::quick()
+        };
+        let report = bench::run(r, &options).expect("bench runs");
+        for cell in &report.cells {
+            assert!(
+                cell.identical,
+                "{:?}: {} pixels differ",
+                cell.strategy, cell.differing_pixels
+            );
+        }
+    });
+}

@@ -87,6 +87,9 @@ pub struct BenchOptions {
     pub width: u32,
     /// Target size.
     pub height: u32,
+    /// Frames in flight: after submitting frame N the CPU waits only for frame N − k + 1
+    /// before recording the next (1 = wait for every frame).
+    pub frames_in_flight: usize,
     /// Show a progress bar.
     #[serde(skip)]
     pub progress: bool,
@@ -104,6 +107,7 @@ impl BenchOptions {
             strategies: Strategy::ALL.to_vec(),
             width: 256,
             height: 256,
+            frames_in_flight: 1,
             progress: true,
         }
     }
@@ -206,10 +210,15 @@ pub struct Report {
 pub fn run(renderer: &mut Renderer, options: &BenchOptions) -> crate::Result<Report> {
     let torus = scene::torus(options.sides, options.rings);
     let target = renderer.create_target(options.width, options.height)?;
+    let frames_in_flight = options.frames_in_flight.clamp(1, 8);
+    renderer.set_frames_in_flight(frames_in_flight);
+    // One timestamp pool per frame in flight: a pool is reset only after its frame finished.
     let timestamps = if renderer.device().features().timestamps {
-        Some(renderer.create_queries(QueryKind::Timestamp, 2)?)
+        (0..frames_in_flight)
+            .map(|_| renderer.create_queries(QueryKind::Timestamp, 2))
+            .collect::<Result<Vec<_>, _>>()?
     } else {
-        None
+        Vec::new()
     };
     let total = (options.objects.len()
         * options.strategies.len()
@@ -235,7 +244,7 @@ pub fn run(renderer: &mut Renderer, options: &BenchOptions) -> crate::Result<Rep
             let run = run_cell(
                 renderer,
                 &target,
-                timestamps.as_ref(),
+                &timestamps,
                 &torus,
                 &placements,
                 strategy,
@@ -307,7 +316,7 @@ fn ms(d: Duration) -> f64 {
 fn run_cell(
     renderer: &mut Renderer,
     target: &crate::render::Target,
-    timestamps: Option<&std::sync::Arc<crate::gpu::query::QueryPool>>,
+    timestamps: &[std::sync::Arc<crate::gpu::query::QueryPool>],
     torus: &scene::Torus,
     placements: &[Mat4],
     strategy: Strategy,
@@ -363,6 +372,7 @@ fn run_cell(
     );
     let (mut record, mut submit, mut gpu) = (Vec::new(), Vec::new(), Vec::new());
     let mut draws = 0;
+    let mut in_flight = std::collections::VecDeque::new();
     for frame in 0..options.warmup + options.frames {
         lists.begin_frame(renderer)?;
         let start = Instant::now();
@@ -370,7 +380,9 @@ fn run_cell(
             // The per-frame rewrite these hints are for.
             renderer.buffer_data(vbo, vertex_bytes)?;
         }
-        if let Some(pool) = timestamps {
+        let pool_index = frame % timestamps.len().max(1);
+        let pool = timestamps.get(pool_index);
+        if let Some(pool) = pool {
             renderer.reset_queries(pool)?;
             renderer.write_timestamp(pool, 0)?;
         }
@@ -441,25 +453,44 @@ fn run_cell(
                     }
                 }
             }
-            if let Some(pool) = timestamps {
+            if let Some(pool) = pool {
                 pass.write_timestamp(pool, 1)?;
             }
             pass.end()?;
         }
         let recorded = Instant::now();
-        renderer.finish()?;
+        let serial = renderer.flush()?;
+        in_flight.push_back((serial, frame, pool_index));
+        // Wait for the oldest frame once `frames_in_flight` are submitted.
+        while in_flight.len() >= options.frames_in_flight.clamp(1, 8) {
+            let Some((serial, done_frame, done_pool)) = in_flight.pop_front() else {
+                break;
+            };
+            renderer.wait(serial)?;
+            if done_frame >= options.warmup {
+                if let Some(pool) = timestamps.get(done_pool) {
+                    let t = pool.timestamps_ns(0, 2)?;
+                    gpu.push((t[1] - t[0]) / 1e6);
+                }
+            }
+        }
         let done = Instant::now();
         if frame >= options.warmup {
             record.push(ms(recorded - start));
             submit.push(ms(done - recorded));
-            if let Some(pool) = timestamps {
-                let t = pool.timestamps_ns(0, 2)?;
-                gpu.push((t[1] - t[0]) / 1e6);
-            }
             draws = (renderer.stats().draws - draws_before) as usize;
         }
         if let Some(bar) = bar {
             bar.inc(1);
+        }
+    }
+    while let Some((serial, done_frame, done_pool)) = in_flight.pop_front() {
+        renderer.wait(serial)?;
+        if done_frame >= options.warmup {
+            if let Some(pool) = timestamps.get(done_pool) {
+                let t = pool.timestamps_ns(0, 2)?;
+                gpu.push((t[1] - t[0]) / 1e6);
+            }
         }
     }
     let image = renderer.read_color(target)?;
@@ -476,13 +507,14 @@ fn run_cell(
 /// The report as a table.
 pub fn table(report: &Report) -> String {
     let mut out = format!(
-        "{} tori of {} triangles on {} (validation {}), {} frames after {} warm-up; ms per frame, median [min, max]; ratio = frame median / vbo_static\n",
+        "{} tori of {} triangles on {} (validation {}), {} frames after {} warm-up, {} in flight; ms per frame, median [min, max]; ratio = frame median / vbo_static\n",
         report.options.objects.iter().map(|n| n.to_string()).collect::<Vec<_>>().join("/"),
         report.triangles_per_object,
         report.device,
         if report.validation { "on" } else { "off" },
         report.options.frames,
-        report.options.warmup
+        report.options.warmup,
+        report.options.frames_in_flight
     );
     out.push_str(&format!(
         "{:<15} {:>7} {:>7} {:>26} {:>10} {:>12} {:>10} {:>7} {:>9} {:>4}\n",

@@ -213,6 +213,11 @@ impl Renderer {
         self.commands.flush()
     }
 
+    /// Waits until submission `serial` (from [`Renderer::flush`]) has completed.
+    pub fn wait(&mut self, serial: Serial) -> Result<()> {
+        self.commands.wait(serial)
+    }
+
     /// Submits recorded work and waits for it (GL: glFinish).
     pub fn finish(&mut self) -> Result<()> {
         self.commands.finish()
