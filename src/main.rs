@@ -73,6 +73,10 @@ enum Command {
         /// Frames in flight: the CPU records frame N+1 while up to N−1 earlier ones render.
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=8))]
         frames_in_flight: u8,
+        /// One render pass and queue submission per object instead of one per frame
+        /// (recording time then includes the submissions).
+        #[arg(long)]
+        submit_per_object: bool,
         /// No progress bar.
         #[arg(long)]
         no_progress: bool,
@@ -332,6 +336,7 @@ fn main() -> ExitCode {
             size,
             out,
             frames_in_flight,
+            submit_per_object,
             no_progress,
         } => {
             let mut options = if *quick {
@@ -354,6 +359,7 @@ fn main() -> ExitCode {
                 options.height = *h;
             }
             options.frames_in_flight = usize::from(*frames_in_flight);
+            options.submit_per_object = *submit_per_object;
             options.progress = !no_progress && std::io::IsTerminal::is_terminal(&std::io::stderr());
             bench(&cli.device, &options, out)
         }

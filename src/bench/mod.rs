@@ -87,6 +87,8 @@ pub struct BenchOptions {
     pub width: u32,
     /// Target size.
     pub height: u32,
+    /// Submit every object in its own render pass and submission instead of one per frame.
+    pub submit_per_object: bool,
     /// Frames in flight: after submitting frame N the CPU waits only for frame N − k + 1
     /// before recording the next (1 = wait for every frame).
     pub frames_in_flight: usize,
@@ -108,6 +110,7 @@ impl BenchOptions {
             width: 256,
             height: 256,
             frames_in_flight: 1,
+            submit_per_object: false,
             progress: true,
         }
     }
@@ -387,17 +390,26 @@ fn run_cell(
             renderer.write_timestamp(pool, 0)?;
         }
         let draws_before = renderer.stats().draws;
-        {
-            let mut pass = renderer.begin_pass(
-                target,
-                &Clear {
+        // One render pass and submission per frame, or (--submit-per-object) one per object.
+        let chunk = if options.submit_per_object {
+            1
+        } else {
+            placements.len().max(1)
+        };
+        let chunks: Vec<&[Mat4]> = placements.chunks(chunk).collect();
+        for (c, objects) in chunks.iter().enumerate() {
+            let clear = if c == 0 {
+                Clear {
                     color: Some([0.05, 0.05, 0.1, 1.0]),
                     ..Clear::default()
-                },
-            )?;
+                }
+            } else {
+                Clear::none()
+            };
+            let mut pass = renderer.begin_pass(target, &clear)?;
             gl.projection.load(projection);
             gl.state.depth_test = true;
-            for placement in placements {
+            for placement in *objects {
                 gl.modelview.load(*placement);
                 match strategy {
                     Strategy::Immediate => {
@@ -453,9 +465,18 @@ fn run_cell(
                     }
                 }
             }
-            if let Some(pool) = pool {
+            let last = c + 1 == chunks.len();
+            if let (true, Some(pool)) = (last, pool) {
                 pass.write_timestamp(pool, 1)?;
             }
+            pass.end()?;
+            if !last {
+                renderer.flush()?;
+            }
+        }
+        if placements.is_empty() {
+            // Nothing drawn: still clear, so every frame has a pass.
+            let pass = renderer.begin_pass(target, &Clear::default())?;
             pass.end()?;
         }
         let recorded = Instant::now();
@@ -507,14 +528,15 @@ fn run_cell(
 /// The report as a table.
 pub fn table(report: &Report) -> String {
     let mut out = format!(
-        "{} tori of {} triangles on {} (validation {}), {} frames after {} warm-up, {} in flight; ms per frame, median [min, max]; ratio = frame median / vbo_static\n",
+        "{} tori of {} triangles on {} (validation {}), {} frames after {} warm-up, {} in flight, {}; ms per frame, median [min, max]; ratio = frame median / vbo_static\n",
         report.options.objects.iter().map(|n| n.to_string()).collect::<Vec<_>>().join("/"),
         report.triangles_per_object,
         report.device,
         if report.validation { "on" } else { "off" },
         report.options.frames,
         report.options.warmup,
-        report.options.frames_in_flight
+        report.options.frames_in_flight,
+        if report.options.submit_per_object { "a submission per object" } else { "a submission per frame" }
     );
     out.push_str(&format!(
         "{:<15} {:>7} {:>7} {:>26} {:>10} {:>12} {:>10} {:>7} {:>9} {:>4}\n",
