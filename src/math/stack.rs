@@ -10,6 +10,14 @@ pub const PROJECTION_DEPTH: usize = 2;
 /// GL_MAX_TEXTURE_STACK_DEPTH's minimum.
 pub const TEXTURE_DEPTH: usize = 2;
 
+/// glRotatef's matrix: `degrees` counter-clockwise about the axis (x, y, z), which is
+/// normalised as GL does; `None` for a zero axis (GL leaves that undefined).
+pub fn gl_rotation(degrees: f32, x: f32, y: f32, z: f32) -> Option<Mat4> {
+    let axis = Vec3::new(x, y, z);
+    (axis.length_squared() > 0.0)
+        .then(|| Mat4::from_axis_angle(axis.normalize(), degrees.to_radians()))
+}
+
 /// A stack operation GL would refuse.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum StackError {
@@ -108,12 +116,8 @@ impl MatrixStack {
     /// glRotatef(angle in degrees, axis); the axis is normalised as GL does. A zero axis
     /// leaves the matrix unchanged.
     pub fn rotate(&mut self, degrees: f32, x: f32, y: f32, z: f32) {
-        let axis = Vec3::new(x, y, z);
-        if axis.length_squared() > 0.0 {
-            self.mult(Mat4::from_axis_angle(
-                axis.normalize(),
-                degrees.to_radians(),
-            ));
+        if let Some(m) = gl_rotation(degrees, x, y, z) {
+            self.mult(m);
         }
     }
 

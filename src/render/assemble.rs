@@ -52,7 +52,8 @@ impl Elements<'_> {
     }
 }
 
-/// Index data to stream, in the type it is drawn with.
+/// Indices owned in their type: what is streamed and drawn, read from an index buffer's
+/// bytes, or rebased.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum IndexData {
     /// VK_INDEX_TYPE_UINT8_EXT.
@@ -64,6 +65,78 @@ pub enum IndexData {
 }
 
 impl IndexData {
+    /// A borrowed view.
+    pub(crate) fn as_elements(&self) -> Elements<'_> {
+        match self {
+            Self::U8(v) => Elements::U8(v),
+            Self::U16(v) => Elements::U16(v),
+            Self::U32(v) => Elements::U32(v),
+        }
+    }
+
+    /// Index number `i`.
+    pub(crate) fn get(&self, i: usize) -> u32 {
+        self.as_elements().get(i)
+    }
+
+    /// The largest index.
+    pub(crate) fn iter_max(&self) -> Option<u32> {
+        let e = self.as_elements();
+        (0..e.len()).map(|i| e.get(i)).max()
+    }
+    /// Indices `first..first + count` of an index buffer's bytes (little-endian), in their type.
+    pub(crate) fn from_bytes(bytes: &[u8], size: IndexSize, first: u32, count: u32) -> Self {
+        let start = first as usize * size.bytes();
+        let end = start + count as usize * size.bytes();
+        let bytes = &bytes[start.min(bytes.len())..end.min(bytes.len())];
+        match size {
+            IndexSize::U8 => Self::U8(bytes.to_vec()),
+            IndexSize::U16 => Self::U16(
+                bytes
+                    .chunks_exact(2)
+                    .map(|c| u16::from_le_bytes([c[0], c[1]]))
+                    .collect(),
+            ),
+            IndexSize::U32 => Self::U32(
+                bytes
+                    .chunks_exact(4)
+                    .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                    .collect(),
+            ),
+        }
+    }
+
+    /// `elements` minus `lo`, in their own type; an element below `lo` is an error.
+    pub(crate) fn rebased(elements: Elements<'_>, lo: u32) -> Result<Self> {
+        let sub = |i: usize, e: u32| {
+            e.checked_sub(lo).ok_or_else(|| Error::OutOfRange {
+                what: format!("element {i}"),
+                value: e.to_string(),
+                expected: format!("an index in the range starting at {lo}"),
+            })
+        };
+        Ok(match elements {
+            Elements::U8(e) => Self::U8(
+                e.iter()
+                    .enumerate()
+                    .map(|(i, &x)| sub(i, u32::from(x)).map(|v| v as u8))
+                    .collect::<Result<_>>()?,
+            ),
+            Elements::U16(e) => Self::U16(
+                e.iter()
+                    .enumerate()
+                    .map(|(i, &x)| sub(i, u32::from(x)).map(|v| v as u16))
+                    .collect::<Result<_>>()?,
+            ),
+            Elements::U32(e) => Self::U32(
+                e.iter()
+                    .enumerate()
+                    .map(|(i, &x)| sub(i, x))
+                    .collect::<Result<_>>()?,
+            ),
+        })
+    }
+
     /// The Vulkan index type.
     pub fn index_type(&self) -> vk::IndexType {
         match self {
@@ -350,86 +423,6 @@ fn native<'a>(
                 indices: Some(IndexData::U32(indices)),
             })
         }
-    }
-}
-
-/// Indices `first..first + count` of an index buffer's bytes, in their type.
-/// Element indices owned in their type: read from an index buffer's bytes, or rebased.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub(crate) enum OwnedElements {
-    U8(Vec<u8>),
-    U16(Vec<u16>),
-    U32(Vec<u32>),
-}
-
-impl OwnedElements {
-    pub(crate) fn as_elements(&self) -> Elements<'_> {
-        match self {
-            Self::U8(v) => Elements::U8(v),
-            Self::U16(v) => Elements::U16(v),
-            Self::U32(v) => Elements::U32(v),
-        }
-    }
-
-    pub(crate) fn get(&self, i: usize) -> u32 {
-        self.as_elements().get(i)
-    }
-
-    pub(crate) fn iter_max(&self) -> Option<u32> {
-        let e = self.as_elements();
-        (0..e.len()).map(|i| e.get(i)).max()
-    }
-    /// Indices `first..first + count` of an index buffer's bytes (little-endian), in their type.
-    pub(crate) fn from_bytes(bytes: &[u8], size: IndexSize, first: u32, count: u32) -> Self {
-        let start = first as usize * size.bytes();
-        let end = start + count as usize * size.bytes();
-        let bytes = &bytes[start.min(bytes.len())..end.min(bytes.len())];
-        match size {
-            IndexSize::U8 => Self::U8(bytes.to_vec()),
-            IndexSize::U16 => Self::U16(
-                bytes
-                    .chunks_exact(2)
-                    .map(|c| u16::from_le_bytes([c[0], c[1]]))
-                    .collect(),
-            ),
-            IndexSize::U32 => Self::U32(
-                bytes
-                    .chunks_exact(4)
-                    .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                    .collect(),
-            ),
-        }
-    }
-
-    /// `elements` minus `lo`, in their own type; an element below `lo` is an error.
-    pub(crate) fn rebased(elements: Elements<'_>, lo: u32) -> Result<Self> {
-        let sub = |i: usize, e: u32| {
-            e.checked_sub(lo).ok_or_else(|| Error::OutOfRange {
-                what: format!("element {i}"),
-                value: e.to_string(),
-                expected: format!("an index in the range starting at {lo}"),
-            })
-        };
-        Ok(match elements {
-            Elements::U8(e) => Self::U8(
-                e.iter()
-                    .enumerate()
-                    .map(|(i, &x)| sub(i, u32::from(x)).map(|v| v as u8))
-                    .collect::<Result<_>>()?,
-            ),
-            Elements::U16(e) => Self::U16(
-                e.iter()
-                    .enumerate()
-                    .map(|(i, &x)| sub(i, u32::from(x)).map(|v| v as u16))
-                    .collect::<Result<_>>()?,
-            ),
-            Elements::U32(e) => Self::U32(
-                e.iter()
-                    .enumerate()
-                    .map(|(i, &x)| sub(i, x))
-                    .collect::<Result<_>>()?,
-            ),
-        })
     }
 }
 

@@ -12,7 +12,7 @@
 
 use glam::Mat4;
 
-use super::assemble::{Elements, OwnedElements};
+use super::assemble::{Elements, IndexData};
 use std::sync::Arc;
 
 use super::display_list::{DisplayLists, ListMode, ListOp, MatrixOp, Recording, MAX_NESTING};
@@ -805,14 +805,10 @@ impl GlContext {
 
     /// glRotatef(degrees, axis); a zero axis changes nothing.
     pub fn rotate(&mut self, degrees: f32, x: f32, y: f32, z: f32) -> Result<()> {
-        let axis = glam::Vec3::new(x, y, z);
-        if axis.length_squared() == 0.0 {
-            return Ok(());
+        match crate::math::stack::gl_rotation(degrees, x, y, z) {
+            Some(m) => self.mult_matrix(m),
+            None => Ok(()),
         }
-        self.mult_matrix(Mat4::from_axis_angle(
-            axis.normalize(),
-            degrees.to_radians(),
-        ))
     }
 
     /// glScalef.
@@ -908,7 +904,7 @@ impl GlContext {
         // Read only [lo, hi], then index it from 0 (what glDrawRangeElements lets a driver do).
         let vertices = arrays.gather(lo as usize, (hi - lo) as usize + 1, self.color)?;
         let flags = edge_flag_range(arrays.edge_flags, lo as usize, (hi - lo) as usize + 1)?;
-        let rebased = OwnedElements::rebased(elements, lo)?;
+        let rebased = IndexData::rebased(elements, lo)?;
         let draw = self.draw_of(primitive, &vertices, flags);
         pass.draw_range_elements(&draw, 0, hi - lo, rebased.as_elements())
     }

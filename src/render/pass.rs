@@ -5,7 +5,7 @@
 use ash::vk;
 use glam::Mat4;
 
-use super::assemble::{self, Assembled, AssemblyCaps, AssemblyInput, Elements, OwnedElements};
+use super::assemble::{self, Assembled, AssemblyCaps, AssemblyInput, Elements, IndexData};
 use std::sync::Arc;
 
 use super::buffer_object::{BufferKind, BufferObject};
@@ -324,30 +324,7 @@ impl<'r> Pass<'r> {
         unsafe { vkd.cmd_bind_vertex_buffers(self.cmd, 0, &[vertex.buffer], &[vertex.offset]) };
         match &prepared.geometry.indices {
             Some(indices) => {
-                let slice = self.stream(indices.bytes())?;
-                let vkd = self.renderer.device.handle();
-                // SAFETY: as above; offsets are 16-byte aligned (a multiple of every index
-                // size) and the index type is supported (UINT8 only with its extension).
-                unsafe {
-                    vkd.cmd_bind_index_buffer(
-                        self.cmd,
-                        slice.buffer,
-                        slice.offset,
-                        indices.index_type(),
-                    )
-                };
-                // SAFETY: every index plus vertexOffset addresses a streamed vertex (checked by
-                // `assemble`).
-                unsafe {
-                    vkd.cmd_draw_indexed(
-                        self.cmd,
-                        indices.count() as u32,
-                        1,
-                        0,
-                        prepared.geometry.vertex_offset,
-                        0,
-                    )
-                };
+                self.draw_streamed_indices(indices, prepared.geometry.vertex_offset)?
             }
             None => {
                 // SAFETY: the vertex buffer holds this many vertices.
@@ -509,7 +486,7 @@ impl<'r> Pass<'r> {
                 }
                 if u64::from(indices.max_element(size.bytes())) >= vertex_count {
                     // Only an error if the drawn range really holds such an index.
-                    let bad = OwnedElements::from_bytes(indices.contents(), size, first, count)
+                    let bad = IndexData::from_bytes(indices.contents(), size, first, count)
                         .iter_max()
                         .filter(|&m| u64::from(m) >= vertex_count);
                     if let Some(m) = bad {
@@ -574,7 +551,7 @@ impl<'r> Pass<'r> {
                     first,
                     count,
                 } => {
-                    let typed = OwnedElements::from_bytes(indices.contents(), size, first, count);
+                    let typed = IndexData::from_bytes(indices.contents(), size, first, count);
                     self.draw_elements(
                         &Draw {
                             vertices: &vertices,
@@ -613,8 +590,7 @@ impl<'r> Pass<'r> {
                 ..
             } => {
                 let native = crate::geometry::primitive::to_native(d.primitive, count, flat);
-                let typed =
-                    OwnedElements::from_bytes(indices.contents(), size, first, count as u32);
+                let typed = IndexData::from_bytes(indices.contents(), size, first, count as u32);
                 let composed = native
                     .indices
                     .iter()
@@ -669,25 +645,27 @@ impl<'r> Pass<'r> {
                 unsafe { vkd.cmd_draw_indexed(self.cmd, count as u32, 1, first, 0, 0) };
             }
             (_, Some(generated)) => {
-                let slice = self.stream(bytemuck::cast_slice(&generated))?;
-                let vkd = self.renderer.device.handle();
-                // SAFETY: streamed indices, 16-byte aligned.
-                unsafe {
-                    vkd.cmd_bind_index_buffer(
-                        self.cmd,
-                        slice.buffer,
-                        slice.offset,
-                        vk::IndexType::UINT32,
-                    )
-                };
-                // SAFETY: generated indices plus the vertex offset address vertices inside the
-                // buffer (conversion of a checked range).
-                unsafe {
-                    vkd.cmd_draw_indexed(self.cmd, generated.len() as u32, 1, 0, vertex_offset, 0)
-                };
+                self.draw_streamed_indices(&IndexData::U32(generated), vertex_offset)?
             }
         }
         self.renderer.draws += 1;
+        Ok(())
+    }
+
+    /// Streams `indices`, binds them and records the indexed draw (vertex buffer already
+    /// bound). Every index plus `vertex_offset` must address a bound vertex.
+    fn draw_streamed_indices(&mut self, indices: &IndexData, vertex_offset: i32) -> Result<()> {
+        let slice = self.stream(indices.bytes())?;
+        let vkd = self.renderer.device.handle();
+        // SAFETY: the stream chunk stays alive and unmodified until this submission
+        // completes; offsets are 16-byte aligned (a multiple of every index size) and the
+        // index type is supported (UINT8 only with its extension, see `assemble`).
+        unsafe {
+            vkd.cmd_bind_index_buffer(self.cmd, slice.buffer, slice.offset, indices.index_type())
+        };
+        // SAFETY: the caller's indices address bound vertices (checked by `assemble`, or a
+        // conversion of a checked range).
+        unsafe { vkd.cmd_draw_indexed(self.cmd, indices.count() as u32, 1, 0, vertex_offset, 0) };
         Ok(())
     }
 

@@ -97,17 +97,22 @@ fn finite(
     match values.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(i) => {
-            let key = if values.len() == 1 {
-                key.to_owned()
-            } else {
-                format!("{key}[{i}]")
-            };
+            let key = element_key(key, values.len(), i);
             Err(ctx.error(
                 span,
                 key,
                 format!("expected a finite number, got {}", values[i]),
             ))
         }
+    }
+}
+
+/// `key` for a single value, `key[i]` for element `i` of an array.
+fn element_key(key: &str, len: usize, i: usize) -> String {
+    if len == 1 {
+        key.to_owned()
+    } else {
+        format!("{key}[{i}]")
     }
 }
 
@@ -127,11 +132,7 @@ fn unit_interval(
             } else {
                 ""
             };
-            let key = if values.len() == 1 {
-                key.to_owned()
-            } else {
-                format!("{key}[{i}]")
-            };
+            let key = element_key(key, values.len(), i);
             Err(ctx.error(
                 span,
                 key,
@@ -540,16 +541,13 @@ fn object(
             }
             TransformSpec::Rotate([deg, x, y, z]) => {
                 finite(ctx, Some(span.clone()), &tkey, &[*deg, *x, *y, *z])?;
-                let axis = Vec3::new(*x, *y, *z);
-                if axis.length() < 1e-12 {
-                    return Err(ctx.error(
+                crate::math::stack::gl_rotation(*deg, *x, *y, *z).ok_or_else(|| {
+                    ctx.error(
                         Some(span.clone()),
-                        tkey,
+                        tkey.clone(),
                         "rotate needs a non-zero axis [degrees, x, y, z]",
-                    ));
-                }
-                // glRotatef normalises the axis.
-                Mat4::from_axis_angle(axis.normalize(), deg.to_radians())
+                    )
+                })?
             }
             TransformSpec::Scale(v) => {
                 finite(ctx, Some(span.clone()), &tkey, v)?;
