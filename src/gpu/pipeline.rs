@@ -9,7 +9,8 @@
 
 use std::collections::HashMap;
 use std::ffi::CStr;
-use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, PoisonError, RwLock};
 
 use ash::vk;
 
@@ -271,14 +272,25 @@ pub struct CacheStats {
 
 /// Owner of pipelines, their layout and shader modules. It must outlive every command buffer
 /// that binds its pipelines: `render::Renderer` waits for its submissions before dropping it.
+///
+/// Lookups take a read lock and a miss the write lock, so threads recording secondary command
+/// buffers share one cache.
 pub struct PipelineCache {
+    device: Arc<Device>,
+    layout: vk::PipelineLayout,
+    inner: RwLock<CacheInner>,
+    hits: AtomicU64,
+    created: AtomicU64,
+}
+
+/// What creating a pipeline needs and what it adds to.
+struct CacheInner {
     device: Arc<Device>,
     layout: vk::PipelineLayout,
     vk_cache: vk::PipelineCache,
     modules: HashMap<&'static str, ShaderModule>,
     passes: HashMap<RenderPassDesc, RenderPass>,
     pipelines: HashMap<PipelineDesc, vk::Pipeline>,
-    stats: CacheStats,
 }
 
 const ENTRY: &CStr = c"main";
@@ -318,11 +330,16 @@ impl PipelineCache {
         Ok(Self {
             device: Arc::clone(device),
             layout,
-            vk_cache,
-            modules: HashMap::new(),
-            passes: HashMap::new(),
-            pipelines: HashMap::new(),
-            stats: CacheStats::default(),
+            inner: RwLock::new(CacheInner {
+                device: Arc::clone(device),
+                layout,
+                vk_cache,
+                modules: HashMap::new(),
+                passes: HashMap::new(),
+                pipelines: HashMap::new(),
+            }),
+            hits: AtomicU64::new(0),
+            created: AtomicU64::new(0),
         })
     }
 
@@ -342,17 +359,26 @@ impl PipelineCache {
 
     /// Counters.
     pub fn stats(&self) -> CacheStats {
-        self.stats
+        CacheStats {
+            created: self.created.load(Ordering::Relaxed),
+            hits: self.hits.load(Ordering::Relaxed),
+        }
     }
 
     /// Number of distinct pipelines.
     pub fn len(&self) -> usize {
-        self.pipelines.len()
+        self.read().pipelines.len()
     }
 
     /// Whether no pipeline was created yet.
     pub fn is_empty(&self) -> bool {
-        self.pipelines.is_empty()
+        self.len() == 0
+    }
+
+    // A thread that panicked while holding the lock left the maps consistent (an insert either
+    // happened or not), so a poisoned lock is still usable.
+    fn read(&self) -> std::sync::RwLockReadGuard<'_, CacheInner> {
+        self.inner.read().unwrap_or_else(PoisonError::into_inner)
     }
 
     /// Checks `desc` against the device's features and limits.
@@ -434,20 +460,28 @@ impl PipelineCache {
     }
 
     /// The pipeline for `desc`, created on first use.
-    pub fn get(&mut self, desc: &PipelineDesc) -> Result<vk::Pipeline> {
+    pub fn get(&self, desc: &PipelineDesc) -> Result<vk::Pipeline> {
         // Dynamic values are checked on every lookup: they are not part of the key.
         self.check(desc)?;
         let key = desc.baked();
-        if let Some(&pipeline) = self.pipelines.get(&key) {
-            self.stats.hits += 1;
+        if let Some(&pipeline) = self.read().pipelines.get(&key) {
+            self.hits.fetch_add(1, Ordering::Relaxed);
             return Ok(pipeline);
         }
-        let pipeline = self.create(&key)?;
-        self.pipelines.insert(key, pipeline);
-        self.stats.created += 1;
+        let mut inner = self.inner.write().unwrap_or_else(PoisonError::into_inner);
+        // Another thread may have created it between the two locks.
+        if let Some(&pipeline) = inner.pipelines.get(&key) {
+            self.hits.fetch_add(1, Ordering::Relaxed);
+            return Ok(pipeline);
+        }
+        let pipeline = inner.create(&key)?;
+        inner.pipelines.insert(key, pipeline);
+        self.created.fetch_add(1, Ordering::Relaxed);
         Ok(pipeline)
     }
+}
 
+impl CacheInner {
     fn module(&mut self, name: &'static str, bytes: &'static [u8]) -> Result<vk::ShaderModule> {
         if let Some(module) = self.modules.get(name) {
             return Ok(module.raw());
@@ -611,7 +645,7 @@ impl PipelineCache {
     }
 }
 
-impl Drop for PipelineCache {
+impl Drop for CacheInner {
     fn drop(&mut self) {
         let vkd = self.device.handle();
         for (_, pipeline) in self.pipelines.drain() {

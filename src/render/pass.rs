@@ -13,7 +13,7 @@ use super::raster::{self, RasterState};
 use super::renderer::Renderer;
 use super::target::Target;
 use crate::geometry::Primitive;
-use crate::gpu::pipeline::{DynamicState, LineRasterization};
+use crate::gpu::pipeline::{DynamicState, LineRasterization, PipelineCache};
 use crate::gpu::query::{QueryKind, QueryPool};
 use crate::gpu::render_pass::Load;
 use crate::gpu::shader::PushConstants;
@@ -144,11 +144,7 @@ pub struct Pass<'r> {
     pub(crate) target: Target,
     pub(crate) cmd: vk::CommandBuffer,
     pub(crate) ended: bool,
-    bound_pipeline: vk::Pipeline,
-    last_viewport: Option<[f32; 6]>,
-    last_scissor: Option<[i32; 4]>,
-    last_push: Option<PushConstants>,
-    last_dynamic: Option<DynamicState>,
+    bound: BoundState,
     /// What the current render pass instance records: inline commands or secondaries.
     contents: vk::SubpassContents,
     /// Pipeline-statistics queries begun and not yet ended (they may not span a switch of
@@ -249,6 +245,386 @@ fn check_state(state: &RasterState) -> Result<()> {
     Ok(())
 }
 
+/// What recording a draw reads: the renderer (device, pipeline cache, overrides) and the
+/// target. Shared borrows only, so threads recording secondaries can plan draws too.
+#[derive(Clone, Copy)]
+pub(crate) struct DrawContext<'a> {
+    pub(crate) renderer: &'a Renderer,
+    pub(crate) target: &'a Target,
+}
+
+/// How a buffer-object draw is recorded.
+// Returned once per draw and matched at once: boxing the setup would allocate per draw.
+#[allow(clippy::large_enum_variant)]
+pub(crate) enum BufferPlan {
+    /// GL draws nothing.
+    Skip,
+    /// Vertices rebuilt on the CPU from the buffers' shadows and streamed.
+    OnCpu,
+    /// The buffers bound as they are.
+    Native {
+        setup: Setup,
+        native: NativeBufferDraw,
+    },
+}
+
+/// The GPU side of a native buffer-object draw.
+pub(crate) enum NativeBufferDraw {
+    /// `count` vertices or indices straight from the buffers.
+    Bound { count: u32 },
+    /// Indices generated for a primitive Vulkan lacks, to be streamed.
+    Generated {
+        indices: Vec<u32>,
+        vertex_offset: i32,
+    },
+}
+
+impl DrawContext<'_> {
+    pub(crate) fn plan(
+        &self,
+        draw: &Draw<'_>,
+        hides_edges: bool,
+    ) -> Result<Option<raster::DrawPlan>> {
+        check_state(draw.state)?;
+        let features = *self.renderer.device.features();
+        Ok(raster::plan_with_edge_flags(
+            draw.primitive,
+            hides_edges,
+            draw.state,
+            self.target.formats(),
+            &features,
+            self.renderer.overrides,
+        ))
+    }
+
+    /// Finishes a plan for `topology`: line rasterization, point-size checks, the pipeline
+    /// from the cache, and the per-draw state.
+    pub(crate) fn setup(
+        &self,
+        mut plan: raster::DrawPlan,
+        topology: Topology,
+        draw: &Draw<'_>,
+        viewport: [f32; 4],
+    ) -> Result<Setup> {
+        let state = draw.state;
+        let renderer = self.renderer;
+        let features = *renderer.device.features();
+        plan.pipeline.topology = topology;
+        let rasterizes_lines = matches!(topology, Topology::LineList | Topology::LineStrip)
+            || (topology.is_triangles() && plan.pipeline.polygon_mode == PolygonMode::Line);
+        if !rasterizes_lines {
+            // The width is meaningless there (the polygon-mode shader gets it as a push
+            // constant); 1.0 keeps such draws valid without wideLines.
+            plan.pipeline.line_width = crate::gpu::state::F32Bits::new(1.0);
+        } else if features.bresenham_lines {
+            // GL's aliased lines follow the diamond-exit rule, which is Vulkan's Bresenham mode.
+            plan.pipeline.line_rasterization = LineRasterization::Bresenham;
+        }
+        let native_points = topology == Topology::PointList
+            || (topology.is_triangles() && plan.pipeline.polygon_mode == PolygonMode::Point);
+        if native_points && state.point_size != 1.0 && !plan.pipeline.program.uses_geometry_shader()
+        {
+            if !features.large_points {
+                return Err(renderer
+                    .device
+                    .unsupported("largePoints", format!("point_size = {}", state.point_size)));
+            }
+            let [lo, hi] = renderer.device.info().limits.point_size_range;
+            if state.point_size < lo || state.point_size > hi {
+                return Err(Error::OutOfRange {
+                    what: "point_size".into(),
+                    value: state.point_size.to_string(),
+                    expected: format!(
+                        "{lo}..={hi} (pointSizeRange of {})",
+                        renderer.device.info().name
+                    ),
+                });
+            }
+        }
+        let pipeline = renderer.pipelines.get(&plan.pipeline)?;
+        let [vx, vy, vw, vh] = viewport;
+        let mvp = gl_to_vulkan_clip() * draw.projection * draw.modelview;
+        Ok(Setup {
+            pipeline,
+            dynamic: plan.pipeline.dynamic(),
+            viewport: vk::Viewport {
+                x: vx,
+                y: vy,
+                width: vw,
+                height: vh,
+                min_depth: state.depth_range[0],
+                max_depth: state.depth_range[1],
+            },
+            scissor: scissor_rect(state.scissor, self.target.width(), self.target.height()),
+            push: PushConstants {
+                mvp: mvp.to_cols_array(),
+                viewport,
+                point_size: state.point_size,
+                line_width: state.line_width,
+                face_modes: plan.face_modes,
+                reserved: 0,
+            },
+        })
+    }
+
+    /// The Vulkan viewport of a draw's state, `None` when it has no area.
+    pub(crate) fn viewport_of(&self, state: &RasterState) -> Option<[f32; 4]> {
+        let (width, height) = (self.target.width(), self.target.height());
+        let gl_viewport = state
+            .viewport
+            .unwrap_or([0, 0, width as i32, height as i32]);
+        clamp_viewport(gl_viewport, height, &self.renderer.device.info().limits)
+    }
+
+    /// Checks a buffer-object draw and decides how it is recorded.
+    pub(crate) fn resolve_buffer_draw(
+        &self,
+        d: &BufferDraw<'_>,
+        edge_flags: Option<&[bool]>,
+    ) -> Result<BufferPlan> {
+        let stride = std::mem::size_of::<ColorVertex>();
+        let vbo = d.vertices;
+        if vbo.kind() != BufferKind::Vertices || vbo.size() % stride != 0 {
+            return Err(Error::Usage(format!(
+                "buffer object {:?} is not a vertex buffer of whole {stride}-byte vertices",
+                vbo.name()
+            )));
+        }
+        let vertex_count = (vbo.size() / stride) as u64;
+        match d.source {
+            BufferSource::Arrays { first, count } => {
+                if u64::from(first) + u64::from(count) > vertex_count {
+                    return Err(Error::OutOfRange {
+                        what: format!("vertices of buffer object {:?}", vbo.name()),
+                        value: format!("first {first}, count {count}"),
+                        expected: format!("a range inside its {vertex_count} vertices"),
+                    });
+                }
+            }
+            BufferSource::Elements {
+                indices,
+                size,
+                first,
+                count,
+            } => {
+                let end = (u64::from(first) + u64::from(count)) * size.bytes() as u64;
+                if indices.kind() != BufferKind::Indices || end > indices.size() as u64 {
+                    return Err(Error::OutOfRange {
+                        what: format!("indices of buffer object {:?}", indices.name()),
+                        value: format!("first {first}, count {count} of {size:?}"),
+                        expected: format!("a range inside its {} bytes", indices.size()),
+                    });
+                }
+                if u64::from(indices.max_element(size.bytes())) >= vertex_count {
+                    // Only an error if the drawn range really holds such an index.
+                    let bad = IndexData::from_bytes(indices.contents(), size, first, count)
+                        .iter_max()
+                        .filter(|&m| u64::from(m) >= vertex_count);
+                    if let Some(m) = bad {
+                        return Err(Error::OutOfRange {
+                            what: format!("an index of buffer object {:?}", indices.name()),
+                            value: m.to_string(),
+                            expected: format!(
+                                "below the vertex count {vertex_count} of {:?}",
+                                vbo.name()
+                            ),
+                        });
+                    }
+                }
+            }
+        }
+        let draw = Draw {
+            primitive: d.primitive,
+            vertices: &[],
+            edge_flags: None,
+            modelview: d.modelview,
+            projection: d.projection,
+            state: d.state,
+        };
+        let hides_edges = edge_flags.is_some_and(|f| f.contains(&false));
+        let Some(plan) = self.plan(&draw, hides_edges)? else {
+            return Ok(BufferPlan::Skip);
+        };
+        let features = *self.renderer.device.features();
+        let count = match d.source {
+            BufferSource::Arrays { count, .. } | BufferSource::Elements { count, .. } => {
+                count as usize
+            }
+        };
+        let direct = d.primitive.draws_all_natively(count);
+        let fan_ok = features.triangle_fans
+            || d.primitive.native_topology() != Some(Topology::TriangleFan)
+                && d.primitive != Primitive::Polygon;
+        let index_ok = match d.source {
+            BufferSource::Elements {
+                size: IndexSize::U8,
+                ..
+            } => features.index_type_uint8 || !direct,
+            _ => true,
+        };
+        if plan.path != raster::GeometryPath::Native || !fan_ok || !index_ok {
+            return Ok(BufferPlan::OnCpu);
+        }
+        let Some(viewport) = self.viewport_of(d.state) else {
+            return Ok(BufferPlan::Skip);
+        };
+        let flat = d.state.shade_model == ShadeModel::Flat;
+        // (topology, generated indices to stream, vertex offset)
+        let (topology, generated, vertex_offset) = match d.source {
+            BufferSource::Arrays { first, .. } if direct => {
+                (d.primitive.native_topology(), None, first as i32)
+            }
+            BufferSource::Arrays { first, .. } => {
+                let native = crate::geometry::primitive::to_native(d.primitive, count, flat);
+                if native.indices.len() == count && assemble::is_identity(&native.indices) {
+                    // Smooth quad strips and polygons draw their vertices as they are.
+                    (Some(native.topology), None, first as i32)
+                } else {
+                    (Some(native.topology), Some(native.indices), first as i32)
+                }
+            }
+            BufferSource::Elements { .. } if direct => (d.primitive.native_topology(), None, 0),
+            BufferSource::Elements {
+                indices,
+                size,
+                first,
+                ..
+            } => {
+                let native = crate::geometry::primitive::to_native(d.primitive, count, flat);
+                let typed = IndexData::from_bytes(indices.contents(), size, first, count as u32);
+                let composed = native
+                    .indices
+                    .iter()
+                    .map(|&i| typed.get(i as usize))
+                    .collect();
+                (Some(native.topology), Some(composed), 0)
+            }
+        };
+        let Some(topology) = topology else {
+            return Ok(BufferPlan::Skip);
+        };
+        if generated.as_ref().is_some_and(|g: &Vec<u32>| g.is_empty()) {
+            return Ok(BufferPlan::Skip);
+        }
+        let setup = self.setup(plan, topology, &draw, viewport)?;
+        let native = match generated {
+            None => NativeBufferDraw::Bound {
+                count: count as u32,
+            },
+            Some(indices) => NativeBufferDraw::Generated {
+                indices,
+                vertex_offset,
+            },
+        };
+        Ok(BufferPlan::Native { setup, native })
+    }
+}
+
+/// What a command buffer has bound, so unchanged state is not recorded again. Dynamic state
+/// and push constants persist across binds of pipelines that all declare them (every pipeline
+/// of the cache shares the layout and dynamic states).
+#[derive(Default)]
+pub(crate) struct BoundState {
+    pipeline: vk::Pipeline,
+    viewport: Option<[f32; 6]>,
+    scissor: Option<[i32; 4]>,
+    push: Option<PushConstants>,
+    dynamic: Option<DynamicState>,
+}
+
+impl BoundState {
+    /// Binds the pipeline and records the per-draw state that changed since the last draw.
+    pub(crate) fn record(
+        &mut self,
+        vkd: &ash::Device,
+        cmd: vk::CommandBuffer,
+        pipelines: &PipelineCache,
+        p: &Setup,
+    ) {
+        if p.pipeline != self.pipeline {
+            // SAFETY: `cmd` is inside a render pass compatible with the pipeline's.
+            unsafe { vkd.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, p.pipeline) };
+            self.pipeline = p.pipeline;
+        }
+        if self.dynamic != Some(p.dynamic) {
+            record_dynamic_state(vkd, cmd, &p.dynamic);
+            self.dynamic = Some(p.dynamic);
+        }
+        let v = &p.viewport;
+        let viewport_key = [v.x, v.y, v.width, v.height, v.min_depth, v.max_depth];
+        if self.viewport != Some(viewport_key) {
+            // SAFETY: the viewport is dynamic in every pipeline of the cache and was clamped to
+            // the device's limits.
+            unsafe { vkd.cmd_set_viewport(cmd, 0, std::slice::from_ref(v)) };
+            self.viewport = Some(viewport_key);
+        }
+        let s = &p.scissor;
+        let scissor_key = [
+            s.offset.x,
+            s.offset.y,
+            s.extent.width as i32,
+            s.extent.height as i32,
+        ];
+        if self.scissor != Some(scissor_key) {
+            // SAFETY: dynamic in every pipeline; the rectangle lies inside the framebuffer.
+            unsafe { vkd.cmd_set_scissor(cmd, 0, std::slice::from_ref(s)) };
+            self.scissor = Some(scissor_key);
+        }
+        if self.push != Some(p.push) {
+            self.push = Some(p.push);
+            // SAFETY: the range matches the layout's push-constant range.
+            unsafe {
+                vkd.cmd_push_constants(
+                    cmd,
+                    pipelines.layout(),
+                    pipelines.push_constant_stages(),
+                    0,
+                    bytemuck::bytes_of(&p.push),
+                )
+            };
+        }
+    }
+}
+
+/// Binds a native buffer-object draw's buffers as they are and records the draw (pipeline and
+/// state already bound). The buffers' current copies are pushed to `keep` for the first use in
+/// submission `serial`.
+pub(crate) fn record_bound_buffer_draw(
+    vkd: &ash::Device,
+    cmd: vk::CommandBuffer,
+    d: &BufferDraw<'_>,
+    count: u32,
+    serial: crate::gpu::Serial,
+    keep: &mut Vec<Arc<crate::gpu::buffer::Buffer>>,
+) {
+    let (vertex_buffer, kept) = d.vertices.use_in(serial);
+    keep.extend(kept);
+    // SAFETY: the buffer object's current copy is kept alive by the submission (`keep`) and
+    // no update writes it while a recorded draw reads it (see buffer_object).
+    unsafe { vkd.cmd_bind_vertex_buffers(cmd, 0, &[vertex_buffer], &[0]) };
+    match d.source {
+        BufferSource::Arrays { first, .. } => {
+            // SAFETY: first + count lies inside the vertex buffer (checked in resolve).
+            unsafe { vkd.cmd_draw(cmd, count, 1, first, 0) };
+        }
+        BufferSource::Elements {
+            indices,
+            size,
+            first,
+            ..
+        } => {
+            let (index_buffer, kept) = indices.use_in(serial);
+            keep.extend(kept);
+            // SAFETY: as for the vertex buffer; the index type is supported (UINT8 only with
+            // its extension, checked in resolve).
+            unsafe { vkd.cmd_bind_index_buffer(cmd, index_buffer, 0, size.vk()) };
+            // SAFETY: the indices first..first+count lie in the buffer and every index is below
+            // the vertex count (checked in resolve).
+            unsafe { vkd.cmd_draw_indexed(cmd, count, 1, first, 0, 0) };
+        }
+    }
+}
+
 impl<'r> Pass<'r> {
     pub(crate) fn new(renderer: &'r mut Renderer, target: Target, cmd: vk::CommandBuffer) -> Self {
         Self {
@@ -256,11 +632,7 @@ impl<'r> Pass<'r> {
             target,
             cmd,
             ended: false,
-            bound_pipeline: vk::Pipeline::null(),
-            last_viewport: None,
-            last_scissor: None,
-            last_push: None,
-            last_dynamic: None,
+            bound: BoundState::default(),
             contents: vk::SubpassContents::INLINE,
             open_statistics: 0,
         }
@@ -451,57 +823,48 @@ impl<'r> Pass<'r> {
         d: &BufferDraw<'_>,
         edge_flags: Option<&[bool]>,
     ) -> Result<()> {
-        let stride = std::mem::size_of::<ColorVertex>();
-        let vbo = d.vertices;
-        if vbo.kind() != BufferKind::Vertices || vbo.size() % stride != 0 {
-            return Err(Error::Usage(format!(
-                "buffer object {:?} is not a vertex buffer of whole {stride}-byte vertices",
-                vbo.name()
-            )));
-        }
-        let vertex_count = (vbo.size() / stride) as u64;
-        match d.source {
-            BufferSource::Arrays { first, count } => {
-                if u64::from(first) + u64::from(count) > vertex_count {
-                    return Err(Error::OutOfRange {
-                        what: format!("vertices of buffer object {:?}", vbo.name()),
-                        value: format!("first {first}, count {count}"),
-                        expected: format!("a range inside its {vertex_count} vertices"),
-                    });
-                }
+        let (setup, native) = match self.context().resolve_buffer_draw(d, edge_flags)? {
+            BufferPlan::Skip => {
+                self.renderer.skipped_draws += 1;
+                return Ok(());
             }
-            BufferSource::Elements {
+            BufferPlan::OnCpu => return self.draw_buffers_on_cpu(d, edge_flags),
+            BufferPlan::Native { setup, native } => (setup, native),
+        };
+        self.bind_state(&setup)?;
+        let serial = self.renderer.commands.open_serial()?;
+        let mut keep = Vec::new();
+        let vkd = self.renderer.device.handle();
+        match native {
+            NativeBufferDraw::Bound { count } => {
+                record_bound_buffer_draw(vkd, self.cmd, d, count, serial, &mut keep)
+            }
+            NativeBufferDraw::Generated {
                 indices,
-                size,
-                first,
-                count,
+                vertex_offset,
             } => {
-                let end = (u64::from(first) + u64::from(count)) * size.bytes() as u64;
-                if indices.kind() != BufferKind::Indices || end > indices.size() as u64 {
-                    return Err(Error::OutOfRange {
-                        what: format!("indices of buffer object {:?}", indices.name()),
-                        value: format!("first {first}, count {count} of {size:?}"),
-                        expected: format!("a range inside its {} bytes", indices.size()),
-                    });
-                }
-                if u64::from(indices.max_element(size.bytes())) >= vertex_count {
-                    // Only an error if the drawn range really holds such an index.
-                    let bad = IndexData::from_bytes(indices.contents(), size, first, count)
-                        .iter_max()
-                        .filter(|&m| u64::from(m) >= vertex_count);
-                    if let Some(m) = bad {
-                        return Err(Error::OutOfRange {
-                            what: format!("an index of buffer object {:?}", indices.name()),
-                            value: m.to_string(),
-                            expected: format!(
-                                "below the vertex count {vertex_count} of {:?}",
-                                vbo.name()
-                            ),
-                        });
-                    }
-                }
+                let (vertex_buffer, kept) = d.vertices.use_in(serial);
+                keep.extend(kept);
+                // SAFETY: the buffer object's current copy is kept alive by this submission
+                // and no update writes it while a recorded draw reads it (see buffer_object).
+                unsafe { vkd.cmd_bind_vertex_buffers(self.cmd, 0, &[vertex_buffer], &[0]) };
+                self.draw_streamed_indices(&IndexData::U32(indices), vertex_offset)?;
             }
         }
+        for buffer in keep {
+            self.renderer.commands.keep_alive(buffer)?;
+        }
+        self.renderer.draws += 1;
+        Ok(())
+    }
+
+    /// The paths that rebuild vertices on the CPU: read the buffers' shadows and stream them,
+    /// like client arrays.
+    fn draw_buffers_on_cpu(
+        &mut self,
+        d: &BufferDraw<'_>,
+        edge_flags: Option<&[bool]>,
+    ) -> Result<()> {
         let draw = Draw {
             primitive: d.primitive,
             vertices: &[],
@@ -510,146 +873,34 @@ impl<'r> Pass<'r> {
             projection: d.projection,
             state: d.state,
         };
-        let hides_edges = edge_flags.is_some_and(|f| f.contains(&false));
-        let Some(plan) = self.plan(&draw, hides_edges)? else {
-            self.renderer.skipped_draws += 1;
-            return Ok(());
-        };
-        let features = *self.renderer.device.features();
-        let count = match d.source {
-            BufferSource::Arrays { count, .. } | BufferSource::Elements { count, .. } => {
-                count as usize
+        let vertices: Vec<ColorVertex> = bytemuck::pod_collect_to_vec(d.vertices.contents());
+        match d.source {
+            BufferSource::Arrays { first, count } => {
+                let range = first as usize..first as usize + count as usize;
+                let edge_flags = edge_flags.map(|f| &f[range.clone()]);
+                self.draw(&Draw {
+                    vertices: &vertices[range],
+                    edge_flags,
+                    ..draw
+                })
             }
-        };
-        let direct = d.primitive.draws_all_natively(count);
-        let fan_ok = features.triangle_fans
-            || d.primitive.native_topology() != Some(Topology::TriangleFan)
-                && d.primitive != Primitive::Polygon;
-        let index_ok = match d.source {
-            BufferSource::Elements {
-                size: IndexSize::U8,
-                ..
-            } => features.index_type_uint8 || !direct,
-            _ => true,
-        };
-        if plan.path != raster::GeometryPath::Native || !fan_ok || !index_ok {
-            // The CPU-side paths: rebuild from the shadows and stream, like client arrays.
-            let vertices: Vec<ColorVertex> = bytemuck::pod_collect_to_vec(vbo.contents());
-            return match d.source {
-                BufferSource::Arrays { first, count } => {
-                    let range = first as usize..first as usize + count as usize;
-                    let edge_flags = edge_flags.map(|f| &f[range.clone()]);
-                    self.draw(&Draw {
-                        vertices: &vertices[range],
-                        edge_flags,
-                        ..draw
-                    })
-                }
-                BufferSource::Elements {
-                    indices,
-                    size,
-                    first,
-                    count,
-                } => {
-                    let typed = IndexData::from_bytes(indices.contents(), size, first, count);
-                    self.draw_elements(
-                        &Draw {
-                            vertices: &vertices,
-                            edge_flags,
-                            ..draw
-                        },
-                        typed.as_elements(),
-                    )
-                }
-            };
-        }
-        let Some(viewport) = self.viewport_of(d.state) else {
-            self.renderer.skipped_draws += 1;
-            return Ok(());
-        };
-        let flat = d.state.shade_model == ShadeModel::Flat;
-        // (topology, generated indices to stream, vertex offset)
-        let (topology, generated, vertex_offset) = match d.source {
-            BufferSource::Arrays { first, .. } if direct => {
-                (d.primitive.native_topology(), None, first as i32)
-            }
-            BufferSource::Arrays { first, .. } => {
-                let native = crate::geometry::primitive::to_native(d.primitive, count, flat);
-                if native.indices.len() == count && assemble::is_identity(&native.indices) {
-                    // Smooth quad strips and polygons draw their vertices as they are.
-                    (Some(native.topology), None, first as i32)
-                } else {
-                    (Some(native.topology), Some(native.indices), first as i32)
-                }
-            }
-            BufferSource::Elements { .. } if direct => (d.primitive.native_topology(), None, 0),
             BufferSource::Elements {
                 indices,
                 size,
                 first,
-                ..
+                count,
             } => {
-                let native = crate::geometry::primitive::to_native(d.primitive, count, flat);
-                let typed = IndexData::from_bytes(indices.contents(), size, first, count as u32);
-                let composed = native
-                    .indices
-                    .iter()
-                    .map(|&i| typed.get(i as usize))
-                    .collect();
-                (Some(native.topology), Some(composed), 0)
-            }
-        };
-        let Some(topology) = topology else {
-            self.renderer.skipped_draws += 1;
-            return Ok(());
-        };
-        if generated.as_ref().is_some_and(|g: &Vec<u32>| g.is_empty()) {
-            self.renderer.skipped_draws += 1;
-            return Ok(());
-        }
-        let setup = self.setup(plan, topology, &draw, viewport)?;
-        self.bind_state(&setup)?;
-        let serial = self.renderer.commands.open_serial()?;
-        let (vertex_buffer, keep) = vbo.use_in(serial);
-        if let Some(keep) = keep {
-            self.renderer.commands.keep_alive(keep)?;
-        }
-        let vkd = self.renderer.device.handle();
-        // SAFETY: the buffer object's current copy is kept alive by this submission and no
-        // update writes it while a recorded draw reads it (see buffer_object).
-        unsafe { vkd.cmd_bind_vertex_buffers(self.cmd, 0, &[vertex_buffer], &[0]) };
-        match (d.source, generated) {
-            (BufferSource::Arrays { first, .. }, None) => {
-                // SAFETY: first + count lies inside the vertex buffer (checked above).
-                unsafe { vkd.cmd_draw(self.cmd, count as u32, 1, first, 0) };
-            }
-            (
-                BufferSource::Elements {
-                    indices,
-                    size,
-                    first,
-                    ..
-                },
-                None,
-            ) => {
-                let (index_buffer, keep) = indices.use_in(serial);
-                if let Some(keep) = keep {
-                    self.renderer.commands.keep_alive(keep)?;
-                }
-                let vkd = self.renderer.device.handle();
-                // SAFETY: as for the vertex buffer; the index type is supported (UINT8 only
-                // with its extension, checked above).
-                unsafe { vkd.cmd_bind_index_buffer(self.cmd, index_buffer, 0, size.vk()) };
-                // SAFETY: the indices first..first+count lie in the buffer and every index is
-                // below the vertex count (checked above).
-                unsafe { vkd.cmd_draw_indexed(self.cmd, count as u32, 1, first, 0, 0) };
-            }
-            (_, Some(generated)) => {
-                self.draw_streamed_indices(&IndexData::U32(generated), vertex_offset)?
+                let typed = IndexData::from_bytes(indices.contents(), size, first, count);
+                self.draw_elements(
+                    &Draw {
+                        vertices: &vertices,
+                        edge_flags,
+                        ..draw
+                    },
+                    typed.as_elements(),
+                )
             }
         }
-        self.renderer.draws += 1;
-        Ok(())
     }
 
     /// Streams `indices`, binds them and records the indexed draw (vertex buffer already
@@ -724,17 +975,16 @@ impl<'r> Pass<'r> {
         renderer.stream.push(bytes, serial, completed)
     }
 
+    /// What planning a draw in this pass reads.
+    pub(crate) fn context(&self) -> DrawContext<'_> {
+        DrawContext {
+            renderer: self.renderer,
+            target: &self.target,
+        }
+    }
+
     fn plan(&self, draw: &Draw<'_>, hides_edges: bool) -> Result<Option<raster::DrawPlan>> {
-        check_state(draw.state)?;
-        let features = *self.renderer.device.features();
-        Ok(raster::plan_with_edge_flags(
-            draw.primitive,
-            hides_edges,
-            draw.state,
-            self.target.formats(),
-            &features,
-            self.renderer.overrides,
-        ))
+        self.context().plan(draw, hides_edges)
     }
 
     /// Plans, assembles and checks one draw; `None` when GL would draw nothing.
@@ -774,134 +1024,26 @@ impl<'r> Pass<'r> {
         Ok(Some(Prepared { setup, geometry }))
     }
 
-    /// Finishes a plan for `topology`: line rasterization, point-size checks, the pipeline
-    /// from the cache, and the per-draw state.
     pub(crate) fn setup(
-        &mut self,
-        mut plan: raster::DrawPlan,
+        &self,
+        plan: raster::DrawPlan,
         topology: Topology,
         draw: &Draw<'_>,
         viewport: [f32; 4],
     ) -> Result<Setup> {
-        let state = draw.state;
-        let renderer = &mut *self.renderer;
-        let features = *renderer.device.features();
-        plan.pipeline.topology = topology;
-        let rasterizes_lines = matches!(topology, Topology::LineList | Topology::LineStrip)
-            || (topology.is_triangles() && plan.pipeline.polygon_mode == PolygonMode::Line);
-        if !rasterizes_lines {
-            // The width is meaningless there (the polygon-mode shader gets it as a push
-            // constant); 1.0 keeps such draws valid without wideLines.
-            plan.pipeline.line_width = crate::gpu::state::F32Bits::new(1.0);
-        } else if features.bresenham_lines {
-            // GL's aliased lines follow the diamond-exit rule, which is Vulkan's Bresenham mode.
-            plan.pipeline.line_rasterization = LineRasterization::Bresenham;
-        }
-        let native_points = topology == Topology::PointList
-            || (topology.is_triangles() && plan.pipeline.polygon_mode == PolygonMode::Point);
-        if native_points && state.point_size != 1.0 && !plan.pipeline.program.uses_geometry_shader()
-        {
-            if !features.large_points {
-                return Err(renderer
-                    .device
-                    .unsupported("largePoints", format!("point_size = {}", state.point_size)));
-            }
-            let [lo, hi] = renderer.device.info().limits.point_size_range;
-            if state.point_size < lo || state.point_size > hi {
-                return Err(Error::OutOfRange {
-                    what: "point_size".into(),
-                    value: state.point_size.to_string(),
-                    expected: format!(
-                        "{lo}..={hi} (pointSizeRange of {})",
-                        renderer.device.info().name
-                    ),
-                });
-            }
-        }
-        let pipeline = renderer.pipelines.get(&plan.pipeline)?;
-        let [vx, vy, vw, vh] = viewport;
-        let mvp = gl_to_vulkan_clip() * draw.projection * draw.modelview;
-        Ok(Setup {
-            pipeline,
-            dynamic: plan.pipeline.dynamic(),
-            viewport: vk::Viewport {
-                x: vx,
-                y: vy,
-                width: vw,
-                height: vh,
-                min_depth: state.depth_range[0],
-                max_depth: state.depth_range[1],
-            },
-            scissor: scissor_rect(state.scissor, self.target.width(), self.target.height()),
-            push: PushConstants {
-                mvp: mvp.to_cols_array(),
-                viewport,
-                point_size: state.point_size,
-                line_width: state.line_width,
-                face_modes: plan.face_modes,
-                reserved: 0,
-            },
-        })
+        self.context().setup(plan, topology, draw, viewport)
     }
 
-    /// The Vulkan viewport of a draw's state, `None` when it has no area.
     pub(crate) fn viewport_of(&self, state: &RasterState) -> Option<[f32; 4]> {
-        let (width, height) = (self.target.width(), self.target.height());
-        let gl_viewport = state
-            .viewport
-            .unwrap_or([0, 0, width as i32, height as i32]);
-        clamp_viewport(gl_viewport, height, &self.renderer.device.info().limits)
+        self.context().viewport_of(state)
     }
 
     /// Binds the pipeline and records the per-draw state that changed since the last draw.
-    /// Dynamic state and push constants persist across binds of pipelines that all declare
-    /// them (every pipeline of the cache shares the layout and dynamic states).
     pub(crate) fn bind_state(&mut self, p: &Setup) -> Result<()> {
         self.ensure_contents(vk::SubpassContents::INLINE)?;
-        let vkd = self.renderer.device.handle();
-        let cmd = self.cmd;
-        if p.pipeline != self.bound_pipeline {
-            // SAFETY: `cmd` is inside a render pass compatible with the pipeline's.
-            unsafe { vkd.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, p.pipeline) };
-            self.bound_pipeline = p.pipeline;
-        }
-        if self.last_dynamic != Some(p.dynamic) {
-            record_dynamic_state(vkd, cmd, &p.dynamic);
-            self.last_dynamic = Some(p.dynamic);
-        }
-        let v = &p.viewport;
-        let viewport_key = [v.x, v.y, v.width, v.height, v.min_depth, v.max_depth];
-        if self.last_viewport != Some(viewport_key) {
-            // SAFETY: the viewport is dynamic in every pipeline of the cache and was clamped to
-            // the device's limits.
-            unsafe { vkd.cmd_set_viewport(cmd, 0, std::slice::from_ref(v)) };
-            self.last_viewport = Some(viewport_key);
-        }
-        let s = &p.scissor;
-        let scissor_key = [
-            s.offset.x,
-            s.offset.y,
-            s.extent.width as i32,
-            s.extent.height as i32,
-        ];
-        if self.last_scissor != Some(scissor_key) {
-            // SAFETY: dynamic in every pipeline; the rectangle lies inside the framebuffer.
-            unsafe { vkd.cmd_set_scissor(cmd, 0, std::slice::from_ref(s)) };
-            self.last_scissor = Some(scissor_key);
-        }
-        if self.last_push != Some(p.push) {
-            self.last_push = Some(p.push);
-            // SAFETY: the range matches the layout's push-constant range.
-            unsafe {
-                vkd.cmd_push_constants(
-                    cmd,
-                    self.renderer.pipelines.layout(),
-                    self.renderer.pipelines.push_constant_stages(),
-                    0,
-                    bytemuck::bytes_of(&p.push),
-                )
-            };
-        }
+        let renderer = &*self.renderer;
+        self.bound
+            .record(renderer.device.handle(), self.cmd, &renderer.pipelines, p);
         Ok(())
     }
 
@@ -1077,11 +1219,7 @@ impl<'r> Pass<'r> {
 
     /// After secondaries ran (or a new pass instance began) nothing bound is known.
     pub(crate) fn forget_bound_state(&mut self) {
-        self.bound_pipeline = vk::Pipeline::null();
-        self.last_viewport = None;
-        self.last_scissor = None;
-        self.last_push = None;
-        self.last_dynamic = None;
+        self.bound = BoundState::default();
     }
 
     /// Ends the render pass.
