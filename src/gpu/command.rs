@@ -5,6 +5,10 @@
 //! `glFinish`). Each submission gets a serial number; serials complete in order because there is
 //! one queue. Objects a submission uses can be handed to [`Commands::keep_alive`] and are
 //! dropped once its fence has signalled: that is how destruction is deferred past the GPU's use.
+//!
+//! How a command buffer is made ready for its next recording is selectable
+//! ([`CommandRecycle`]), because the three ways Vulkan offers cost differently on different
+//! drivers and `ashlar bench --recycle` compares them.
 
 use std::any::Any;
 use std::collections::VecDeque;
@@ -20,7 +24,54 @@ pub type Serial = u64;
 
 type KeepAlive = Box<dyn Any + Send + Sync>;
 
+/// How a command buffer whose submission completed is prepared for the next recording.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum CommandRecycle {
+    /// One pool created with `RESET_COMMAND_BUFFER`; `vkBeginCommandBuffer` resets each buffer
+    /// implicitly.
+    #[default]
+    ResetBuffer,
+    /// A pool per command buffer, reset as a whole with `vkResetCommandPool`, which lets the
+    /// driver recycle the pool's memory in one step.
+    ResetPool,
+    /// One `TRANSIENT` pool; a completed buffer is freed (`vkFreeCommandBuffers`) and the next
+    /// recording allocates a new one.
+    Reallocate,
+}
+
+impl CommandRecycle {
+    /// Every mode, default first.
+    pub const ALL: [CommandRecycle; 3] = [
+        CommandRecycle::ResetBuffer,
+        CommandRecycle::ResetPool,
+        CommandRecycle::Reallocate,
+    ];
+
+    /// The name used in tables, files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            CommandRecycle::ResetBuffer => "reset-buffer",
+            CommandRecycle::ResetPool => "reset-pool",
+            CommandRecycle::Reallocate => "reallocate",
+        }
+    }
+
+    fn pool_flags(self) -> vk::CommandPoolCreateFlags {
+        match self {
+            CommandRecycle::ResetBuffer => vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER,
+            CommandRecycle::ResetPool | CommandRecycle::Reallocate => {
+                vk::CommandPoolCreateFlags::TRANSIENT
+            }
+        }
+    }
+}
+
+/// A command buffer and its fence. In [`CommandRecycle::ResetPool`] mode `pool` is the slot's
+/// own; otherwise it is the shared pool. `cmd` is null between recordings in
+/// [`CommandRecycle::Reallocate`] mode.
 struct Slot {
+    pool: vk::CommandPool,
     cmd: vk::CommandBuffer,
     fence: vk::Fence,
 }
@@ -42,6 +93,8 @@ struct InFlight {
 /// Dropping it waits for every submission it made (bounded by the device timeout).
 pub struct Commands {
     device: Arc<Device>,
+    recycle: CommandRecycle,
+    /// The pool shared by every slot, except in `ResetPool` mode (null there).
     pool: vk::CommandPool,
     open: Option<Open>,
     in_flight: VecDeque<InFlight>,
@@ -52,17 +105,21 @@ pub struct Commands {
 }
 
 impl Commands {
-    /// Creates a pool on the device's graphics queue family.
+    /// Creates the submission state on the device's graphics queue family, recycling command
+    /// buffers the default way ([`CommandRecycle::ResetBuffer`]).
     pub fn new(device: Arc<Device>) -> Result<Self> {
-        let info = vk::CommandPoolCreateInfo::default()
-            .queue_family_index(device.info().queue_family)
-            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        // SAFETY: valid device and create info.
-        let pool = unsafe { device.handle().create_command_pool(&info, None) }
-            .vk("vkCreateCommandPool")?;
-        device.set_name(pool, "ashlar command pool");
+        Self::with_recycle(device, CommandRecycle::default())
+    }
+
+    /// Creates the submission state with a recycling mode.
+    pub fn with_recycle(device: Arc<Device>, recycle: CommandRecycle) -> Result<Self> {
+        let pool = match recycle {
+            CommandRecycle::ResetPool => vk::CommandPool::null(),
+            _ => create_pool(&device, recycle, "ashlar command pool")?,
+        };
         Ok(Self {
             device,
+            recycle,
             pool,
             open: None,
             in_flight: VecDeque::new(),
@@ -78,34 +135,114 @@ impl Commands {
         &self.device
     }
 
+    /// The recycling mode.
+    pub fn recycle(&self) -> CommandRecycle {
+        self.recycle
+    }
+
+    /// Switches the recycling mode: waits for every submission, then replaces the pools and
+    /// command buffers. Recorded but unsubmitted work is submitted first.
+    pub fn set_recycle(&mut self, recycle: CommandRecycle) -> Result<()> {
+        if recycle == self.recycle {
+            return Ok(());
+        }
+        self.finish()?;
+        let pool = match recycle {
+            CommandRecycle::ResetPool => vk::CommandPool::null(),
+            _ => create_pool(&self.device, recycle, "ashlar command pool")?,
+        };
+        for slot in std::mem::take(&mut self.free) {
+            self.destroy_slot(slot);
+        }
+        if self.pool != vk::CommandPool::null() {
+            // SAFETY: every submission completed (finish) and no slot refers to it any more.
+            unsafe { self.device.handle().destroy_command_pool(self.pool, None) };
+        }
+        self.pool = pool;
+        self.recycle = recycle;
+        Ok(())
+    }
+
     fn new_slot(&mut self) -> Result<Slot> {
+        // SAFETY: valid device; the fence is owned by the slot and destroyed with it.
+        let fence = unsafe {
+            self.device
+                .handle()
+                .create_fence(&vk::FenceCreateInfo::default(), None)
+        }
+        .vk("vkCreateFence")?;
+        let pool = match self.recycle {
+            CommandRecycle::ResetPool => {
+                match create_pool(&self.device, self.recycle, "ashlar frame command pool") {
+                    Ok(pool) => pool,
+                    Err(error) => {
+                        // SAFETY: the fence was just created and never submitted.
+                        unsafe { self.device.handle().destroy_fence(fence, None) };
+                        return Err(error);
+                    }
+                }
+            }
+            _ => self.pool,
+        };
+        Ok(Slot {
+            pool,
+            cmd: vk::CommandBuffer::null(),
+            fence,
+        })
+    }
+
+    /// Allocates the slot's command buffer if it has none.
+    fn ensure_buffer(&self, slot: &mut Slot) -> Result<()> {
+        if slot.cmd != vk::CommandBuffer::null() {
+            return Ok(());
+        }
         let info = vk::CommandBufferAllocateInfo::default()
-            .command_pool(self.pool)
+            .command_pool(slot.pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
         // SAFETY: the pool belongs to this device and is only used from `self`.
-        let cmd = unsafe { self.device.handle().allocate_command_buffers(&info) }
+        slot.cmd = unsafe { self.device.handle().allocate_command_buffers(&info) }
             .vk("vkAllocateCommandBuffers")?
             .into_iter()
             .next()
             .ok_or_else(|| Error::Usage("vkAllocateCommandBuffers returned no buffer".into()))?;
-        // SAFETY: valid device; the fence is owned by the slot and destroyed in Drop.
-        let fence = match unsafe {
-            self.device
-                .handle()
-                .create_fence(&vk::FenceCreateInfo::default(), None)
-        } {
-            Ok(fence) => fence,
-            Err(result) => {
-                // SAFETY: `cmd` was just allocated from this pool and never submitted.
-                unsafe { self.device.handle().free_command_buffers(self.pool, &[cmd]) };
-                return Err(Error::Vulkan {
-                    call: "vkCreateFence",
-                    result,
-                });
+        Ok(())
+    }
+
+    /// Makes a slot whose buffer is not pending ready to be begun, the mode's way.
+    fn recycle_slot(&self, slot: &mut Slot) -> Result<()> {
+        let device = self.device.handle();
+        match self.recycle {
+            // vkBeginCommandBuffer resets the buffer implicitly.
+            CommandRecycle::ResetBuffer => Ok(()),
+            CommandRecycle::ResetPool => {
+                // SAFETY: the slot's pool holds only its buffer, which is not pending.
+                unsafe { device.reset_command_pool(slot.pool, vk::CommandPoolResetFlags::empty()) }
+                    .vk("vkResetCommandPool")
             }
-        };
-        Ok(Slot { cmd, fence })
+            CommandRecycle::Reallocate => {
+                if slot.cmd != vk::CommandBuffer::null() {
+                    // SAFETY: the buffer is not pending; the pool is only used from `self`.
+                    unsafe { device.free_command_buffers(slot.pool, &[slot.cmd]) };
+                    slot.cmd = vk::CommandBuffer::null();
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// Destroys a slot whose buffer is not pending.
+    fn destroy_slot(&self, slot: Slot) {
+        let device = self.device.handle();
+        // SAFETY: the fence is not in use by any queue operation.
+        unsafe { device.destroy_fence(slot.fence, None) };
+        if self.recycle == CommandRecycle::ResetPool {
+            // SAFETY: the pool is the slot's own and its buffer is not pending.
+            unsafe { device.destroy_command_pool(slot.pool, None) };
+        } else if slot.cmd != vk::CommandBuffer::null() {
+            // SAFETY: the buffer is not pending; the shared pool is only used from `self`.
+            unsafe { device.free_command_buffers(slot.pool, &[slot.cmd]) };
+        }
     }
 
     /// The open command buffer, begun on first use.
@@ -114,14 +251,19 @@ impl Commands {
             return Ok(open.slot.cmd);
         }
         self.retire()?;
-        let slot = match self.free.pop() {
+        let mut slot = match self.free.pop() {
             Some(slot) => slot,
             None => self.new_slot()?,
         };
+        if let Err(error) = self.ensure_buffer(&mut slot) {
+            self.free.push(slot);
+            return Err(error);
+        }
         let begin = vk::CommandBufferBeginInfo::default()
             .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-        // SAFETY: the slot's buffer is not pending (it came back through retire or is new) and
-        // the pool allows resetting buffers individually; begin implicitly resets it.
+        // SAFETY: the slot's buffer is not pending (it came back through retire or is new); in
+        // ResetBuffer mode the pool allows the implicit reset, in the other modes the buffer is
+        // in the initial state (fresh, or its pool was reset).
         if let Err(result) = unsafe { self.device.handle().begin_command_buffer(slot.cmd, &begin) }
         {
             self.free.push(slot);
@@ -206,15 +348,27 @@ impl Commands {
         Ok(serial)
     }
 
-    /// A recording that could not be submitted: reset it so the slot can be reused.
+    /// A recording that could not be submitted: recycle it so the slot can be reused.
     fn abandon(&mut self, open: Open) {
-        // SAFETY: the buffer was never submitted, so it is not pending.
-        let _ = unsafe {
-            self.device
-                .handle()
-                .reset_command_buffer(open.slot.cmd, vk::CommandBufferResetFlags::empty())
+        let mut slot = open.slot;
+        let recycled = match self.recycle {
+            // SAFETY: the buffer was never submitted, so it is not pending; its pool was
+            // created with RESET_COMMAND_BUFFER.
+            CommandRecycle::ResetBuffer => unsafe {
+                self.device
+                    .handle()
+                    .reset_command_buffer(slot.cmd, vk::CommandBufferResetFlags::empty())
+            }
+            .vk("vkResetCommandBuffer"),
+            _ => self.recycle_slot(&mut slot),
         };
-        self.free.push(open.slot);
+        match recycled {
+            Ok(()) => self.free.push(slot),
+            Err(error) => {
+                log::warn!("dropping a command buffer that could not be recycled: {error}");
+                self.destroy_slot(slot);
+            }
+        }
     }
 
     /// Submits and waits for all work (GL `glFinish`).
@@ -282,7 +436,12 @@ impl Commands {
             unsafe { self.device.handle().reset_fences(&[done.slot.fence]) }.vk("vkResetFences")?;
             self.completed = self.completed.max(done.serial);
             drop(done.keep_alive);
-            self.free.push(done.slot);
+            let mut slot = done.slot;
+            if let Err(error) = self.recycle_slot(&mut slot) {
+                self.destroy_slot(slot);
+                return Err(error);
+            }
+            self.free.push(slot);
         }
         Ok(())
     }
@@ -299,16 +458,29 @@ impl Drop for Commands {
             // SAFETY: teardown after a failed fence wait: nothing may be destroyed while in use.
             let _ = unsafe { self.device.handle().device_wait_idle() };
         }
-        let device = self.device.handle();
-        for slot in self
+        let slots: Vec<Slot> = self
             .free
             .drain(..)
             .chain(self.in_flight.drain(..).map(|f| f.slot))
-        {
-            // SAFETY: every submission has completed; the fence is no longer in use.
-            unsafe { device.destroy_fence(slot.fence, None) };
+            .collect();
+        for slot in slots {
+            // Every submission has completed (waited above), so nothing is pending.
+            self.destroy_slot(slot);
         }
-        // SAFETY: all buffers of the pool have completed; destroying the pool frees them.
-        unsafe { device.destroy_command_pool(self.pool, None) };
+        if self.pool != vk::CommandPool::null() {
+            // SAFETY: all buffers of the pool have completed; destroying the pool frees them.
+            unsafe { self.device.handle().destroy_command_pool(self.pool, None) };
+        }
     }
+}
+
+fn create_pool(device: &Device, recycle: CommandRecycle, name: &str) -> Result<vk::CommandPool> {
+    let info = vk::CommandPoolCreateInfo::default()
+        .queue_family_index(device.info().queue_family)
+        .flags(recycle.pool_flags());
+    // SAFETY: valid device and create info.
+    let pool =
+        unsafe { device.handle().create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
+    device.set_name(pool, name);
+    Ok(pool)
 }

@@ -19,7 +19,7 @@ pub mod vertex;
 
 pub use adapter::{Adapter, AdapterInfo, DeviceKind, Features, Limits};
 pub use buffer::{Buffer, BufferDesc, MemoryKind};
-pub use command::{Commands, Serial};
+pub use command::{CommandRecycle, Commands, Serial};
 pub use device::{Device, MemoryUsage};
 pub use error::{Error, Result};
 pub use image::{Image, ImageDesc};

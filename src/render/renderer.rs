@@ -10,7 +10,7 @@ use super::pass::Pass;
 use super::raster::PathOverrides;
 use super::stream::StreamArena;
 use super::target::{Target, TargetDesc};
-use crate::gpu::command::{Commands, Serial};
+use crate::gpu::command::{CommandRecycle, Commands, Serial};
 use crate::gpu::pipeline::{CacheStats, PipelineCache};
 use crate::gpu::query::{QueryKind, QueryPool};
 use crate::gpu::render_pass::Load;
@@ -191,6 +191,16 @@ impl Renderer {
         let cmd = self.commands.cmd()?;
         pool.write_timestamp(cmd, index, vk::PipelineStageFlags::BOTTOM_OF_PIPE)?;
         self.commands.keep_alive(Arc::clone(pool))
+    }
+
+    /// How completed command buffers are recycled.
+    pub fn command_recycle(&self) -> CommandRecycle {
+        self.commands.recycle()
+    }
+
+    /// Changes how completed command buffers are recycled (waits for all submitted work).
+    pub fn set_command_recycle(&mut self, recycle: CommandRecycle) -> Result<()> {
+        self.commands.set_recycle(recycle)
     }
 
     /// How many frames may be in flight (for streamed buffer rings and `wait_for_frames`).
