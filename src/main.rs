@@ -70,9 +70,25 @@ enum Command {
         /// Directory for bench.json, bench.csv and bench.png (created if missing).
         #[arg(long, default_value = "out/bench")]
         out: PathBuf,
-        /// Frames in flight: the CPU records frame N+1 while up to N−1 earlier ones render.
-        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=8))]
-        frames_in_flight: u8,
+        /// Frames in flight, comma separated to sweep (1..=8): the CPU records frame N+1
+        /// while up to N−1 earlier ones render.
+        #[arg(long, value_delimiter = ',', default_value = "1",
+              value_parser = clap::value_parser!(u8).range(1..=8))]
+        frames_in_flight: Vec<u8>,
+        /// How completed command buffers are recycled, comma separated to sweep.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            value_enum,
+            default_value = "reset-buffer"
+        )]
+        recycle: Vec<ashlar::gpu::CommandRecycle>,
+        /// Recording threads, comma separated to sweep: 0 records inline into the frame's
+        /// primary; T >= 1 records the VBO strategies' draws on T threads into secondaries
+        /// (other strategies are skipped for T >= 1).
+        #[arg(long, value_delimiter = ',', default_value = "0",
+              value_parser = clap::value_parser!(u8).range(0..=64))]
+        threads: Vec<u8>,
         /// One render pass and queue submission per object instead of one per frame
         /// (recording time then includes the submissions).
         #[arg(long)]
@@ -336,6 +352,8 @@ fn main() -> ExitCode {
             size,
             out,
             frames_in_flight,
+            recycle,
+            threads,
             submit_per_object,
             no_progress,
         } => {
@@ -349,7 +367,7 @@ fn main() -> ExitCode {
             }
             options.sides = sides.unwrap_or(options.sides);
             options.rings = rings.unwrap_or(options.rings);
-            options.frames = frames.unwrap_or(options.frames).max(1);
+            options.frames = frames.unwrap_or(options.frames);
             options.warmup = warmup.unwrap_or(options.warmup);
             if let Some(strategies) = strategies {
                 options.strategies = strategies.clone();
@@ -358,7 +376,9 @@ fn main() -> ExitCode {
                 options.width = *w;
                 options.height = *h;
             }
-            options.frames_in_flight = usize::from(*frames_in_flight);
+            options.frames_in_flight = frames_in_flight.iter().map(|&f| usize::from(f)).collect();
+            options.recycle = recycle.clone();
+            options.threads = threads.iter().map(|&t| usize::from(t)).collect();
             options.submit_per_object = *submit_per_object;
             options.progress = !no_progress && std::io::IsTerminal::is_terminal(&std::io::stderr());
             bench(&cli.device, &options, out)

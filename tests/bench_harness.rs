@@ -4,6 +4,7 @@
 mod common;
 
 use ashlar::bench::{self, BenchOptions, Strategy};
+use ashlar::gpu::CommandRecycle;
 
 #[test]
 fn every_strategy_renders_the_baseline_image() {
@@ -71,7 +72,7 @@ fn the_cli_writes_table_json_csv_and_plot() {
     assert_eq!(json["cells"].as_array().map(Vec::len), Some(4));
     assert!(std::fs::read_to_string(dir.path().join("bench.csv"))
         .expect("csv")
-        .starts_with("strategy,objects"));
+        .starts_with("strategy,recycle,threads,frames_in_flight,objects"));
     let plot = image::open(dir.path().join("bench.png")).expect("a PNG plot");
     assert_eq!((plot.width(), plot.height()), (960, 640));
 }
@@ -86,7 +87,7 @@ fn frames_in_flight_keep_every_strategy_correct() {
             objects: vec![8],
             frames: 4,
             warmup: 1,
-            frames_in_flight: 3,
+            frames_in_flight: vec![3],
             progress: false,
             ..BenchOptions::quick()
         };
@@ -97,6 +98,99 @@ fn frames_in_flight_keep_every_strategy_correct() {
                 "{:?}: {} pixels differ",
                 cell.strategy, cell.differing_pixels
             );
+        }
+    });
+}
+
+/// The submission variants (every recycle mode, inline vs two recording threads) are swept
+/// as cells of their own; thread-recorded cells exist only for buffer-object strategies, and
+/// every cell renders the baseline's image.
+#[test]
+fn submission_variants_are_swept_and_render_the_baseline_image() {
+    common::gpu(|r| {
+        let options = BenchOptions {
+            objects: vec![1, 6],
+            frames: 2,
+            warmup: 1,
+            strategies: vec![
+                Strategy::VboStatic,
+                Strategy::Immediate,
+                Strategy::VboStream,
+            ],
+            recycle: CommandRecycle::ALL.to_vec(),
+            threads: vec![0, 2],
+            frames_in_flight: vec![2],
+            progress: false,
+            ..BenchOptions::quick()
+        };
+        let report = bench::run(r, &options).expect("bench runs");
+        // Per recycle mode and object count: 3 inline cells + 2 threaded (no immediate).
+        assert_eq!(report.cells.len(), 3 * 2 * (3 + 2));
+        assert!(report
+            .cells
+            .iter()
+            .all(|c| c.variant.threads == 0 || c.strategy != Strategy::Immediate));
+        for cell in &report.cells {
+            assert!(
+                cell.identical,
+                "{:?} [{}] with {} objects: {} pixels differ",
+                cell.strategy,
+                cell.variant.label(),
+                cell.objects,
+                cell.differing_pixels
+            );
+        }
+        let threaded = report
+            .cells
+            .iter()
+            .filter(|c| c.variant.threads == 2 && c.objects == 6)
+            .count();
+        assert_eq!(threaded, 3 * 2);
+        assert!(bench::table(&report).contains("reset-pool t2 f2"));
+        // The renderer's own settings are restored.
+        assert_eq!(r.command_recycle(), CommandRecycle::ResetBuffer);
+    });
+}
+
+#[test]
+fn out_of_range_sweeps_are_errors() {
+    common::gpu(|r| {
+        let base = BenchOptions {
+            progress: false,
+            ..BenchOptions::quick()
+        };
+        for (options, needle) in [
+            (
+                BenchOptions {
+                    frames_in_flight: vec![0],
+                    ..base.clone()
+                },
+                "frames_in_flight",
+            ),
+            (
+                BenchOptions {
+                    threads: vec![],
+                    ..base.clone()
+                },
+                "threads",
+            ),
+            (
+                BenchOptions {
+                    frames: 0,
+                    ..base.clone()
+                },
+                "frames",
+            ),
+            (
+                BenchOptions {
+                    sides: 2,
+                    ..base.clone()
+                },
+                "sides",
+            ),
+        ] {
+            let error = bench::run(r, &options).expect_err("an error");
+            assert!(error.to_string().contains(needle), "{error}");
         }
     });
 }

@@ -2,6 +2,9 @@
 //! of SPEC D1–D5, with CPU recording time, submit+wait time and GPU time (timestamps) per
 //! frame, summarised as median/min/max per (strategy, object count), each strategy's final
 //! image checked against the static-VBO baseline of the same run.
+//!
+//! Besides the data paths the sweep covers submission variants ([`Variant`]): how command
+//! buffers are recycled, recording on 1..T threads into secondaries, and frames in flight.
 
 pub mod plot;
 pub mod scene;
@@ -13,9 +16,10 @@ use serde::Serialize;
 
 use crate::geometry::Primitive;
 use crate::gpu::query::QueryKind;
+use crate::gpu::CommandRecycle;
 use crate::render::{
     BufferDraw, BufferKind, BufferSource, Clear, ClientArray, DisplayLists, Elements, GlContext,
-    ListMode, Renderer, UsageHint, VertexArrays,
+    ListMode, ParallelRecorder, Renderer, UsageHint, VertexArrays, MAX_RECORDING_THREADS,
 };
 
 /// A data path.
@@ -66,6 +70,40 @@ impl Strategy {
             Strategy::ListSecondary => "list_secondary",
         }
     }
+
+    /// Whether its draws can be recorded on several threads: only buffer objects are drawn
+    /// without streaming data through the primary's arena.
+    pub fn records_on_threads(self) -> bool {
+        matches!(
+            self,
+            Strategy::VboStatic | Strategy::VboDynamic | Strategy::VboStream
+        )
+    }
+}
+
+/// How frames are recorded and submitted, orthogonal to the data path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+pub struct Variant {
+    /// How completed command buffers are recycled.
+    pub recycle: CommandRecycle,
+    /// 0: draws recorded inline into the frame's primary command buffer; T ≥ 1: recorded on
+    /// T threads into secondaries (buffer-object strategies only).
+    pub threads: usize,
+    /// Frames in flight: after submitting frame N the CPU waits only for frame N − k + 1
+    /// before recording the next (1 = wait for every frame).
+    pub frames_in_flight: usize,
+}
+
+impl Variant {
+    /// Short label, e.g. `reset-pool t2 f3`.
+    pub fn label(&self) -> String {
+        format!(
+            "{} t{} f{}",
+            self.recycle.name(),
+            self.threads,
+            self.frames_in_flight
+        )
+    }
 }
 
 /// What to run.
@@ -89,9 +127,12 @@ pub struct BenchOptions {
     pub height: u32,
     /// Submit every object in its own render pass and submission instead of one per frame.
     pub submit_per_object: bool,
-    /// Frames in flight: after submitting frame N the CPU waits only for frame N − k + 1
-    /// before recording the next (1 = wait for every frame).
-    pub frames_in_flight: usize,
+    /// Command-buffer recycling modes swept.
+    pub recycle: Vec<CommandRecycle>,
+    /// Recording thread counts swept (0 = inline, see [`Variant::threads`]).
+    pub threads: Vec<usize>,
+    /// Frames-in-flight counts swept (1..=8).
+    pub frames_in_flight: Vec<usize>,
     /// Show a progress bar.
     #[serde(skip)]
     pub progress: bool,
@@ -109,7 +150,9 @@ impl BenchOptions {
             strategies: Strategy::ALL.to_vec(),
             width: 256,
             height: 256,
-            frames_in_flight: 1,
+            frames_in_flight: vec![1],
+            recycle: vec![CommandRecycle::ResetBuffer],
+            threads: vec![0],
             submit_per_object: false,
             progress: true,
         }
@@ -132,6 +175,65 @@ impl BenchOptions {
     /// Triangles per torus.
     pub fn triangles_per_object(&self) -> usize {
         2 * self.sides * self.rings
+    }
+
+    /// Every submission variant of the sweep: recycle × threads × frames in flight, in the
+    /// order given (the first is the baseline's).
+    pub fn variants(&self) -> Vec<Variant> {
+        let mut out = Vec::new();
+        for &recycle in &self.recycle {
+            for &threads in &self.threads {
+                for &frames_in_flight in &self.frames_in_flight {
+                    out.push(Variant {
+                        recycle,
+                        threads,
+                        frames_in_flight,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// Checks the ranges the sweep relies on.
+    pub fn check(&self) -> Result<(), crate::gpu::Error> {
+        let range = |what: &str, value: String, expected: &str| crate::gpu::Error::OutOfRange {
+            what: format!("bench {what}"),
+            value,
+            expected: expected.into(),
+        };
+        for (what, empty) in [
+            ("objects", self.objects.is_empty()),
+            ("strategies", self.strategies.is_empty()),
+            ("recycle", self.recycle.is_empty()),
+            ("threads", self.threads.is_empty()),
+            ("frames_in_flight", self.frames_in_flight.is_empty()),
+        ] {
+            if empty {
+                return Err(range(what, "an empty list".into(), "at least one value"));
+            }
+        }
+        if let Some(&f) = self.frames_in_flight.iter().find(|f| !(1..=8).contains(*f)) {
+            return Err(range("frames_in_flight", f.to_string(), "1..=8"));
+        }
+        if let Some(&t) = self.threads.iter().find(|&&t| t > MAX_RECORDING_THREADS) {
+            return Err(range(
+                "threads",
+                t.to_string(),
+                &format!("0..={MAX_RECORDING_THREADS}"),
+            ));
+        }
+        if self.frames == 0 {
+            return Err(range("frames", "0".into(), "at least 1"));
+        }
+        if self.sides < 3 || self.rings < 3 {
+            return Err(range(
+                "torus segments",
+                format!("sides {}, rings {}", self.sides, self.rings),
+                "at least 3 each",
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -172,6 +274,8 @@ impl Stats {
 pub struct Cell {
     /// Strategy.
     pub strategy: Strategy,
+    /// Submission variant.
+    pub variant: Variant,
     /// Objects per frame.
     pub objects: usize,
     /// Draw calls per frame.
@@ -190,7 +294,8 @@ pub struct Cell {
     pub identical: bool,
     /// How many pixels of its final image differ from the baseline's.
     pub differing_pixels: usize,
-    /// Frame time median / the static-VBO median at the same object count.
+    /// Frame time median / the baseline's median at the same object count (the baseline is
+    /// the first strategy in the first variant, `vbo_static` by default).
     pub ratio_to_baseline: f64,
 }
 
@@ -209,22 +314,22 @@ pub struct Report {
     pub cells: Vec<Cell>,
 }
 
-/// Runs the sweep on `renderer`.
+/// Runs the sweep on `renderer`: for every variant, object count and strategy one cell. Cells
+/// of thread-recorded variants exist only for strategies that can record on threads.
 pub fn run(renderer: &mut Renderer, options: &BenchOptions) -> crate::Result<Report> {
+    options.check()?;
     let torus = scene::torus(options.sides, options.rings);
     let target = renderer.create_target(options.width, options.height)?;
-    let frames_in_flight = options.frames_in_flight.clamp(1, 8);
-    renderer.set_frames_in_flight(frames_in_flight);
-    // One timestamp pool per frame in flight: a pool is reset only after its frame finished.
-    let timestamps = if renderer.device().features().timestamps {
-        (0..frames_in_flight)
-            .map(|_| renderer.create_queries(QueryKind::Timestamp, 2))
-            .collect::<Result<Vec<_>, _>>()?
-    } else {
-        Vec::new()
+    let variants = options.variants();
+    let runs = |v: &Variant| {
+        options
+            .strategies
+            .iter()
+            .filter(|s| v.threads == 0 || s.records_on_threads())
+            .count()
     };
-    let total = (options.objects.len()
-        * options.strategies.len()
+    let total = (variants.iter().map(runs).sum::<usize>()
+        * options.objects.len()
         * (options.frames + options.warmup)) as u64;
     let bar = if options.progress {
         let bar = indicatif::ProgressBar::new(total);
@@ -236,63 +341,98 @@ pub fn run(renderer: &mut Renderer, options: &BenchOptions) -> crate::Result<Rep
     } else {
         None
     };
+    let recycle_before = renderer.command_recycle();
+    let frames_in_flight_before = renderer.frames_in_flight();
+    // Baseline per object count: the first cell run at that count.
+    let mut baselines: std::collections::HashMap<usize, (image::RgbaImage, f64)> =
+        std::collections::HashMap::new();
     let mut cells = Vec::new();
-    for &objects in &options.objects {
-        let placements = scene::grid(objects, options.width, options.height);
-        let mut baseline: Option<(image::RgbaImage, f64)> = None;
-        for &strategy in &options.strategies {
-            if let Some(bar) = &bar {
-                bar.set_message(format!("{} × {objects}", strategy.name()));
+    for variant in &variants {
+        renderer.set_command_recycle(variant.recycle)?;
+        renderer.set_frames_in_flight(variant.frames_in_flight);
+        // One timestamp pool per frame in flight: a pool is reset only after its frame
+        // finished.
+        let timestamps = if renderer.device().features().timestamps {
+            (0..variant.frames_in_flight)
+                .map(|_| renderer.create_queries(QueryKind::Timestamp, 2))
+                .collect::<Result<Vec<_>, _>>()?
+        } else {
+            Vec::new()
+        };
+        let mut recorder = match variant.threads {
+            0 => None,
+            t => Some(ParallelRecorder::new(renderer.device(), t)?),
+        };
+        for &objects in &options.objects {
+            let placements = scene::grid(objects, options.width, options.height);
+            for &strategy in &options.strategies {
+                if variant.threads > 0 && !strategy.records_on_threads() {
+                    continue;
+                }
+                if let Some(bar) = &bar {
+                    bar.set_message(format!(
+                        "{} × {objects}, {}",
+                        strategy.name(),
+                        variant.label()
+                    ));
+                }
+                let run = run_cell(
+                    renderer,
+                    &CellSetup {
+                        target: &target,
+                        timestamps: &timestamps,
+                        torus: &torus,
+                        placements: &placements,
+                        strategy,
+                        frames_in_flight: variant.frames_in_flight,
+                        options,
+                    },
+                    recorder.as_mut(),
+                    bar.as_ref(),
+                )?;
+                let frame: Vec<f64> = run
+                    .record
+                    .iter()
+                    .zip(&run.submit)
+                    .map(|(r, s)| r + s)
+                    .collect();
+                let frame_stats = Stats::of(&frame);
+                let (differing_pixels, ratio) = match baselines.get(&objects) {
+                    None => {
+                        baselines.insert(objects, (run.image.clone(), frame_stats.median_ms));
+                        (0, 1.0)
+                    }
+                    Some((image, median)) => {
+                        let differing = image
+                            .pixels()
+                            .zip(run.image.pixels())
+                            .filter(|(a, b)| a != b)
+                            .count();
+                        (differing, frame_stats.median_ms / median.max(1e-9))
+                    }
+                };
+                cells.push(Cell {
+                    strategy,
+                    variant: *variant,
+                    objects,
+                    draws: run.draws,
+                    record: Stats::of(&run.record),
+                    submit_wait: Stats::of(&run.submit),
+                    frame: frame_stats,
+                    gpu: (!run.gpu.is_empty()).then(|| Stats::of(&run.gpu)),
+                    memory_bytes: run.memory,
+                    identical: differing_pixels == 0,
+                    differing_pixels,
+                    ratio_to_baseline: ratio,
+                });
             }
-            let run = run_cell(
-                renderer,
-                &target,
-                &timestamps,
-                &torus,
-                &placements,
-                strategy,
-                options,
-                bar.as_ref(),
-            )?;
-            let frame: Vec<f64> = run
-                .record
-                .iter()
-                .zip(&run.submit)
-                .map(|(r, s)| r + s)
-                .collect();
-            let frame_stats = Stats::of(&frame);
-            let (differing_pixels, ratio) = match &baseline {
-                None => {
-                    baseline = Some((run.image.clone(), frame_stats.median_ms));
-                    (0, 1.0)
-                }
-                Some((image, median)) => {
-                    let differing = image
-                        .pixels()
-                        .zip(run.image.pixels())
-                        .filter(|(a, b)| a != b)
-                        .count();
-                    (differing, frame_stats.median_ms / median.max(1e-9))
-                }
-            };
-            cells.push(Cell {
-                strategy,
-                objects,
-                draws: run.draws,
-                record: Stats::of(&run.record),
-                submit_wait: Stats::of(&run.submit),
-                frame: frame_stats,
-                gpu: (!run.gpu.is_empty()).then(|| Stats::of(&run.gpu)),
-                memory_bytes: run.memory,
-                identical: differing_pixels == 0,
-                differing_pixels,
-                ratio_to_baseline: ratio,
-            });
         }
     }
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
+    renderer.set_command_recycle(recycle_before)?;
+    renderer.set_frames_in_flight(frames_in_flight_before);
     Ok(Report {
         device: renderer.device().info().name.clone(),
         validation: renderer.device().instance().validation_enabled(),
@@ -300,6 +440,17 @@ pub fn run(renderer: &mut Renderer, options: &BenchOptions) -> crate::Result<Rep
         options: options.clone(),
         cells,
     })
+}
+
+/// What one cell draws and measures with.
+struct CellSetup<'a> {
+    target: &'a crate::render::Target,
+    timestamps: &'a [std::sync::Arc<crate::gpu::query::QueryPool>],
+    torus: &'a scene::Torus,
+    placements: &'a [Mat4],
+    strategy: Strategy,
+    frames_in_flight: usize,
+    options: &'a BenchOptions,
 }
 
 struct CellRun {
@@ -315,17 +466,21 @@ fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
 
-#[allow(clippy::too_many_arguments)]
 fn run_cell(
     renderer: &mut Renderer,
-    target: &crate::render::Target,
-    timestamps: &[std::sync::Arc<crate::gpu::query::QueryPool>],
-    torus: &scene::Torus,
-    placements: &[Mat4],
-    strategy: Strategy,
-    options: &BenchOptions,
+    cell: &CellSetup<'_>,
+    mut recorder: Option<&mut ParallelRecorder>,
     bar: Option<&indicatif::ProgressBar>,
 ) -> crate::Result<CellRun> {
+    let CellSetup {
+        target,
+        timestamps,
+        torus,
+        placements,
+        strategy,
+        frames_in_flight,
+        options,
+    } = *cell;
     renderer.finish()?;
     let memory_before = renderer.device().memory_usage().allocated_bytes;
     let vertex_bytes: &[u8] = bytemuck::cast_slice(&torus.vertices);
@@ -409,6 +564,9 @@ fn run_cell(
             let mut pass = renderer.begin_pass(target, &clear)?;
             gl.projection.load(projection);
             gl.state.depth_test = true;
+            // Buffer draws borrow the state for the whole chunk (threaded recording).
+            let vbo_state = gl.state;
+            let mut threaded: Vec<BufferDraw<'_>> = Vec::new();
             for placement in *objects {
                 gl.modelview.load(*placement);
                 match strategy {
@@ -445,18 +603,24 @@ fn run_cell(
                         let vbo = vbo
                             .as_ref()
                             .ok_or_else(|| crate::gpu::Error::Usage("no vbo".into()))?;
-                        for strip in &torus.strips {
-                            pass.draw_buffers(&BufferDraw {
-                                primitive: Primitive::QuadStrip,
-                                vertices: vbo,
-                                source: BufferSource::Arrays {
-                                    first: strip.start as u32,
-                                    count: strip.len() as u32,
-                                },
-                                modelview: *placement,
-                                projection,
-                                state: &gl.state,
-                            })?;
+                        let draws = torus.strips.iter().map(|strip| BufferDraw {
+                            primitive: Primitive::QuadStrip,
+                            vertices: vbo,
+                            source: BufferSource::Arrays {
+                                first: strip.start as u32,
+                                count: strip.len() as u32,
+                            },
+                            modelview: *placement,
+                            projection,
+                            state: &vbo_state,
+                        });
+                        if recorder.is_some() {
+                            // Gathered for the whole chunk and recorded below.
+                            threaded.extend(draws);
+                        } else {
+                            for draw in draws {
+                                pass.draw_buffers(&draw)?;
+                            }
                         }
                     }
                     Strategy::ListPrimary => gl.call_list(&mut pass, &lists, list)?,
@@ -464,6 +628,9 @@ fn run_cell(
                         gl.call_list_replayed(&mut pass, &mut lists, list)?
                     }
                 }
+            }
+            if let Some(recorder) = recorder.as_deref_mut() {
+                pass.draw_buffers_parallel(&threaded, recorder)?;
             }
             let last = c + 1 == chunks.len();
             if let (true, Some(pool)) = (last, pool) {
@@ -483,7 +650,7 @@ fn run_cell(
         let serial = renderer.flush()?;
         in_flight.push_back((serial, frame, pool_index));
         // Wait for the oldest frame once `frames_in_flight` are submitted.
-        while in_flight.len() >= options.frames_in_flight.clamp(1, 8) {
+        while in_flight.len() >= frames_in_flight {
             let Some((serial, done_frame, done_pool)) = in_flight.pop_front() else {
                 break;
             };
@@ -527,20 +694,26 @@ fn run_cell(
 
 /// The report as a table.
 pub fn table(report: &Report) -> String {
+    let baseline = report.cells.first().map_or(String::from("-"), |c| {
+        format!("{} [{}]", c.strategy.name(), c.variant.label())
+    });
     let mut out = format!(
-        "{} tori of {} triangles on {} (validation {}), {} frames after {} warm-up, {} in flight, {}; ms per frame, median [min, max]; ratio = frame median / vbo_static\n",
+        "{} tori of {} triangles on {} (validation {}), {} frames after {} warm-up, {}; ms per frame, median (min..max); ratio = frame median / {baseline} at the same object count\n",
         report.options.objects.iter().map(|n| n.to_string()).collect::<Vec<_>>().join("/"),
         report.triangles_per_object,
         report.device,
         if report.validation { "on" } else { "off" },
         report.options.frames,
         report.options.warmup,
-        report.options.frames_in_flight,
         if report.options.submit_per_object { "a submission per object" } else { "a submission per frame" }
     );
+    out.push_str(
+        "variant = command-buffer recycling, t = recording threads (0: inline in the primary; T: T threads into secondaries, VBO strategies only), f = frames in flight\n",
+    );
     out.push_str(&format!(
-        "{:<15} {:>7} {:>7} {:>26} {:>10} {:>12} {:>10} {:>7} {:>9} {:>4}\n",
+        "{:<15} {:<20} {:>7} {:>7} {:>26} {:>10} {:>12} {:>10} {:>7} {:>9} {:>4}\n",
         "strategy",
+        "variant",
         "objects",
         "draws",
         "frame ms (min..max)",
@@ -554,8 +727,9 @@ pub fn table(report: &Report) -> String {
     for c in &report.cells {
         let f = &c.frame;
         out.push_str(&format!(
-            "{:<15} {:>7} {:>7} {:>9.3} ({:>6.3}..{:>7.3}) {:>10.3} {:>12.3} {:>10} {:>7.2} {:>8}K {:>4}\n",
+            "{:<15} {:<20} {:>7} {:>7} {:>9.3} ({:>6.3}..{:>7.3}) {:>10.3} {:>12.3} {:>10} {:>7.2} {:>8}K {:>4}\n",
             c.strategy.name(),
+            c.variant.label(),
             c.objects,
             c.draws,
             f.median_ms,
@@ -575,12 +749,15 @@ pub fn table(report: &Report) -> String {
 /// The report as CSV.
 pub fn csv(report: &Report) -> String {
     let mut out = String::from(
-        "strategy,objects,draws,frame_median_ms,frame_min_ms,frame_max_ms,record_median_ms,submit_wait_median_ms,gpu_median_ms,memory_bytes,identical,ratio_to_baseline\n",
+        "strategy,recycle,threads,frames_in_flight,objects,draws,frame_median_ms,frame_min_ms,frame_max_ms,record_median_ms,submit_wait_median_ms,gpu_median_ms,memory_bytes,identical,ratio_to_baseline\n",
     );
     for c in &report.cells {
         out.push_str(&format!(
-            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.4}\n",
+            "{},{},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.4}\n",
             c.strategy.name(),
+            c.variant.recycle.name(),
+            c.variant.threads,
+            c.variant.frames_in_flight,
             c.objects,
             c.draws,
             c.frame.median_ms,

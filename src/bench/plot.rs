@@ -1,10 +1,11 @@
-//! The bench plot: frame time against object count, one line per strategy, log-log.
+//! The bench plot: frame time against object count, one line per strategy (and submission
+//! variant, when the sweep has several), log-log.
 
 use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{Report, Strategy};
+use super::Report;
 
 /// Writes the plot as a PNG. Errors are returned as text (the caller reports them; the table,
 /// JSON and CSV do not depend on the plot).
@@ -47,18 +48,32 @@ pub fn write(report: &Report, path: &Path) -> Result<(), String> {
         .y_desc("frame time, ms (median)")
         .draw()
         .map_err(|e| e.to_string())?;
-    for (k, strategy) in report.options.strategies.iter().enumerate() {
+    let variants = report.options.variants();
+    let series = variants.iter().flat_map(|v| {
+        report
+            .options
+            .strategies
+            .iter()
+            .filter(move |s| v.threads == 0 || s.records_on_threads())
+            .map(move |s| (*s, *v))
+    });
+    for (k, (strategy, variant)) in series.enumerate() {
         let color = Palette99::pick(k).to_rgba();
         let points: Vec<(f64, f64)> = report
             .cells
             .iter()
-            .filter(|c| c.strategy == *strategy)
+            .filter(|c| c.strategy == strategy && c.variant == variant)
             .map(|c| (c.objects as f64, c.frame.median_ms.max(1e-4)))
             .collect();
+        let label = if variants.len() > 1 {
+            format!("{} [{}]", strategy.name(), variant.label())
+        } else {
+            strategy.name().to_owned()
+        };
         chart
             .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
             .map_err(|e| e.to_string())?
-            .label(Strategy::name(*strategy))
+            .label(label)
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
             });

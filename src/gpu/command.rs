@@ -26,7 +26,7 @@ type KeepAlive = Box<dyn Any + Send + Sync>;
 
 /// How a command buffer whose submission completed is prepared for the next recording.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, clap::ValueEnum)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "kebab-case")]
 pub enum CommandRecycle {
     /// One pool created with `RESET_COMMAND_BUFFER`; `vkBeginCommandBuffer` resets each buffer
     /// implicitly.

@@ -7,7 +7,8 @@
 //! signalled, and the recorder resets a set (`vkResetCommandPool`) only once that happened.
 //! Planning a draw (raster plan, pipeline lookup) needs only shared borrows of the renderer
 //! ([`super::pass::DrawContext`]), so the threads do that part too; only the pipeline cache's
-//! misses serialise on its write lock.
+//! misses serialise on its write lock. The worker threads are a pool owned by the recorder;
+//! a recording of a single chunk runs on the calling thread.
 //!
 //! Limits: every draw must bind its buffers as they are. Draws that need vertices rebuilt on
 //! the CPU or indices generated (e.g. a flat-shaded GL_QUAD_STRIP, edge flags, per-face
@@ -93,9 +94,11 @@ impl Drop for PoolSet {
 }
 
 /// Records buffer-object draws on `threads` threads into secondaries (see the module docs).
+/// The threads live as long as the recorder, so a recording pays no thread start-up.
 pub struct ParallelRecorder {
     device: Arc<Device>,
     threads: usize,
+    workers: rayon::ThreadPool,
     /// Pool sets with the serial of the submission that last executed their buffers.
     sets: Vec<(Arc<PoolSet>, Serial)>,
 }
@@ -113,9 +116,15 @@ impl ParallelRecorder {
                 expected: format!("1..={MAX_RECORDING_THREADS}"),
             });
         }
+        let workers = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("ashlar-record-{i}"))
+            .build()
+            .map_err(|e| Error::Usage(format!("starting {threads} recording threads: {e}")))?;
         Ok(Self {
             device: Arc::clone(device),
             threads,
+            workers,
             sets: Vec::new(),
         })
     }
@@ -240,23 +249,23 @@ impl Pass<'_> {
                 serial,
             )]
         } else {
-            std::thread::scope(|scope| {
-                let handles: Vec<_> = chunks
-                    .iter()
+            use rayon::prelude::*;
+            // Chunk t always records into pool t's buffer, whichever worker runs it, so no
+            // pool is used by two threads at once.
+            let (buffers, inheritance) = (&set.buffers, &inheritance);
+            recorder.workers.install(|| {
+                chunks
+                    .par_iter()
                     .enumerate()
                     .map(|(t, chunk)| {
-                        let (cmd, inheritance) = (set.buffers[t], &inheritance);
-                        scope.spawn(move || {
-                            record_chunk(context, cmd, inheritance, chunk, t * per_thread, serial)
-                        })
-                    })
-                    .collect();
-                handles
-                    .into_iter()
-                    .map(|h| {
-                        h.join().unwrap_or_else(|_| {
-                            Err(Error::Usage("a recording thread panicked".into()))
-                        })
+                        record_chunk(
+                            context,
+                            buffers[t],
+                            inheritance,
+                            chunk,
+                            t * per_thread,
+                            serial,
+                        )
                     })
                     .collect()
             })
