@@ -10,7 +10,8 @@ layout(push_constant) uniform PushConstants {
     float line_width;
     // Bits 0-1: front-face mode, 2-3: back-face mode (see MODE_*); bit 4: CCW is front.
     uint face_modes;
-    uint reserved;
+    // Line stipple of the stipple shader path: bits 0-15 the pattern, 16-24 the factor.
+    uint line_stipple;
 } pc;
 
 const uint MODE_FILL = 0u;

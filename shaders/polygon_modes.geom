@@ -16,6 +16,13 @@ layout(location = 0) in vec4 v_color[];
 layout(location = 1) flat in uint v_flags[];
 
 layout(location = 0) out vec4 f_color;
+// What this primitive draws (MODE_FILL/LINE/POINT), for the fragment shader's polygon
+// stipple (fill only) and smooth points (points only).
+layout(location = 1) flat out uint f_kind;
+// Position in a point's square, [0, 1]²; (0, 0) elsewhere.
+layout(location = 2) out vec2 f_point;
+
+uint emitting = MODE_FILL;
 
 vec4 poly_clip[4];
 vec4 poly_color[4];
@@ -64,9 +71,11 @@ vec4 offset_clip(vec4 clip, vec2 pixels) {
     return clip + vec4(pixels * 2.0 / pc.viewport.zw * clip.w, 0.0, 0.0);
 }
 
-void emit(vec4 clip, vec4 color) {
+void emit(vec4 clip, vec4 color, vec2 point) {
     gl_Position = clip;
     f_color = color;
+    f_kind = emitting;
+    f_point = point;
     EmitVertex();
 }
 
@@ -83,15 +92,15 @@ bool is_ccw(vec4 a, vec4 b, vec4 c) {
 // orientation is not the wanted one.
 void emit_quad(vec4 a0, vec4 a1, vec4 b0, vec4 b1, vec4 ca0, vec4 ca1, vec4 cb0, vec4 cb1, bool want_ccw) {
     if (is_ccw(a0, a1, b0) == want_ccw) {
-        emit(a0, ca0);
-        emit(a1, ca1);
-        emit(b0, cb0);
-        emit(b1, cb1);
+        emit(a0, ca0, vec2(0.0, 0.0));
+        emit(a1, ca1, vec2(1.0, 0.0));
+        emit(b0, cb0, vec2(0.0, 1.0));
+        emit(b1, cb1, vec2(1.0, 1.0));
     } else {
-        emit(a0, ca0);
-        emit(b0, cb0);
-        emit(a1, ca1);
-        emit(b1, cb1);
+        emit(a0, ca0, vec2(0.0, 0.0));
+        emit(b0, cb0, vec2(0.0, 1.0));
+        emit(a1, ca1, vec2(1.0, 0.0));
+        emit(b1, cb1, vec2(1.0, 1.0));
     }
     EndPrimitive();
 }
@@ -131,6 +140,7 @@ void main() {
     // front face) exactly when the GL polygon is front-facing, so the stencil face and
     // gl_FrontFacing of its fill, edges and points follow the polygon as in GL.
     bool want_ccw = front;
+    emitting = mode;
     if (mode == MODE_FILL) {
         // Strip order 0, 1, (3,) 2 keeps the polygon's winding; swapping the middle of the
         // strip, 0, (3,) 2, 1 / 0, 3, 1, 2, reverses it. (Reversing a strip of four keeps it.)
@@ -140,7 +150,7 @@ void main() {
             order = reverse ? int[4](0, 2, 1, 1) : int[4](0, 1, 2, 2);
         }
         for (int k = 0; k < poly_count; ++k) {
-            emit(poly_clip[order[k]], poly_color[order[k]]);
+            emit(poly_clip[order[k]], poly_color[order[k]], vec2(0.0));
         }
         EndPrimitive();
     } else if (mode == MODE_LINE) {

@@ -56,6 +56,11 @@ impl Primitive {
         Self::Polygon,
     ];
 
+    /// GL_LINES, GL_LINE_STRIP or GL_LINE_LOOP.
+    pub fn is_line(self) -> bool {
+        matches!(self, Self::Lines | Self::LineStrip | Self::LineLoop)
+    }
+
     /// Whether it makes polygons (culling, polygon mode and stippling apply).
     pub fn is_polygonal(self) -> bool {
         !matches!(

@@ -77,6 +77,9 @@ pub struct Features {
     pub stippled_rectangular_lines: bool,
     /// `VK_EXT_line_rasterization` with `bresenhamLines`.
     pub bresenham_lines: bool,
+    /// `VK_EXT_line_rasterization` with `stippledBresenhamLines` (GL: glLineStipple on
+    /// GL's aliased lines).
+    pub stippled_bresenham_lines: bool,
     /// Timestamps on the graphics queue (its `timestampValidBits` > 0).
     pub timestamps: bool,
     /// `VK_KHR_portability_subset` is present (and so enabled): a non-conformant device.
@@ -90,7 +93,7 @@ pub struct Features {
 
 impl Features {
     /// Vulkan names of the features that can be switched off, with their fields.
-    const NAMES: [&'static str; 17] = [
+    const NAMES: [&'static str; 18] = [
         "wideLines",
         "largePoints",
         "fillModeNonSolid",
@@ -105,6 +108,7 @@ impl Features {
         "indexTypeUint8",
         "stippledRectangularLines",
         "bresenhamLines",
+        "stippledBresenhamLines",
         "timestamps",
         "triangleFans",
         "pointPolygons",
@@ -126,6 +130,7 @@ impl Features {
             "indexTypeUint8" => &mut self.index_type_uint8,
             "stippledRectangularLines" => &mut self.stippled_rectangular_lines,
             "bresenhamLines" => &mut self.bresenham_lines,
+            "stippledBresenhamLines" => &mut self.stippled_bresenham_lines,
             "timestamps" => &mut self.timestamps,
             "triangleFans" => &mut self.triangle_fans,
             "pointPolygons" => &mut self.point_polygons,
@@ -343,6 +348,7 @@ fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Resul
         index_type_uint8: has_uint8 && uint8.index_type_uint8 == vk::TRUE,
         stippled_rectangular_lines: has_lines && lines.stippled_rectangular_lines == vk::TRUE,
         bresenham_lines: has_lines && lines.bresenham_lines == vk::TRUE,
+        stippled_bresenham_lines: has_lines && lines.stippled_bresenham_lines == vk::TRUE,
         // The graphics queue's valid bits decide; timestampComputeAndGraphics only promises
         // it for every graphics and compute queue.
         timestamps: queue.timestamp_valid_bits > 0,

@@ -59,7 +59,8 @@ impl Device {
             vk::PhysicalDeviceIndexTypeUint8FeaturesEXT::default().index_type_uint8(true);
         let mut lines = vk::PhysicalDeviceLineRasterizationFeaturesEXT::default()
             .stippled_rectangular_lines(features.stippled_rectangular_lines)
-            .bresenham_lines(features.bresenham_lines);
+            .bresenham_lines(features.bresenham_lines)
+            .stippled_bresenham_lines(features.stippled_bresenham_lines);
         let mut portability = vk::PhysicalDevicePortabilitySubsetFeaturesKHR::default()
             .triangle_fans(features.triangle_fans)
             .point_polygons(features.point_polygons);
@@ -77,7 +78,10 @@ impl Device {
             extensions.push(ash::ext::index_type_uint8::NAME.as_ptr());
             features2 = features2.push_next(&mut uint8);
         }
-        if features.stippled_rectangular_lines || features.bresenham_lines {
+        if features.stippled_rectangular_lines
+            || features.bresenham_lines
+            || features.stippled_bresenham_lines
+        {
             extensions.push(ash::ext::line_rasterization::NAME.as_ptr());
             features2 = features2.push_next(&mut lines);
         }
@@ -308,7 +312,9 @@ impl Device {
         (name == ash::ext::provoking_vertex::NAME && f.provoking_vertex_last)
             || (name == ash::ext::index_type_uint8::NAME && f.index_type_uint8)
             || (name == ash::ext::line_rasterization::NAME
-                && (f.stippled_rectangular_lines || f.bresenham_lines))
+                && (f.stippled_rectangular_lines
+                    || f.bresenham_lines
+                    || f.stippled_bresenham_lines))
     }
 }
 

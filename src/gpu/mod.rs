@@ -28,4 +28,4 @@ pub use pipeline::{
     CacheStats, DynamicState, LineRasterization, PipelineCache, PipelineDesc, Program,
 };
 pub use render_pass::{Framebuffer, Load, RenderPass, RenderPassDesc};
-pub use vertex::ColorVertex;
+pub use vertex::{ColorVertex, StippleVertex};

@@ -20,10 +20,10 @@ use super::error::{Error, Result, VkResultExt};
 use super::render_pass::{RenderPass, RenderPassDesc};
 use super::shader::{spirv, PushConstants, ShaderModule};
 use super::state::{
-    BlendState, ColorMask, CompareFunc, CullFace, F32Bits, FrontFace, PolygonMode, StencilState,
-    Topology,
+    BlendState, ColorMask, CompareFunc, CullFace, F32Bits, FrontFace, LineStipple, PolygonMode,
+    StencilState, Topology,
 };
-use super::vertex::ColorVertex;
+use super::vertex::{ColorVertex, StippleVertex};
 
 /// The shaders of a pipeline and the vertex layout they read.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -44,6 +44,9 @@ pub enum Program {
         /// GL_FLAT: the colour of each triangle's last vertex.
         flat: bool,
     },
+    /// Line segments with per-segment stipple data in vertex binding 1 (`StippleVertex`),
+    /// tested per fragment: GL line stipple where the device cannot stipple lines.
+    ColorStipple,
 }
 
 impl Program {
@@ -109,11 +112,24 @@ impl Program {
             ),
             (
                 vk::ShaderStageFlags::FRAGMENT,
-                "color.frag",
-                spirv::COLOR_FRAG,
+                "polygon_modes.frag",
+                spirv::POLYGON_MODES_FRAG,
+            ),
+        ];
+        const COLOR_STIPPLE: &[(vk::ShaderStageFlags, &str, &[u8])] = &[
+            (
+                vk::ShaderStageFlags::VERTEX,
+                "color_stipple.vert",
+                spirv::COLOR_STIPPLE_VERT,
+            ),
+            (
+                vk::ShaderStageFlags::FRAGMENT,
+                "color_stipple.frag",
+                spirv::COLOR_STIPPLE_FRAG,
             ),
         ];
         match self {
+            Self::ColorStipple => COLOR_STIPPLE,
             Self::Color => COLOR,
             Self::ColorFlat => COLOR_FLAT,
             Self::ColorInstanced { flat: false } => COLOR_INSTANCED,
@@ -165,6 +181,15 @@ pub struct PipelineDesc {
     pub provoking_last: bool,
     /// Native line rasterization rule.
     pub line_rasterization: LineRasterization,
+    /// Line stipple by the rasterizer (`stippledBresenhamLines`; Bresenham lines only).
+    pub line_stipple: Option<LineStipple>,
+    /// Polygon stipple rows indexed by framebuffer row mod 32 (see
+    /// [`super::state::PolygonStipple::framebuffer_rows`]), tested in the fragment shader of filled
+    /// triangles.
+    pub polygon_stipple: Option<[u32; 32]>,
+    /// GL_POINT_SMOOTH: point fragments outside the inscribed disc are discarded and the
+    /// coverage of the rim scales alpha.
+    pub point_smooth: bool,
     /// Attachment formats (load operations ignored).
     pub targets: RenderPassDesc,
 }
@@ -225,6 +250,9 @@ impl PipelineDesc {
             line_width: F32Bits::new(1.0),
             provoking_last: false,
             line_rasterization: LineRasterization::Default,
+            line_stipple: None,
+            polygon_stipple: None,
+            point_smooth: false,
             targets: targets.compatible(),
         }
     }
@@ -444,6 +472,24 @@ impl PipelineCache {
                 "GL's aliased line rule",
             ));
         }
+        if desc.line_stipple.is_some()
+            && (desc.line_rasterization != LineRasterization::Bresenham
+                || !features.stippled_bresenham_lines)
+        {
+            return Err(self.device.unsupported(
+                "VK_EXT_line_rasterization (stippledBresenhamLines)",
+                "line stipple by the rasterizer",
+            ));
+        }
+        if let Some(LineStipple { factor, .. }) = desc.line_stipple {
+            if !LineStipple::FACTORS.contains(&factor) {
+                return Err(Error::OutOfRange {
+                    what: "line stipple factor".into(),
+                    value: factor.to_string(),
+                    expected: "1..=256".into(),
+                });
+            }
+        }
         if desc.provoking_last && !features.provoking_vertex_last {
             return Err(self.device.unsupported(
                 "VK_EXT_provoking_vertex (provokingVertexLast)",
@@ -517,6 +563,24 @@ impl CacheInner {
         let spec_info = vk::SpecializationInfo::default()
             .map_entries(std::slice::from_ref(&spec_entry))
             .data(bytemuck::cast_slice(&flat_spec));
+        // Fragment stage (shaders/fragment_ops.glsl): constant 1 polygon stipple on, 2 point
+        // smooth on, 3..=34 the stipple rows by framebuffer row mod 32.
+        let mut fragment_spec = [0u32; 35];
+        if let Some(rows) = desc.polygon_stipple {
+            fragment_spec[1] = 1;
+            fragment_spec[3..].copy_from_slice(&rows);
+        }
+        fragment_spec[2] = u32::from(desc.point_smooth);
+        let fragment_entries: Vec<vk::SpecializationMapEntry> = (1..35u32)
+            .map(|id| vk::SpecializationMapEntry {
+                constant_id: id,
+                offset: 4 * id,
+                size: 4,
+            })
+            .collect();
+        let fragment_spec_info = vk::SpecializationInfo::default()
+            .map_entries(&fragment_entries)
+            .data(bytemuck::cast_slice(&fragment_spec));
         let mut stages = Vec::new();
         for &(stage, name, bytes) in desc.program.stages() {
             let module = self.module(name, bytes)?;
@@ -526,6 +590,9 @@ impl CacheInner {
                 .name(ENTRY);
             if stage == vk::ShaderStageFlags::GEOMETRY {
                 info = info.specialization_info(&spec_info);
+            }
+            if stage == vk::ShaderStageFlags::FRAGMENT && desc.program != Program::ColorStipple {
+                info = info.specialization_info(&fragment_spec_info);
             }
             stages.push(info);
         }
@@ -544,6 +611,10 @@ impl CacheInner {
                 format: vk::Format::R32G32B32A32_SFLOAT,
                 offset: 16 * column,
             }));
+        }
+        if desc.program == Program::ColorStipple {
+            bindings.push(StippleVertex::binding());
+            attributes.push(StippleVertex::attribute());
         }
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
@@ -566,6 +637,12 @@ impl CacheInner {
         }
         let mut line_state = vk::PipelineRasterizationLineStateCreateInfoEXT::default()
             .line_rasterization_mode(vk::LineRasterizationModeEXT::BRESENHAM);
+        if let Some(stipple) = desc.line_stipple {
+            line_state = line_state
+                .stippled_line_enable(true)
+                .line_stipple_factor(stipple.factor)
+                .line_stipple_pattern(stipple.pattern);
+        }
         if desc.line_rasterization == LineRasterization::Bresenham {
             rasterization = rasterization.push_next(&mut line_state);
         }

@@ -64,8 +64,9 @@ pub struct PushConstants {
     pub line_width: f32,
     /// Face modes for the polygon-mode geometry shader; see [`face_modes`].
     pub face_modes: u32,
-    /// Padding to a multiple of 16 bytes.
-    pub reserved: u32,
+    /// Line stipple for `shaders/color_stipple.frag` ([`super::state::LineStipple::packed`]),
+    /// 0 otherwise.
+    pub line_stipple: u32,
 }
 
 const _: () = assert!(std::mem::size_of::<PushConstants>() == 96);

@@ -357,3 +357,63 @@ impl From<f32> for F32Bits {
         Self::new(value)
     }
 }
+
+/// GL: glEnable(GL_LINE_STIPPLE) + glLineStipple(factor, pattern). Fragment number `s` of a
+/// line (counted from the start of each independent line, or of the whole strip or loop) is
+/// drawn when bit `(s / factor) % 16` of `pattern` is set (bit 0 first).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct LineStipple {
+    /// Repeat count of each pattern bit, 1..=256.
+    pub factor: u32,
+    /// 16-bit pattern, least significant bit first.
+    pub pattern: u16,
+}
+
+impl LineStipple {
+    /// GL's range of `factor`.
+    pub const FACTORS: std::ops::RangeInclusive<u32> = 1..=256;
+
+    /// Pattern and factor in one word, as the stipple shader reads them: bits 0–15 the
+    /// pattern, bits 16–24 the factor.
+    pub fn packed(self) -> u32 {
+        u32::from(self.pattern) | (self.factor << 16)
+    }
+}
+
+/// GL: glEnable(GL_POLYGON_STIPPLE) + glPolygonStipple. `rows[0]` is the bottom row of each
+/// 32×32 window-aligned tile (GL window y mod 32 = 0) and bit 31 of a row is its leftmost
+/// pixel (x mod 32 = 0): the layout of glPolygonStipple's 128 bytes read as big-endian words,
+/// which is how GL unpacks them by default (GL_UNPACK_LSB_FIRST false). A filled polygon's
+/// fragment at window (x, y) is drawn when bit `31 − x mod 32` of `rows[y mod 32]` is set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct PolygonStipple {
+    /// The rows, bottom first.
+    pub rows: [u32; 32],
+}
+
+impl PolygonStipple {
+    /// The pattern as glPolygonStipple's 128 bytes (GL's default unpacking).
+    pub fn from_gl_bytes(bytes: &[u8; 128]) -> Self {
+        let mut rows = [0; 32];
+        for (row, chunk) in rows.iter_mut().zip(bytes.chunks_exact(4)) {
+            *row = u32::from_be_bytes([chunk[0], chunk[1], chunk[2], chunk[3]]);
+        }
+        Self { rows }
+    }
+
+    /// Whether the fragment at GL window coordinates (x, y) passes.
+    pub fn passes(&self, x: u32, y: u32) -> bool {
+        self.rows[(y % 32) as usize] >> (31 - x % 32) & 1 == 1
+    }
+
+    /// The rows indexed by Vulkan framebuffer row (y down) mod 32 for a framebuffer
+    /// `height` pixels high: GL row `height − 1 − y`. What the fragment shader reads.
+    pub fn framebuffer_rows(&self, height: u32) -> [u32; 32] {
+        let mut out = [0; 32];
+        for (k, row) in out.iter_mut().enumerate() {
+            let gl_row = (i64::from(height) - 1 - k as i64).rem_euclid(32) as usize;
+            *row = self.rows[gl_row];
+        }
+        out
+    }
+}

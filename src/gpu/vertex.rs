@@ -74,3 +74,39 @@ impl ColorVertex {
 }
 
 const _: () = assert!(size_of::<ColorVertex>() == 32);
+
+/// Per-vertex stipple data of the line-stipple shader path (`Program::ColorStipple`), vertex
+/// binding 1, location 3. Both vertices of a segment carry the same values.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct StippleVertex {
+    /// Window-space (Vulkan framebuffer) x and y of the segment's first drawn point.
+    pub origin: [f32; 2],
+    /// Stipple counter at that point: the fragments of the strip before this segment.
+    pub counter: f32,
+    /// 0: x-major segment (the counter follows x); 1: y-major.
+    pub y_major: f32,
+}
+
+impl StippleVertex {
+    /// Binding description for binding 1.
+    pub fn binding() -> vk::VertexInputBindingDescription {
+        vk::VertexInputBindingDescription {
+            binding: 1,
+            stride: size_of::<Self>() as u32,
+            input_rate: vk::VertexInputRate::VERTEX,
+        }
+    }
+
+    /// The one attribute, location 3.
+    pub fn attribute() -> vk::VertexInputAttributeDescription {
+        vk::VertexInputAttributeDescription {
+            location: 3,
+            binding: 1,
+            format: vk::Format::R32G32B32A32_SFLOAT,
+            offset: 0,
+        }
+    }
+}
+
+const _: () = assert!(size_of::<StippleVertex>() == 16);

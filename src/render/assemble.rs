@@ -290,6 +290,21 @@ pub fn assemble<'a>(
             }
             Some(expanded(Topology::TriangleList, out))
         }
+        GeometryPath::StippledLines => {
+            let segments = primitive::to_segments(input.primitive, count);
+            let mut out = Vec::with_capacity(segments.len() * 2);
+            for s in &segments {
+                let provoking = vertices[element(s[1] as usize) as usize].color;
+                for &i in s {
+                    let v = vertices[element(i as usize) as usize];
+                    out.push(ColorVertex {
+                        color: if input.flat { provoking } else { v.color },
+                        ..v
+                    });
+                }
+            }
+            Some(expanded(Topology::LineList, out))
+        }
         GeometryPath::PolygonModes | GeometryPath::FlatExpanded => {
             if input.primitive == Primitive::Points {
                 let out: Vec<ColorVertex> =

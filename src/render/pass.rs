@@ -18,7 +18,7 @@ use crate::gpu::query::{QueryKind, QueryPool};
 use crate::gpu::render_pass::Load;
 use crate::gpu::shader::PushConstants;
 use crate::gpu::state::{PolygonMode, ShadeModel, Topology};
-use crate::gpu::vertex::ColorVertex;
+use crate::gpu::vertex::{ColorVertex, StippleVertex};
 use crate::gpu::{Error, Result};
 use crate::math::projection::{gl_to_vulkan_clip, viewport_to_vulkan};
 
@@ -181,6 +181,8 @@ pub(crate) struct Setup {
 struct Prepared<'a> {
     setup: Setup,
     geometry: Assembled<'a>,
+    /// Per-vertex stipple data of the line-stipple shader path (vertex binding 1).
+    stipple: Option<Vec<StippleVertex>>,
 }
 
 /// Records the dynamic part of a pipeline description (every pipeline of the cache declares
@@ -286,6 +288,9 @@ impl DrawContext<'_> {
         hides_edges: bool,
     ) -> Result<Option<raster::DrawPlan>> {
         check_state(draw.state)?;
+        if let Some(why) = raster::unsupported(draw.primitive, draw.state) {
+            return Err(Error::Usage(why));
+        }
         let features = *self.renderer.device.features();
         Ok(raster::plan_with_edge_flags(
             draw.primitive,
@@ -312,7 +317,18 @@ impl DrawContext<'_> {
         plan.pipeline.topology = topology;
         let rasterizes_lines = matches!(topology, Topology::LineList | Topology::LineStrip)
             || (topology.is_triangles() && plan.pipeline.polygon_mode == PolygonMode::Line);
+        let fills = topology.is_triangles() && plan.pipeline.polygon_mode == PolygonMode::Fill;
+        let polygon_shader = plan.pipeline.program.uses_geometry_shader();
+        // The fragment tests only where they apply (the polygon-mode shader tells the
+        // fragment shader per primitive).
+        plan.pipeline.polygon_stipple = state
+            .polygon_stipple
+            .filter(|_| fills && draw.primitive.is_polygonal())
+            .map(|p| p.framebuffer_rows(self.target.height()));
+        plan.pipeline.point_smooth =
+            state.point_smooth && (topology == Topology::PointList || polygon_shader);
         if !rasterizes_lines {
+            plan.pipeline.line_stipple = None;
             // The width is meaningless there (the polygon-mode shader gets it as a push
             // constant); 1.0 keeps such draws valid without wideLines.
             plan.pipeline.line_width = crate::gpu::state::F32Bits::new(1.0);
@@ -362,7 +378,10 @@ impl DrawContext<'_> {
                 point_size: state.point_size,
                 line_width: state.line_width,
                 face_modes: plan.face_modes,
-                reserved: 0,
+                line_stipple: match (plan.pipeline.program, state.line_stipple) {
+                    (crate::gpu::Program::ColorStipple, Some(stipple)) => stipple.packed(),
+                    _ => 0,
+                },
             },
         })
     }
@@ -691,6 +710,12 @@ impl<'r> Pass<'r> {
         };
         self.bind_state(&prepared.setup)?;
         let vertex = self.stream(bytemuck::cast_slice(&prepared.geometry.vertices))?;
+        if let Some(stipple) = &prepared.stipple {
+            let slice = self.stream(bytemuck::cast_slice(stipple))?;
+            let vkd = self.renderer.device.handle();
+            // SAFETY: as for the vertices below; one StippleVertex per streamed vertex.
+            unsafe { vkd.cmd_bind_vertex_buffers(self.cmd, 1, &[slice.buffer], &[slice.offset]) };
+        }
         let vkd = self.renderer.device.handle();
         // SAFETY: the stream chunk stays alive and unmodified until this submission completes.
         unsafe { vkd.cmd_bind_vertex_buffers(self.cmd, 0, &[vertex.buffer], &[vertex.offset]) };
@@ -1020,8 +1045,28 @@ impl<'r> Pass<'r> {
         let Some(geometry) = assemble::assemble(&input, caps)? else {
             return Ok(None);
         };
+        let path = plan.path;
         let setup = self.setup(plan, geometry.topology, draw, [vx, vy, vw, vh])?;
-        Ok(Some(Prepared { setup, geometry }))
+        let stipple = (path == raster::GeometryPath::StippledLines).then(|| {
+            let mvp = Mat4::from_cols_array(&setup.push.mvp);
+            let clip = |v: &ColorVertex| mvp * glam::Vec3::from(v.position).extend(1.0);
+            let segments: Vec<[glam::Vec4; 2]> = geometry
+                .vertices
+                .chunks_exact(2)
+                .map(|s| [clip(&s[0]), clip(&s[1])])
+                .collect();
+            let per_segment = crate::geometry::stipple::segment_stipple(
+                &segments,
+                draw.primitive == Primitive::Lines,
+                [vx, vy, vw, vh],
+            );
+            per_segment.iter().flat_map(|s| [*s, *s]).collect()
+        });
+        Ok(Some(Prepared {
+            setup,
+            geometry,
+            stipple,
+        }))
     }
 
     pub(crate) fn setup(

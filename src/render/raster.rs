@@ -6,8 +6,8 @@ use crate::gpu::pipeline::{PipelineDesc, Program};
 use crate::gpu::render_pass::RenderPassDesc;
 use crate::gpu::shader::{face_mode, face_modes};
 use crate::gpu::state::{
-    BlendState, ColorMask, CompareFunc, CullFace, F32Bits, FrontFace, PolygonMode, ShadeModel,
-    StencilState,
+    BlendState, ColorMask, CompareFunc, CullFace, F32Bits, FrontFace, LineStipple, PolygonMode,
+    PolygonStipple, ShadeModel, StencilState,
 };
 use crate::gpu::Features;
 
@@ -63,6 +63,12 @@ pub struct RasterState {
     pub color_mask: ColorMask,
     /// glEnable(GL_STENCIL_TEST) + glStencilFunc/Op/Mask.
     pub stencil: StencilState,
+    /// glEnable(GL_LINE_STIPPLE) + glLineStipple, for line primitives.
+    pub line_stipple: Option<LineStipple>,
+    /// glEnable(GL_POLYGON_STIPPLE) + glPolygonStipple, for filled polygons.
+    pub polygon_stipple: Option<PolygonStipple>,
+    /// glEnable(GL_POINT_SMOOTH): points are discs instead of squares.
+    pub point_smooth: bool,
 }
 
 impl Default for RasterState {
@@ -83,6 +89,9 @@ impl Default for RasterState {
             blend: None,
             color_mask: ColorMask::default(),
             stencil: StencilState::default(),
+            line_stipple: None,
+            polygon_stipple: None,
+            point_smooth: false,
         }
     }
 }
@@ -119,6 +128,12 @@ pub struct StatePatch {
     pub color_mask: Option<ColorMask>,
     /// The stencil test and its state.
     pub stencil: Option<StencilState>,
+    /// Line stipple on (`Some(Some(..))`) or off (`Some(None)`).
+    pub line_stipple: Option<Option<LineStipple>>,
+    /// Polygon stipple on or off.
+    pub polygon_stipple: Option<Option<PolygonStipple>>,
+    /// GL_POINT_SMOOTH.
+    pub point_smooth: Option<bool>,
 }
 
 impl StatePatch {
@@ -145,7 +160,10 @@ impl StatePatch {
             scissor,
             blend,
             color_mask,
-            stencil
+            stencil,
+            line_stipple,
+            polygon_stipple,
+            point_smooth
         );
     }
 }
@@ -160,6 +178,10 @@ pub enum GeometryPath {
     /// Independent primitives, every vertex carrying its primitive's provoking colour: flat
     /// shading on devices without `VK_EXT_provoking_vertex`.
     FlatExpanded,
+    /// Stippled lines without `stippledBresenhamLines`: independent segments (flat colours
+    /// copied as in `FlatExpanded`) with each segment's window-space start and stipple
+    /// counter computed on the CPU, tested per fragment by `shaders/color_stipple.frag`.
+    StippledLines,
 }
 
 /// What one GL draw becomes.
@@ -181,6 +203,28 @@ pub struct PathOverrides {
     pub force_polygon_mode_shader: bool,
     /// Ignore `VK_EXT_provoking_vertex` and expand flat-shaded primitives instead.
     pub force_flat_expansion: bool,
+    /// Stipple lines in the fragment shader even where the device stipples Bresenham lines.
+    pub force_line_stipple_shader: bool,
+}
+
+/// Why a draw of `primitive` under `state` cannot be drawn as GL would, if it cannot: states
+/// whose combination neither a Vulkan feature nor a shader path here covers.
+pub fn unsupported(primitive: Primitive, state: &RasterState) -> Option<String> {
+    let line_faces =
+        [state.polygon_mode.front, state.polygon_mode.back].contains(&PolygonMode::Line);
+    if state.line_stipple.is_some() && primitive.is_polygonal() && line_faces {
+        return Some(format!(
+            "line_stipple on {primitive:?} drawn with polygon_mode line: stippled polygon edges are not supported (stipple line primitives instead)"
+        ));
+    }
+    if let Some(LineStipple { factor, .. }) = state.line_stipple {
+        if !LineStipple::FACTORS.contains(&factor) {
+            return Some(format!(
+                "line_stipple factor {factor}: expected 1..=256 (GL's range)"
+            ));
+        }
+    }
+    None
 }
 
 /// GL clamps stencil references to the stencil range before use; doing it here keeps equal
@@ -274,7 +318,10 @@ pub fn plan_with_edge_flags(
             || (non_fill && overrides.force_polygon_mode_shader)
             // Whether native point mode honours the point size differs between devices
             // (VK_KHR_maintenance5 polygonModePointSize); the shader always does.
-            || (visible.contains(&PolygonMode::Point) && state.point_size != 1.0);
+            || (visible.contains(&PolygonMode::Point) && state.point_size != 1.0)
+            // gl_PointCoord is only defined for point primitives, not for polygons rasterized
+            // as points; the shader's points carry their own coordinate.
+            || (visible.contains(&PolygonMode::Point) && state.point_smooth);
         if needs_shader {
             path = GeometryPath::PolygonModes;
             pipeline.program = Program::PolygonModes { flat };
@@ -300,6 +347,17 @@ pub fn plan_with_edge_flags(
             pipeline.cull_face = state.cull_face;
             pipeline.front_face = state.front_face;
             pipeline.polygon_mode = visible.first().copied().unwrap_or(PolygonMode::Fill);
+        }
+    }
+    if let (Some(stipple), true) = (state.line_stipple, primitive.is_line()) {
+        if features.stippled_bresenham_lines
+            && features.bresenham_lines
+            && !overrides.force_line_stipple_shader
+        {
+            pipeline.line_stipple = Some(stipple);
+        } else {
+            path = GeometryPath::StippledLines;
+            pipeline.program = Program::ColorStipple;
         }
     }
     pipeline.provoking_last = flat && path == GeometryPath::Native;
@@ -331,6 +389,8 @@ mod tests {
             fill_mode_non_solid: true,
             geometry_shader: true,
             provoking_vertex_last: true,
+            bresenham_lines: true,
+            stippled_bresenham_lines: true,
             ..Features::default()
         }
     }
@@ -462,5 +522,58 @@ mod tests {
         assert!(
             p.is_some_and(|p| !p.pipeline.provoking_last && p.path == GeometryPath::FlatExpanded)
         );
+    }
+
+    #[test]
+    fn line_stipple_uses_the_rasterizer_or_the_shader() {
+        let stipple = LineStipple {
+            factor: 3,
+            pattern: 0x00ff,
+        };
+        let state = RasterState {
+            line_stipple: Some(stipple),
+            ..Default::default()
+        };
+        let rasterizer = plan(
+            Primitive::LineStrip,
+            &state,
+            targets(),
+            &all_features(),
+            PathOverrides::default(),
+        )
+        .expect("drawn");
+        assert_eq!(rasterizer.path, GeometryPath::Native);
+        assert_eq!(rasterizer.pipeline.line_stipple, Some(stipple));
+        let without = Features {
+            stippled_bresenham_lines: false,
+            ..all_features()
+        };
+        let shader = plan(
+            Primitive::LineStrip,
+            &state,
+            targets(),
+            &without,
+            PathOverrides::default(),
+        )
+        .expect("drawn");
+        assert_eq!(shader.path, GeometryPath::StippledLines);
+        assert_eq!(shader.pipeline.program, Program::ColorStipple);
+        assert_eq!(shader.pipeline.line_stipple, None);
+        // Stipple does not apply to filled polygons or points.
+        let fill = plan(
+            Primitive::Triangles,
+            &state,
+            targets(),
+            &without,
+            PathOverrides::default(),
+        )
+        .expect("drawn");
+        assert_eq!(fill.path, GeometryPath::Native);
+        assert!(unsupported(Primitive::Triangles, &state).is_none());
+        let line_mode = RasterState {
+            polygon_mode: FacePolygonModes::both(PolygonMode::Line),
+            ..state
+        };
+        assert!(unsupported(Primitive::Triangles, &line_mode).is_some());
     }
 }

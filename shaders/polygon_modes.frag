@@ -1,0 +1,3 @@
+#version 450
+#define POLYGON_MODES
+#include "color.frag.glsl"
