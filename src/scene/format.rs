@@ -188,6 +188,22 @@ pub struct StateSpec {
     pub stencil: Option<Spanned<StencilSpec>>,
     /// glViewport.
     pub viewport: Option<Spanned<[i64; 4]>>,
+    /// glLineStipple (with GL_LINE_STIPPLE).
+    pub line_stipple: Option<Spanned<LineStippleSpec>>,
+    /// glPolygonStipple (with GL_POLYGON_STIPPLE): 32 rows, bottom first, bit 31 leftmost.
+    pub polygon_stipple: Option<Spanned<Vec<i64>>>,
+    /// glEnable(GL_POINT_SMOOTH).
+    pub point_smooth: Option<bool>,
+}
+
+/// `line_stipple = { factor, pattern }`.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LineStippleSpec {
+    /// Repeat count per bit, 1..=256.
+    pub factor: i64,
+    /// 16-bit pattern, bit 0 first.
+    pub pattern: i64,
 }
 
 /// One transform step, applied in GL order (each post-multiplies).

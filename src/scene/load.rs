@@ -7,11 +7,14 @@ use std::path::{Path, PathBuf};
 use glam::{Mat4, Vec3};
 
 use super::format::{
-    CameraSpec, ObjectSpec, OutputSpec, ProjectionSpec, SceneFile, StateSpec, TransformSpec,
+    CameraSpec, LineStippleSpec, ObjectSpec, OutputSpec, ProjectionSpec, SceneFile, StateSpec,
+    TransformSpec,
 };
 use super::{Error, Scene, SceneObject};
 use crate::geometry::Primitive;
-use crate::gpu::state::{BlendState, ColorMask, StencilFace, StencilState};
+use crate::gpu::state::{
+    BlendState, ColorMask, LineStipple, PolygonStipple, StencilFace, StencilState,
+};
 use crate::gpu::ColorVertex;
 use crate::math;
 use crate::render::{Clear, FacePolygonModes, RasterState};
@@ -403,6 +406,53 @@ fn state(
             }
             *target = Some([x as i32, y as i32, w as i32, h as i32]);
         }
+    }
+    if let Some(v) = spec.point_smooth {
+        s.point_smooth = v;
+    }
+    if let Some(v) = &spec.line_stipple {
+        let LineStippleSpec { factor, pattern } = *v.get_ref();
+        let k = |field: &str| format!("{key}.line_stipple.{field}");
+        if !(1..=256).contains(&factor) {
+            return Err(ctx.error(
+                Some(v.span()),
+                k("factor"),
+                format!("expected 1..=256, got {factor}"),
+            ));
+        }
+        let Ok(pattern) = u16::try_from(pattern) else {
+            return Err(ctx.error(
+                Some(v.span()),
+                k("pattern"),
+                format!("expected a 16-bit pattern 0..=0xffff, got {pattern}"),
+            ));
+        };
+        s.line_stipple = Some(LineStipple {
+            factor: factor as u32,
+            pattern,
+        });
+    }
+    if let Some(v) = &spec.polygon_stipple {
+        let given = v.get_ref();
+        let k = format!("{key}.polygon_stipple");
+        if given.len() != 32 {
+            return Err(ctx.error(
+                Some(v.span()),
+                k,
+                format!("expected 32 rows (bottom first), got {}", given.len()),
+            ));
+        }
+        let mut rows = [0u32; 32];
+        for (i, (row, &value)) in rows.iter_mut().zip(given).enumerate() {
+            *row = u32::try_from(value).map_err(|_| {
+                ctx.error(
+                    Some(v.span()),
+                    format!("{k}[{i}]"),
+                    format!("expected a 32-bit row 0..=0xffffffff, got {value}"),
+                )
+            })?;
+        }
+        s.polygon_stipple = Some(PolygonStipple { rows });
     }
     if let Some(b) = spec.blend {
         let mut blend = BlendState::func(b.src, b.dst);
