@@ -9,6 +9,7 @@ pub mod parallel;
 pub mod pass;
 pub mod raster;
 pub mod renderer;
+pub mod skinning;
 pub mod stream;
 pub mod target;
 

@@ -1262,6 +1262,49 @@ impl<'r> Pass<'r> {
         Ok(())
     }
 
+    /// Records commands of a technique's own pipeline (`gpu::CustomPipeline`): binds it, sets
+    /// the viewport and scissor to the whole target, and hands the command buffer to
+    /// `record`, which must only record commands valid inside this render pass for that
+    /// pipeline. The caller keeps what the commands use alive with [`Pass::keep_alive`].
+    pub(crate) fn record_custom(
+        &mut self,
+        pipeline: &crate::gpu::CustomPipeline,
+        record: impl FnOnce(&ash::Device, vk::CommandBuffer),
+    ) -> Result<()> {
+        self.ensure_contents(vk::SubpassContents::INLINE)?;
+        let (width, height) = (self.target.width(), self.target.height());
+        let vkd = self.renderer.device.handle();
+        // SAFETY: inside a render pass the pipeline's render pass is compatible with (the
+        // caller made it from this target's pass).
+        unsafe { vkd.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw()) };
+        let viewport = vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: width as f32,
+            height: height as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        // SAFETY: viewport and scissor are dynamic in every custom pipeline; both cover the
+        // framebuffer exactly.
+        unsafe { vkd.cmd_set_viewport(self.cmd, 0, &[viewport]) };
+        // SAFETY: as above.
+        unsafe {
+            vkd.cmd_set_scissor(
+                self.cmd,
+                0,
+                &[vk::Rect2D {
+                    offset: vk::Offset2D::default(),
+                    extent: vk::Extent2D { width, height },
+                }],
+            )
+        };
+        record(vkd, self.cmd);
+        // The cache's pipelines must be bound again by the next GL draw.
+        self.forget_bound_state();
+        Ok(())
+    }
+
     /// After secondaries ran (or a new pass instance began) nothing bound is known.
     pub(crate) fn forget_bound_state(&mut self) {
         self.bound = BoundState::default();
