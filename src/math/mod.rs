@@ -5,4 +5,4 @@ pub mod projection;
 pub mod stack;
 
 pub use projection::{frustum, gl_to_vulkan_clip, look_at, ortho, perspective, viewport_to_vulkan};
-pub use stack::{MatrixStack, StackError};
+pub use stack::{MatrixMode, MatrixStack, MatrixStacks, StackError};

@@ -1,5 +1,6 @@
-//! GL's matrix stacks (GL: glPushMatrix, glPopMatrix, glLoadMatrix, glMultMatrix,
-//! glTranslate, glRotate, glScale), in GL's post-multiply order, with a maximum depth.
+//! GL's matrix stacks (GL: glMatrixMode, glPushMatrix, glPopMatrix, glLoadMatrix,
+//! glLoadTransposeMatrix, glMultMatrix, glMultTransposeMatrix, glTranslate, glRotate,
+//! glScale), in GL's post-multiply order, with a maximum depth (SPEC M2, textbook 3.15–3.16).
 
 use glam::{Mat4, Vec3};
 
@@ -108,6 +109,11 @@ impl MatrixStack {
         *top *= m;
     }
 
+    /// glMultTransposeMatrix (row-major): current = current × mᵀ.
+    pub fn mult_transpose(&mut self, m: Mat4) {
+        self.mult(m.transpose());
+    }
+
     /// glTranslatef.
     pub fn translate(&mut self, x: f32, y: f32, z: f32) {
         self.mult(Mat4::from_translation(Vec3::new(x, y, z)));
@@ -124,6 +130,77 @@ impl MatrixStack {
     /// glScalef.
     pub fn scale(&mut self, x: f32, y: f32, z: f32) {
         self.mult(Mat4::from_scale(Vec3::new(x, y, z)));
+    }
+}
+
+/// Which stack matrix operations apply to (GL: glMatrixMode).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum MatrixMode {
+    /// GL_MODELVIEW, the initial mode.
+    #[default]
+    Modelview,
+    /// GL_PROJECTION.
+    Projection,
+    /// GL_TEXTURE.
+    Texture,
+}
+
+/// GL's three matrix stacks with their minimum depths ([`MODELVIEW_DEPTH`],
+/// [`PROJECTION_DEPTH`], [`TEXTURE_DEPTH`]) and the current matrix mode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MatrixStacks {
+    /// The modelview stack.
+    pub modelview: MatrixStack,
+    /// The projection stack.
+    pub projection: MatrixStack,
+    /// The texture stack (one per texture unit in GL; one here).
+    pub texture: MatrixStack,
+    mode: MatrixMode,
+}
+
+impl Default for MatrixStacks {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl MatrixStacks {
+    /// Three identity stacks, in GL_MODELVIEW mode.
+    pub fn new() -> Self {
+        Self {
+            modelview: MatrixStack::new(MODELVIEW_DEPTH),
+            projection: MatrixStack::new(PROJECTION_DEPTH),
+            texture: MatrixStack::new(TEXTURE_DEPTH),
+            mode: MatrixMode::Modelview,
+        }
+    }
+
+    /// glMatrixMode.
+    pub fn set_mode(&mut self, mode: MatrixMode) {
+        self.mode = mode;
+    }
+
+    /// The current matrix mode (GL_MATRIX_MODE).
+    pub fn mode(&self) -> MatrixMode {
+        self.mode
+    }
+
+    /// The stack of `mode`.
+    pub fn stack(&self, mode: MatrixMode) -> &MatrixStack {
+        match mode {
+            MatrixMode::Modelview => &self.modelview,
+            MatrixMode::Projection => &self.projection,
+            MatrixMode::Texture => &self.texture,
+        }
+    }
+
+    /// The stack the current mode selects, which GL's matrix calls operate on.
+    pub fn current(&mut self) -> &mut MatrixStack {
+        match self.mode {
+            MatrixMode::Modelview => &mut self.modelview,
+            MatrixMode::Projection => &mut self.projection,
+            MatrixMode::Texture => &mut self.texture,
+        }
     }
 }
 
@@ -168,5 +245,45 @@ mod tests {
         assert_eq!(s.top(), m.transpose());
         s.rotate(30.0, 0.0, 0.0, 0.0);
         assert_eq!(s.top(), m.transpose(), "zero axis: unchanged");
+    }
+
+    #[test]
+    fn mult_transpose_takes_row_major() {
+        let mut s = MatrixStack::new(1);
+        let m = Mat4::from_translation(Vec3::new(1.0, 2.0, 3.0));
+        s.mult_transpose(m.transpose());
+        assert_eq!(s.top(), m);
+    }
+
+    #[test]
+    fn three_stacks_with_gl_depths_and_mode() {
+        let mut stacks = MatrixStacks::new();
+        assert_eq!(stacks.mode(), MatrixMode::Modelview);
+        stacks.set_mode(MatrixMode::Texture);
+        stacks.current().scale(2.0, 2.0, 2.0);
+        stacks.current().push().expect("texture depth 2");
+        assert_eq!(
+            stacks.current().push(),
+            Err(StackError::Overflow { max: TEXTURE_DEPTH })
+        );
+        assert_eq!(stacks.texture.depth(), 2);
+        // The other stacks were not touched.
+        assert_eq!(stacks.stack(MatrixMode::Modelview).top(), Mat4::IDENTITY);
+        assert_eq!(stacks.projection.depth(), 1);
+        stacks.set_mode(MatrixMode::Modelview);
+        for _ in 1..MODELVIEW_DEPTH {
+            stacks.current().push().expect("modelview depth 32");
+        }
+        assert_eq!(
+            stacks.current().push(),
+            Err(StackError::Overflow {
+                max: MODELVIEW_DEPTH
+            })
+        );
+        stacks.set_mode(MatrixMode::Projection);
+        stacks.current().push().expect("projection depth 2");
+        assert!(stacks.current().push().is_err());
+        assert_eq!(stacks.current().pop(), Ok(()));
+        assert_eq!(stacks.current().pop(), Err(StackError::Underflow));
     }
 }
