@@ -1,8 +1,16 @@
 //! Transformations on top of glam: GL-convention projections and the one conversion from GL
 //! clip space to Vulkan's.
 
+pub mod affine;
+pub mod error;
 pub mod projection;
 pub mod stack;
 
+pub use affine::{
+    from_rotation_about_point, from_rotation_z_about_point, from_scale_along_frame, from_shear,
+    from_shear_pair, from_uniform_scale_w, is_mirror, stable_perpendicular, try_axis_frame,
+    try_from_axis_angle, try_from_axis_angle_frame_change, Axis, DEFAULT_TOLERANCE,
+};
+pub use error::{Error, Result};
 pub use projection::{frustum, gl_to_vulkan_clip, look_at, ortho, perspective, viewport_to_vulkan};
 pub use stack::{MatrixMode, MatrixStack, MatrixStacks, StackError};
