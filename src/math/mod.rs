@@ -3,6 +3,7 @@
 
 pub mod affine;
 pub mod error;
+pub mod inverse;
 pub mod projection;
 pub mod stack;
 
@@ -12,5 +13,9 @@ pub use affine::{
     try_from_axis_angle, try_from_axis_angle_frame_change, Axis, DEFAULT_TOLERANCE,
 };
 pub use error::{Error, Result};
+pub use inverse::{
+    check_rigid, cofactor, is_rigid, normal_matrix_adjoint, try_inverse, try_normal_matrix,
+    try_rigid_inverse, Inverse, InverseStrategy, SINGULAR_THRESHOLD,
+};
 pub use projection::{frustum, gl_to_vulkan_clip, look_at, ortho, perspective, viewport_to_vulkan};
 pub use stack::{MatrixMode, MatrixStack, MatrixStacks, StackError};
