@@ -2,7 +2,9 @@
 //! clip space to Vulkan's.
 
 pub mod affine;
+pub mod decompose;
 pub mod error;
+pub mod euler;
 pub mod inverse;
 pub mod projection;
 pub mod stack;
@@ -12,7 +14,9 @@ pub use affine::{
     from_shear_pair, from_uniform_scale_w, is_mirror, stable_perpendicular, try_axis_frame,
     try_from_axis_angle, try_from_axis_angle_frame_change, Axis, DEFAULT_TOLERANCE,
 };
+pub use decompose::Decomposition;
 pub use error::{Error, Result};
+pub use euler::{EulerAngles, EULER_HPR, GIMBAL_LOCK_COS};
 pub use inverse::{
     check_rigid, cofactor, is_rigid, normal_matrix_adjoint, try_inverse, try_normal_matrix,
     try_rigid_inverse, Inverse, InverseStrategy, SINGULAR_THRESHOLD,
