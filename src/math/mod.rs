@@ -7,6 +7,7 @@ pub mod error;
 pub mod euler;
 pub mod inverse;
 pub mod projection;
+pub mod quaternion;
 pub mod stack;
 
 pub use affine::{
@@ -22,4 +23,9 @@ pub use inverse::{
     try_rigid_inverse, Inverse, InverseStrategy, SINGULAR_THRESHOLD,
 };
 pub use projection::{frustum, gl_to_vulkan_clip, look_at, ortho, perspective, viewport_to_vulkan};
+pub use quaternion::{
+    compose, quat_exp, quat_log, quat_pow, rotate_point, slerp, squad, squad_keys, squad_tangent,
+    try_mat3_from_rotation_arc, try_quat_from_mat3, try_quat_from_rotation_arc, try_quat_inverse,
+    try_quat_to_mat3, QuatSpline, NLERP_ANGLE,
+};
 pub use stack::{MatrixMode, MatrixStack, MatrixStacks, StackError};
