@@ -1,5 +1,11 @@
-//! Transformations on top of glam: GL-convention projections and the one conversion from GL
-//! clip space to Vulkan's.
+//! Transformations on top of glam (SPEC M, textbook chapter 3): GL-convention projections and
+//! the one conversion from GL clip space to Vulkan's (M4), matrix stacks (M2), the affine
+//! building blocks glam lacks (M1), inverses and normal matrices (M3), Euler angles and matrix
+//! decomposition (M5), quaternion operations (M6) and vertex blending on the CPU (M7).
+//!
+//! glam supplies the types and everything it already does (T, R_x/R_y/R_z, S, the quaternion
+//! product, `look_at_rh`, `from_euler`, …); the functions here add what it lacks, and
+//! `tests/math.rs` checks both sides against the textbook's formulas written out.
 
 pub mod affine;
 pub mod decompose;
@@ -8,6 +14,7 @@ pub mod euler;
 pub mod inverse;
 pub mod projection;
 pub mod quaternion;
+pub mod skinning;
 pub mod stack;
 
 pub use affine::{
@@ -28,4 +35,5 @@ pub use quaternion::{
     try_mat3_from_rotation_arc, try_quat_from_mat3, try_quat_from_rotation_arc, try_quat_inverse,
     try_quat_to_mat3, QuatSpline, NLERP_ANGLE,
 };
+pub use skinning::{Bone, Influence, Skeleton, SkinWeights, MAX_INFLUENCES};
 pub use stack::{MatrixMode, MatrixStack, MatrixStacks, StackError};
