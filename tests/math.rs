@@ -243,9 +243,11 @@ fn tb_slerp_sin(q: Quat, r: Quat, t: f32) -> Quat {
     out.as_quat()
 }
 
-/// The rotation angle between two unit quaternions, 2 acos|q·r|, in double precision.
+/// The rotation angle between two unit quaternions, 2 acos|q·r|, in double precision after
+/// renormalising (acos near 1 would turn the f32 rounding of |q| into ~1e-3 rad).
 fn tb_angle(q: Quat, r: Quat) -> f32 {
-    (2.0 * q.as_dquat().dot(r.as_dquat()).abs().min(1.0).acos()) as f32
+    let (q, r) = (q.as_dquat().normalize(), r.as_dquat().normalize());
+    (2.0 * q.dot(r).abs().min(1.0).acos()) as f32
 }
 
 /// log of a unit quaternion (3.50) through glam's axis–angle: q = (sin φ u, cos φ) is the
@@ -302,8 +304,15 @@ fn tb_cofactor(m: Mat3) -> Mat3 {
 // ---------------------------------------------------------------------------------------------
 // Strategies.
 
+/// Uniform in [lo, hi] through a 24-bit integer: proptest's own f32 range sampler can trip a
+/// debug assertion in rare draws (seen with ranges like 0.1..2.1 over millions of cases).
+fn uniform(lo: f32, hi: f32) -> impl Strategy<Value = f32> + Clone {
+    const STEPS: u32 = 1 << 24;
+    (0u32..=STEPS).prop_map(move |k| lo + (hi - lo) * (k as f32 / STEPS as f32))
+}
+
 fn unit_vec() -> impl Strategy<Value = Vec3> {
-    (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0)
+    (uniform(-1.0, 1.0), uniform(-1.0, 1.0), uniform(-1.0, 1.0))
         .prop_filter("not too short", |(x, y, z)| {
             Vec3::new(*x, *y, *z).length() > 0.1
         })
@@ -311,12 +320,12 @@ fn unit_vec() -> impl Strategy<Value = Vec3> {
 }
 
 fn vec_in(r: f32) -> impl Strategy<Value = Vec3> {
-    (-r..r, -r..r, -r..r).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+    (uniform(-r, r), uniform(-r, r), uniform(-r, r)).prop_map(|(x, y, z)| Vec3::new(x, y, z))
 }
 
 /// A unit quaternion: axis and rotation angle in [0, π], with either sign.
 fn rotation() -> impl Strategy<Value = Quat> {
-    (unit_vec(), 0.0f32..PI, any::<bool>()).prop_map(|(axis, angle, neg)| {
+    (unit_vec(), uniform(0.0, PI), any::<bool>()).prop_map(|(axis, angle, neg)| {
         let q = Quat::from_axis_angle(axis, angle);
         if neg {
             -q
@@ -328,13 +337,14 @@ fn rotation() -> impl Strategy<Value = Quat> {
 
 /// A rotation within 1e-3 rad of a half turn, or exactly one.
 fn near_half_turn() -> impl Strategy<Value = Quat> {
-    (unit_vec(), 0.0f32..1e-3, any::<bool>()).prop_map(|(axis, delta, exact)| {
+    (unit_vec(), uniform(0.0, 1e-3), any::<bool>()).prop_map(|(axis, delta, exact)| {
         Quat::from_axis_angle(axis, if exact { PI } else { PI - delta })
     })
 }
 
 fn scale_factors() -> impl Strategy<Value = Vec3> {
-    (0.2f32..5.0, 0.2f32..5.0, 0.2f32..5.0).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+    (uniform(0.2, 5.0), uniform(0.2, 5.0), uniform(0.2, 5.0))
+        .prop_map(|(x, y, z)| Vec3::new(x, y, z))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -513,7 +523,7 @@ fn scale_along_frame_refuses_a_skewed_frame() {
 proptest! {
     #[test]
     fn rotation_about_a_point_is_t_r_t_inverse(
-        p in vec_in(10.0), f in -PI..PI, q in rotation()
+        p in vec_in(10.0), f in uniform(-PI, PI), q in rotation()
     ) {
         // (3.8): X = T(p) R_z(φ) T(−p), the three textbook matrices multiplied.
         let expected = tb_t(p) * tb_rz(f) * tb_t(-p);
@@ -526,7 +536,7 @@ proptest! {
     }
 
     #[test]
-    fn goldman_is_glams_axis_angle_and_the_frame_change(r in unit_vec(), f in -PI..PI) {
+    fn goldman_is_glams_axis_angle_and_the_frame_change(r in unit_vec(), f in uniform(-PI, PI)) {
         // glam-backed (3.37) against the textbook's matrix.
         let glam_side = math::try_from_axis_angle(r, f).expect("unit axis");
         prop_assert!(max_diff3(Mat3::from_mat4(glam_side), tb_goldman(r, f)) < 1e-5);
@@ -743,14 +753,17 @@ fn singular_matrices_are_errors() {
 proptest! {
     #[test]
     fn normal_matrix_keeps_normals_perpendicular(
-        q in rotation(), s in scale_factors(), sh in -1.0f32..1.0, n in unit_vec(), a in unit_vec()
+        q in rotation(), s in scale_factors(), sh in uniform(-1.0, 1.0), n in unit_vec(), a in unit_vec()
     ) {
         let m = Mat4::from_quat(q)
             * math::from_shear(Axis::Y, Axis::X, sh).expect("shear")
             * Mat4::from_scale(s);
         // A tangent perpendicular to n.
-        let tangent = n.cross(a);
-        prop_assume!(tangent.length() > 0.1);
+        let tangent = if n.cross(a).length() > 0.1 {
+            n.cross(a)
+        } else {
+            n.any_orthonormal_vector()
+        };
         let tangent_out = m.transform_vector3(tangent);
         let normal = math::try_normal_matrix(m).expect("invertible");
         let n_out = (normal * n).normalize();
@@ -781,7 +794,7 @@ fn adjoint_normals_flip_under_a_mirror_inverse_transpose_does_not() {
 
 proptest! {
     #[test]
-    fn glam_euler_order_is_the_textbook_product(h in -PI..PI, p in -PI..PI, r in -PI..PI) {
+    fn glam_euler_order_is_the_textbook_product(h in uniform(-PI, PI), p in uniform(-PI, PI), r in uniform(-PI, PI)) {
         let e = EulerAngles::new(h, p, r);
         // (3.28) as the product of (3.4)–(3.6), and (3.31) as printed.
         let product = Mat3::from_mat4(tb_rz(r) * tb_rx(p) * tb_ry(h));
@@ -796,7 +809,7 @@ proptest! {
 
     #[test]
     fn euler_extraction_round_trips_away_from_gimbal_lock(
-        h in -3.1f32..3.1, p in -1.55f32..1.55, r in -3.1f32..3.1
+        h in uniform(-3.1, 3.1), p in uniform(-1.55, 1.55), r in uniform(-3.1, 3.1)
     ) {
         let f = tb_euler_expanded(h, p, r);
         let e = EulerAngles::try_from_mat3(f).expect("finite rotation");
@@ -812,7 +825,7 @@ proptest! {
 
     #[test]
     fn euler_extraction_at_gimbal_lock_sets_h_zero_and_reproduces_the_matrix(
-        h in -PI..PI, r in -PI..PI, up in any::<bool>()
+        h in uniform(-PI, PI), r in uniform(-PI, PI), up in any::<bool>()
     ) {
         let p = if up { FRAC_PI_2 } else { -FRAC_PI_2 };
         // Exactly cos p = 0, as the textbook's (3.34) assumes: build F from the exact
@@ -919,7 +932,7 @@ fn decomposition_refuses_projective_singular_and_nan() {
 // M6: quaternion algebra (3.39–3.53).
 
 fn any_quat() -> impl Strategy<Value = Quat> {
-    (vec_in(3.0), -3.0f32..3.0).prop_map(|(v, w)| Quat::from_xyzw(v.x, v.y, v.z, w))
+    (vec_in(3.0), uniform(-3.0, 3.0)).prop_map(|(v, w)| Quat::from_xyzw(v.x, v.y, v.z, w))
 }
 
 proptest! {
@@ -948,21 +961,23 @@ proptest! {
     }
 
     #[test]
-    fn log_exp_pow_round_trip_and_match_axis_angle(q in rotation(), t in -2.0f32..2.0) {
+    fn log_exp_pow_round_trip_and_match_axis_angle(q in rotation(), t in uniform(-2.0, 2.0)) {
         // For a unit q, log q = (φ u, 0) with φ half the rotation angle (3.50).
-        // q = −1 has no defined axis; that case has its own documented choice.
-        prop_assume!(q.xyz().length() > 1e-3);
         let log = math::quat_log(q);
         prop_assert!(log.w.abs() < 1e-6);
-        prop_assert!((log.xyz() - tb_log(q)).abs().max_element() < 1e-4);
+        // glam's axis–angle gives up on |q_v| < 1e-8, where q = −1 has no defined axis (and
+        // quat_log its own documented choice).
+        if q.xyz().length() > 1e-6 {
+            prop_assert!((log.xyz() - tb_log(q)).abs().max_element() < 1e-4);
+            // (3.51): q^t rotates t times as far about the same axis.
+            let pow = math::quat_pow(q, t);
+            let (axis, angle) = q.to_axis_angle();
+            let expected = Quat::from_axis_angle(axis, angle * t);
+            let a = Mat3::from_quat(pow.normalize());
+            let b = Mat3::from_quat(expected);
+            prop_assert!(max_diff3(a, b) < 1e-4);
+        }
         prop_assert!((math::quat_exp(log) - q).length() < 1e-5);
-        // (3.51): q^t rotates t times as far about the same axis; as rotations q and −q agree.
-        let pow = math::quat_pow(q, t);
-        let (axis, angle) = q.to_axis_angle();
-        let expected = Quat::from_axis_angle(axis, angle * t);
-        let a = Mat3::from_quat(pow.normalize());
-        let b = Mat3::from_quat(expected);
-        prop_assert!(max_diff3(a, b) < 1e-4);
         // q^½ q^½ = q exactly (not just as a rotation).
         let half = math::quat_pow(q, 0.5);
         prop_assert!((half * half - q).length() < 1e-5);
@@ -977,7 +992,7 @@ proptest! {
 
     #[test]
     fn sandwich_rotation_is_3_52_by_twice_the_half_angle(
-        u in unit_vec(), phi in -PI..PI, p in vec_in(10.0), k in 0.1f32..10.0
+        u in unit_vec(), phi in uniform(-PI, PI), p in vec_in(10.0), k in uniform(0.1, 10.0)
     ) {
         // q = (sin φ u, cos φ) rotates by 2φ about u.
         let q = Quat::from_xyzw(u.x * phi.sin(), u.y * phi.sin(), u.z * phi.sin(), phi.cos());
@@ -1005,7 +1020,7 @@ proptest! {
 
 proptest! {
     #[test]
-    fn quat_to_matrix_is_3_55_and_glams(q in rotation(), k in 0.05f32..20.0) {
+    fn quat_to_matrix_is_3_55_and_glams(q in rotation(), k in uniform(0.05, 20.0)) {
         let ours = math::try_quat_to_mat3(q).expect("non-zero");
         prop_assert!(max_diff3(ours, tb_quat_matrix_unit(q)) < 1e-5);
         prop_assert!(max_diff3(ours, Mat3::from_quat(q)) < 1e-5);
@@ -1102,7 +1117,7 @@ fn matrix_to_quat_takes_each_branch_with_its_component_positive() {
 
 proptest! {
     #[test]
-    fn slerp_matches_glam_and_the_sin_formula(q in rotation(), r in rotation(), t in 0.0f32..1.0) {
+    fn slerp_matches_glam_and_the_sin_formula(q in rotation(), r in rotation(), t in uniform(0.0, 1.0)) {
         let ours = math::slerp(q, r, t);
         // glam takes the shortest arc too.
         prop_assert!((ours - q.slerp(r, t)).length() < 1e-3, "{} vs glam {}", ours, q.slerp(r, t));
@@ -1117,7 +1132,7 @@ proptest! {
 
     #[test]
     fn slerp_has_endpoints_unit_norm_and_constant_speed(
-        q in rotation(), r in rotation(), t in 0.0f32..1.0
+        q in rotation(), r in rotation(), t in uniform(0.0, 1.0)
     ) {
         let r_short = if q.dot(r) < 0.0 { -r } else { r };
         prop_assert!((math::slerp(q, r, 0.0) - q).length() < 1e-5);
@@ -1163,7 +1178,7 @@ fn keys() -> impl Strategy<Value = Vec<Quat>> {
     // Neighbouring keys within 120° of each other, in random hemispheres.
     (
         rotation(),
-        prop::collection::vec((unit_vec(), 0.1f32..2.1, any::<bool>()), 2..6),
+        prop::collection::vec((unit_vec(), uniform(0.1, 2.1), any::<bool>()), 2..6),
     )
         .prop_map(|(first, steps)| {
             let mut out = vec![first];
@@ -1293,7 +1308,7 @@ fn squad_refuses_too_few_or_bad_keys() {
 
 proptest! {
     #[test]
-    fn rotation_arc_takes_s_to_t(s in unit_vec(), t in unit_vec(), ks in 0.1f32..10.0, kt in 0.1f32..10.0) {
+    fn rotation_arc_takes_s_to_t(s in unit_vec(), t in unit_vec(), ks in uniform(0.1, 10.0), kt in uniform(0.1, 10.0)) {
         let q = math::try_quat_from_rotation_arc(s * ks, t * kt).expect("non-zero");
         let m = math::try_mat3_from_rotation_arc(s * ks, t * kt).expect("non-zero");
         prop_assert!((math::rotate_point(q, s) - t).abs().max_element() < 1e-4);
@@ -1303,18 +1318,19 @@ proptest! {
         let e = s.dot(t);
         // The written-out formulas lose about ε/(1 + e) near t = −s (that is why the library
         // does not use them there); compare away from it.
-        prop_assume!(e > -0.99);
-        // (3.66) as printed (with e = s·t), (3.67–3.68) as corrected, and glam's arc.
-        let k = (2.0 * (1.0 + e)).sqrt();
-        let v = s.cross(t) / k;
-        let printed = Quat::from_xyzw(v.x, v.y, v.z, k / 2.0);
-        prop_assert!((q - printed).length() < 1e-4);
-        prop_assert!(max_diff3(m, tb_rotation_arc_matrix(s, t)) < 1e-4);
-        prop_assert!((q - Quat::from_rotation_arc(s, t)).length() < 1e-4);
+        if e > -0.99 {
+            // (3.66) as printed (with e = s·t), (3.67–3.68) as corrected, and glam's arc.
+            let k = (2.0 * (1.0 + e)).sqrt();
+            let v = s.cross(t) / k;
+            let printed = Quat::from_xyzw(v.x, v.y, v.z, k / 2.0);
+            prop_assert!((q - printed).length() < 1e-4);
+            prop_assert!(max_diff3(m, tb_rotation_arc_matrix(s, t)) < 1e-4);
+            prop_assert!((q - Quat::from_rotation_arc(s, t)).length() < 1e-4);
+        }
     }
 
     #[test]
-    fn rotation_arc_near_antiparallel(s in unit_vec(), tilt in unit_vec(), eps in 0.0f32..1e-3) {
+    fn rotation_arc_near_antiparallel(s in unit_vec(), tilt in unit_vec(), eps in uniform(0.0, 1e-3)) {
         // t within eps of −s, down to exactly −s.
         let t = (-s + tilt * eps).normalize();
         let q = math::try_quat_from_rotation_arc(s, t).expect("non-zero");
@@ -1456,10 +1472,11 @@ proptest! {
         let u = m.x_axis.x + m.y_axis.y + m.z_axis.z;
         prop_assert!((u - (t + 2.0 * q.w * q.w)).abs() < 1e-5);
         // The printed "q − w² − q_x² − …" read as −w² − … = −1 does not fit.
-        // (They differ by 2 q_w².)
+        // (They differ by 2 q_w², so only half turns escape.)
         let misread = -1.0;
-        prop_assume!(q.w.abs() > 0.05);
-        prop_assert!((m.x_axis.x - (misread + 2.0 * q.x * q.x)).abs() > 1e-3);
+        if q.w.abs() > 0.05 {
+            prop_assert!((m.x_axis.x - (misread + 2.0 * q.x * q.x)).abs() > 1e-3);
+        }
         // And (3.61): 4 q_x² = m₀₀ − m₁₁ − m₂₂ + m₃₃.
         prop_assert!((4.0 * q.x * q.x - (m.x_axis.x - m.y_axis.y - m.z_axis.z + 1.0)).abs() < 1e-5);
     }
@@ -1543,7 +1560,7 @@ fn tb_world(pose: &[Mat4]) -> Vec<Mat4> {
 proptest! {
     #[test]
     fn a_single_weight_one_bone_applies_that_bones_matrix(
-        angles in (-PI..PI, -PI..PI, -PI..PI), b in 0u32..3, p in vec_in(5.0)
+        angles in (uniform(-PI, PI), uniform(-PI, PI), uniform(-PI, PI)), b in 0u32..3, p in vec_in(5.0)
     ) {
         let bones = arm();
         let skeleton = math::Skeleton::new(bones.clone()).expect("valid skeleton");
@@ -1559,8 +1576,8 @@ proptest! {
 
     #[test]
     fn blending_is_3_69_with_normalised_weights(
-        angles in (-PI..PI, -PI..PI, -PI..PI),
-        w in prop::collection::vec(0.0f32..5.0, 3),
+        angles in (uniform(-PI, PI), uniform(-PI, PI), uniform(-PI, PI)),
+        w in prop::collection::vec(uniform(0.0, 5.0), 3),
         p in vec_in(5.0)
     ) {
         prop_assume!(w.iter().sum::<f32>() > 0.1);
@@ -1582,7 +1599,7 @@ proptest! {
 
     #[test]
     fn identity_bones_preserve_points_for_any_weights(
-        w in prop::collection::vec(0.0f32..1.0, 4), p in vec_in(100.0)
+        w in prop::collection::vec(uniform(0.0, 1.0), 4), p in vec_in(100.0)
     ) {
         prop_assume!(w.iter().sum::<f32>() > 0.01);
         let skeleton = math::Skeleton::new(vec![bone(Mat4::IDENTITY, None); 4]).expect("valid");
@@ -1594,7 +1611,7 @@ proptest! {
 
     #[test]
     fn the_bind_pose_leaves_every_vertex_in_place(
-        w in prop::collection::vec(0.0f32..1.0, 3), p in vec_in(10.0)
+        w in prop::collection::vec(uniform(0.0, 1.0), 3), p in vec_in(10.0)
     ) {
         prop_assume!(w.iter().sum::<f32>() > 0.01);
         let skeleton = math::Skeleton::new(arm()).expect("valid skeleton");
