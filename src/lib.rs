@@ -3,10 +3,13 @@
 //!
 //! Layers, bottom up: [`gpu`] (Vulkan objects), [`math`], [`geometry`] (CPU primitives),
 //! [`render`] (GL techniques on `gpu`), [`scene`] (the file format and built-in scenes).
+//! [`collision`] (chapter 7's ray queries, BSP trees and swept shapes) is CPU-only and uses
+//! nothing but glam.
 #![warn(missing_docs)]
 #![warn(unsafe_op_in_unsafe_fn)]
 
 pub mod bench;
+pub mod collision;
 pub mod error;
 pub mod geometry;
 pub mod gpu;
