@@ -3,13 +3,16 @@
 //!
 //! - [`ray`] (C1, section 7.1): ray–triangle (Möller–Trumbore), ray–plane, ray–AABB (slab),
 //!   ray–sphere, validated [`TriangleMesh`] input and brute-force nearest hits.
+//! - [`kdtree`] (C2, section 7.2.1): the axis-aligned BSP tree over triangles.
 //!
 //! Conventions: planes are written as the textbook writes them, `n · x + d = 0` with a unit
 //! normal; the positive half-space is "in front". Where chapter 7 needs an up direction (the
 //! road, the vertical cylinder) it is +z, as in equations 7.3–7.4.
 
+pub mod kdtree;
 pub mod ray;
 
+pub use kdtree::{AxisRule, KdOptions, KdStats, KdTree, SplitRule, Straddlers};
 pub use ray::{
     ray_aabb, ray_plane, ray_sphere, ray_triangle, Aabb, Hit, Plane, Ray, RayCast, TriangleHit,
     TriangleMesh,
