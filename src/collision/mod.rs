@@ -4,18 +4,30 @@
 //! - [`ray`] (C1, section 7.1): ray–triangle (Möller–Trumbore), ray–plane, ray–AABB (slab),
 //!   ray–sphere, validated [`TriangleMesh`] input and brute-force nearest hits.
 //! - [`kdtree`] (C2, section 7.2.1): the axis-aligned BSP tree over triangles.
+//! - [`polygon`]: validated convex [`PolygonMesh`]es, the input of both polygon-aligned trees.
+//! - [`bsp`] (C3, section 7.2.2): the polygon-aligned BSP tree and its exact back-to-front order.
+//! - [`sweep`] (C4, section 7.3): a point, sphere, vertical cylinder or convex hull moving
+//!   against a solid BSP by dynamic plane shifting (listing 7.1, equations 7.2–7.4).
 //!
 //! Conventions: planes are written as the textbook writes them, `n · x + d = 0` with a unit
 //! normal; the positive half-space is "in front". Where chapter 7 needs an up direction (the
 //! road, the vertical cylinder) it is +z, as in equations 7.3–7.4.
 
+pub mod bsp;
 pub mod kdtree;
+pub mod polygon;
 pub mod ray;
+pub mod sweep;
 
+pub use bsp::{BspOptions, BspPiece, BspStats, PolygonBsp};
 pub use kdtree::{AxisRule, KdOptions, KdStats, KdTree, SplitRule, Straddlers};
+pub use polygon::PolygonMesh;
 pub use ray::{
     ray_aabb, ray_plane, ray_sphere, ray_triangle, Aabb, Hit, Plane, Ray, RayCast, TriangleHit,
     TriangleMesh,
+};
+pub use sweep::{
+    cylinder_touch_point, Bevels, Shape, SolidBsp, SolidBspOptions, SolidBspStats, SweepHit,
 };
 
 use glam::Vec3;
