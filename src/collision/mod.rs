@@ -3,6 +3,7 @@
 //!
 //! - [`ray`] (C1, section 7.1): ray–triangle (Möller–Trumbore), ray–plane, ray–AABB (slab),
 //!   ray–sphere, validated [`TriangleMesh`] input and brute-force nearest hits.
+//! - [`road`] (C1, section 7.1): the car on a hilly road, one downward ray per wheel.
 //! - [`kdtree`] (C2, section 7.2.1): the axis-aligned BSP tree over triangles.
 //! - [`polygon`]: validated convex [`PolygonMesh`]es, the input of both polygon-aligned trees.
 //! - [`bsp`] (C3, section 7.2.2): the polygon-aligned BSP tree and its exact back-to-front order.
@@ -17,6 +18,7 @@ pub mod bsp;
 pub mod kdtree;
 pub mod polygon;
 pub mod ray;
+pub mod road;
 pub mod sweep;
 
 pub use bsp::{BspOptions, BspPiece, BspStats, PolygonBsp};
@@ -26,6 +28,7 @@ pub use ray::{
     ray_aabb, ray_plane, ray_sphere, ray_triangle, Aabb, Hit, Plane, Ray, RayCast, TriangleHit,
     TriangleMesh,
 };
+pub use road::{place_car, wheel_contacts, Car, CarPose, HillyRoad, WheelContact, PLACE_ROUNDS};
 pub use sweep::{
     cylinder_touch_point, Bevels, Shape, SolidBsp, SolidBspOptions, SolidBspStats, SweepHit,
 };
