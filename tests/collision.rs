@@ -1,0 +1,1558 @@
+//! SPEC C1–C4 (chapter 7): every query of `ashlar::collision` against a brute-force oracle on
+//! random scenes, plus the textbook's examples and bad input.
+
+use std::f64::consts::TAU;
+
+use ashlar::collision::{
+    self, place_car, ray_aabb, ray_plane, ray_sphere, ray_triangle, wheel_contacts, Aabb, AxisRule,
+    Bevels, BspOptions, Car, CarPose, Error, HillyRoad, KdOptions, KdTree, Plane, PolygonBsp,
+    PolygonMesh, Ray, RayCast, Shape, SolidBsp, SolidBspOptions, SplitRule, Straddlers,
+    TriangleMesh,
+};
+use glam::{DVec3, Quat, Vec3};
+use proptest::prelude::*;
+
+// ---------------------------------------------------------------------------------------------
+// Strategies
+
+/// Coordinates, a quarter of them on a coarse grid so that triangles share planes, edges and
+/// split positions exactly.
+fn coord(range: f32) -> impl Strategy<Value = f32> {
+    prop_oneof![
+        3 => -range..range,
+        1 => (-4i32..=4).prop_map(move |i| i as f32 * range / 4.0),
+    ]
+}
+
+fn point(range: f32) -> impl Strategy<Value = Vec3> {
+    (coord(range), coord(range), coord(range)).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+}
+
+fn offset(range: f32) -> impl Strategy<Value = Vec3> {
+    (-range..range, -range..range, -range..range).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+}
+
+/// A triangle soup: big random triangles, small local ones, and axis-parallel ones.
+fn soup() -> impl Strategy<Value = Vec<[Vec3; 3]>> {
+    let tri =
+        (point(10.0), offset(4.0), offset(4.0), 0u8..5).prop_map(|(c, mut a, mut b, flat)| {
+            // flat 0..3: parallel to a coordinate plane (zero that component of both edges).
+            if (flat as usize) < 3 {
+                a[flat as usize] = 0.0;
+                b[flat as usize] = 0.0;
+            }
+            [c, c + a, c + b]
+        });
+    prop::collection::vec(tri, 1..50)
+}
+
+fn mesh_of(tris: &[[Vec3; 3]]) -> TriangleMesh {
+    let positions = tris.iter().flatten().copied().collect();
+    let triangles = (0..tris.len() as u32)
+        .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
+        .collect();
+    TriangleMesh::new(positions, triangles).expect("valid test input")
+}
+
+/// Rays from around the scene towards it, some with zero direction components.
+fn rays() -> impl Strategy<Value = Vec<(Vec3, Vec3)>> {
+    let ray = (point(15.0), point(8.0), 0u8..12).prop_map(|(o, target, mask)| {
+        let mut d = target - o;
+        // mask 0..6 zeroes one or two components: rays parallel to split planes.
+        if mask < 6 {
+            let axis = (mask % 3) as usize;
+            d[axis] = 0.0;
+            if mask >= 3 {
+                d[(axis + 1) % 3] = 0.0;
+            }
+        }
+        (o, d)
+    });
+    prop::collection::vec(ray, 1..24)
+}
+
+fn all_kd_options() -> Vec<KdOptions> {
+    let mut all = Vec::new();
+    for axis in [AxisRule::Cycle, AxisRule::Longest] {
+        for split in [SplitRule::Middle, SplitRule::Median, SplitRule::Mean] {
+            for straddlers in [
+                Straddlers::KeepAtNode,
+                Straddlers::Duplicate,
+                Straddlers::Split,
+            ] {
+                for (max_depth, max_leaf_primitives) in [(24, 1), (6, 4)] {
+                    all.push(KdOptions {
+                        axis,
+                        split,
+                        straddlers,
+                        max_depth,
+                        max_leaf_primitives,
+                    });
+                }
+            }
+        }
+    }
+    all
+}
+
+fn close(a: f32, b: f32) -> bool {
+    (a - b).abs() <= 1e-5 * a.abs().max(b.abs()).max(1.0)
+}
+
+// ---------------------------------------------------------------------------------------------
+// C1: elementary tests and mesh validation
+
+#[test]
+fn elementary_tests_agree_with_closed_forms() {
+    let ray =
+        Ray::new(Vec3::new(1.0, 2.0, 10.0), Vec3::new(0.0, 0.0, -3.0)).expect("valid test input");
+    assert!((ray.direction().length() - 1.0).abs() < 1e-6);
+    let plane = Plane::from_point_normal(Vec3::new(0.0, 0.0, 4.0), Vec3::new(0.0, 0.0, 2.0))
+        .expect("valid test input");
+    assert_eq!(ray_plane(&ray, &plane), Some(6.0));
+    let b = Aabb {
+        min: Vec3::new(0.0, 0.0, -1.0),
+        max: Vec3::new(2.0, 3.0, 1.0),
+    };
+    assert_eq!(ray_aabb(&ray, &b), Some((9.0, 11.0)));
+    assert_eq!(ray_sphere(&ray, Vec3::new(1.0, 2.0, 0.0), 1.0), Some(9.0));
+    let h = ray_triangle(
+        &ray,
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(4.0, 0.0, 0.0),
+        Vec3::new(0.0, 4.0, 0.0),
+    )
+    .expect("valid test input");
+    assert!(
+        close(h.t, 10.0) && close(h.u, 0.25) && close(h.v, 0.5),
+        "{h:?}"
+    );
+    // A ray that stops short misses.
+    let short = ray.with_max_distance(5.0).expect("valid test input");
+    assert_eq!(ray_sphere(&short, Vec3::new(1.0, 2.0, 0.0), 1.0), None);
+    assert_eq!(ray_aabb(&short, &b), None);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// Ray–sphere and ray–AABB against sampling the ray densely.
+    #[test]
+    fn sphere_and_box_tests_match_sampling(o in point(10.0), d in offset(1.0), c in point(5.0),
+                                           r in 0.1f32..4.0, e in offset(3.0)) {
+        prop_assume!(d.length() > 1e-2);
+        let ray = Ray::new(o, d).expect("valid test input");
+        let b = Aabb { min: c - e.abs(), max: c + e.abs() };
+        let sphere = ray_sphere(&ray, c, r);
+        let slab = ray_aabb(&ray, &b);
+        let (mut first_in_sphere, mut first_in_box) = (None, None);
+        let n = 20000;
+        for i in 0..=n {
+            let t = 40.0 * i as f32 / n as f32;
+            let p = ray.at(t);
+            if first_in_sphere.is_none() && p.distance(c) <= r { first_in_sphere = Some(t); }
+            if first_in_box.is_none() && b.contains(p) { first_in_box = Some(t); }
+        }
+        let step = 40.0 / n as f32 + 1e-4;
+        match (slab, first_in_box) {
+            (Some((t0, _)), Some(s)) => prop_assert!((t0 - s).abs() <= step, "{t0} vs {s}"),
+            (None, Some(s)) => prop_assert!(false, "slab missed a box sampled at {s}"),
+            (Some((t0, t1)), None) => prop_assert!(t1 - t0 <= step, "slab hit {t0}..{t1} unsampled"),
+            (None, None) => {}
+        }
+        let inside = o.distance(c) <= r;
+        match (sphere, first_in_sphere) {
+            // From inside, the first surface point is the exit.
+            (Some(t), _) if inside => prop_assert!((ray.at(t).distance(c) - r).abs() < 1e-3),
+            (Some(t), Some(s)) => prop_assert!((t - s).abs() <= step, "{t} vs {s}"),
+            (None, Some(s)) => prop_assert!(false, "sphere missed, sampled at {s}"),
+            (Some(t), None) => prop_assert!((ray.at(t).distance(c) - r).abs() < 1e-3),
+            (None, None) => {}
+        }
+    }
+}
+
+#[test]
+fn bad_meshes_and_rays_are_named_errors() {
+    let nan = TriangleMesh::new(
+        vec![Vec3::ZERO, Vec3::new(f32::NAN, 0.0, 0.0), Vec3::Y],
+        vec![[0, 1, 2]],
+    );
+    assert!(
+        matches!(nan, Err(Error::NonFiniteVertex { vertex: 1, .. })),
+        "{nan:?}"
+    );
+    let inf = TriangleMesh::new(
+        vec![Vec3::ZERO, Vec3::X, Vec3::splat(f32::INFINITY)],
+        vec![],
+    );
+    assert!(matches!(inf, Err(Error::NonFiniteVertex { vertex: 2, .. })));
+    let range = TriangleMesh::new(
+        vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+        vec![[0, 1, 2], [0, 1, 3]],
+    );
+    assert_eq!(
+        range,
+        Err(Error::TriangleIndexOutOfRange {
+            triangle: 1,
+            index: 3,
+            vertex_count: 3
+        })
+    );
+    let msg = range.expect_err("out of range").to_string();
+    assert!(
+        msg.contains("triangle 1") && msg.contains("vertex 3"),
+        "{msg}"
+    );
+
+    assert!(matches!(
+        Ray::new(Vec3::ZERO, Vec3::ZERO),
+        Err(Error::ZeroDirection { .. })
+    ));
+    assert!(matches!(
+        Ray::new(Vec3::ZERO, Vec3::splat(1e-30)),
+        Err(Error::ZeroDirection { .. })
+    ));
+    assert!(matches!(
+        Ray::new(Vec3::new(0.0, f32::NAN, 0.0), Vec3::X),
+        Err(Error::NonFinite {
+            what: "ray origin",
+            ..
+        })
+    ));
+    assert!(matches!(
+        Ray::new(Vec3::ZERO, Vec3::new(1.0, f32::INFINITY, 0.0)),
+        Err(Error::NonFinite { .. })
+    ));
+    assert!(matches!(
+        Ray::segment(Vec3::ONE, Vec3::ONE),
+        Err(Error::ZeroDirection { .. })
+    ));
+    assert!(Ray::new(Vec3::ZERO, Vec3::X)
+        .expect("valid test input")
+        .with_max_distance(f32::NAN)
+        .is_err());
+}
+
+#[test]
+fn empty_and_degenerate_meshes_give_empty_results() {
+    let empty = TriangleMesh::new(vec![], vec![]).expect("valid test input");
+    assert!(empty.is_empty());
+    let ray = Ray::new(Vec3::ZERO, Vec3::X).expect("valid test input");
+    assert_eq!(empty.nearest_hit(&ray), None);
+    let tree = KdTree::build(&empty, KdOptions::default());
+    assert_eq!(tree.nearest_hit(&ray), None);
+    assert_eq!(
+        tree.front_to_back(Vec3::ZERO).expect("valid test input"),
+        Vec::<u32>::new()
+    );
+
+    // Only degenerate triangles: counted, never hit, and the trees are empty too.
+    let flat = TriangleMesh::new(
+        vec![Vec3::ZERO, Vec3::X, Vec3::X * 2.0, Vec3::Y],
+        vec![[0, 1, 2], [3, 3, 1], [0, 0, 0]],
+    )
+    .expect("valid test input");
+    assert_eq!(flat.degenerate_triangles(), &[0, 1, 2]);
+    assert!(flat.is_empty());
+    for options in all_kd_options() {
+        let tree = KdTree::build(&flat, options);
+        let down = Ray::new(Vec3::new(0.5, 0.0, 1.0), -Vec3::Z).expect("valid test input");
+        assert_eq!(tree.nearest_hit(&down), None);
+    }
+    let polys = PolygonMesh::from_triangles(&flat).expect("valid test input");
+    assert_eq!(polys.degenerate_polygons(), &[0, 1, 2]);
+    let bsp = PolygonBsp::build(&polys, &BspOptions::default()).expect("valid test input");
+    assert!(bsp
+        .back_to_front(Vec3::ONE)
+        .expect("valid test input")
+        .is_empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// C2: the kd-tree against brute force
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+
+    /// Every axis rule, split rule, straddler policy and two stopping rules: the same nearest
+    /// hit as the brute-force search over all triangles.
+    #[test]
+    fn kd_tree_nearest_hit_equals_brute_force(tris in soup(), rays in rays()) {
+        let mesh = mesh_of(&tris);
+        let rays: Vec<Ray> = rays.iter().filter_map(|&(o, d)| Ray::new(o, d).ok()).collect();
+        let expected: Vec<_> = rays.iter().map(|r| mesh.nearest_hit_brute_force(r)).collect();
+        for options in all_kd_options() {
+            let tree = KdTree::build(&mesh, options);
+            prop_assert!(tree.stats().depth <= options.max_depth);
+            for (ray, want) in rays.iter().zip(&expected) {
+                let got = tree.nearest_hit(ray);
+                match (got, want) {
+                    (None, None) => {}
+                    (Some(g), Some(w)) => {
+                        prop_assert!(close(g.t, w.t), "{options:?} {ray:?}: t {} vs {}", g.t, w.t);
+                        if g.triangle != w.triangle {
+                            // A tie: the other triangle is hit at the same distance.
+                            let other = mesh.intersect_triangle(ray, g.triangle);
+                            prop_assert!(other.is_some_and(|o| close(o.t, w.t)),
+                                "{options:?}: triangle {} vs {}", g.triangle, w.triangle);
+                        } else {
+                            prop_assert_eq!((g.u, g.v, g.normal), (w.u, w.v, w.normal));
+                        }
+                    }
+                    _ => prop_assert!(false, "{options:?} {ray:?}: tree {got:?}, brute force {want:?}"),
+                }
+            }
+            // The rough order lists every usable triangle once.
+            let mut order = tree.front_to_back(Vec3::new(20.0, -3.0, 7.0)).expect("valid test input");
+            order.sort_unstable();
+            let usable: Vec<u32> = (0..tris.len() as u32).filter(|&i| mesh.is_usable(i)).collect();
+            prop_assert_eq!(order, usable);
+        }
+    }
+}
+
+#[test]
+fn kd_front_to_back_is_exact_for_separated_triangles() {
+    // Small triangles spaced along x, none straddling a middle split.
+    let tris: Vec<[Vec3; 3]> = (0..16)
+        .map(|i| {
+            let x = i as f32 + 0.3;
+            [
+                Vec3::new(x, 0.0, 0.0),
+                Vec3::new(x + 0.2, 0.0, 0.0),
+                Vec3::new(x, 0.2, 0.1),
+            ]
+        })
+        .collect();
+    let mesh = mesh_of(&tris);
+    for axis in [AxisRule::Cycle, AxisRule::Longest] {
+        let tree = KdTree::build(
+            &mesh,
+            KdOptions {
+                axis,
+                split: SplitRule::Middle,
+                max_leaf_primitives: 1,
+                ..KdOptions::default()
+            },
+        );
+        let order = tree
+            .front_to_back(Vec3::new(-5.0, 0.0, 0.0))
+            .expect("valid test input");
+        assert_eq!(order, (0..16).collect::<Vec<u32>>(), "{axis:?}");
+        let back = tree
+            .front_to_back(Vec3::new(40.0, 0.0, 0.0))
+            .expect("valid test input");
+        assert_eq!(back, (0..16).rev().collect::<Vec<u32>>(), "{axis:?}");
+    }
+}
+
+#[test]
+fn kd_depth_cap_holds_for_requests_beyond_it() {
+    // A dense fan around one point: median splits can keep cutting it for ever.
+    let mut tris = Vec::new();
+    for i in 0..300 {
+        let a = i as f32 * 0.021;
+        tris.push([
+            Vec3::ZERO,
+            Vec3::new(a.cos(), a.sin(), 0.01 * a),
+            Vec3::new(a.cos(), a.sin(), 1.0),
+        ]);
+    }
+    let mesh = mesh_of(&tris);
+    for straddlers in [
+        Straddlers::KeepAtNode,
+        Straddlers::Duplicate,
+        Straddlers::Split,
+    ] {
+        let tree = KdTree::build(
+            &mesh,
+            KdOptions {
+                max_depth: 10_000,
+                max_leaf_primitives: 1,
+                straddlers,
+                ..KdOptions::default()
+            },
+        );
+        assert!(
+            tree.stats().depth <= collision::kdtree::KD_MAX_DEPTH,
+            "{:?}",
+            tree.stats()
+        );
+    }
+}
+
+/// A test-only OBJ reader (vertices and faces, fans for polygons): enough for the shared data.
+fn read_obj(path: &str) -> Option<TriangleMesh> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let mut positions = Vec::new();
+    let mut triangles = Vec::new();
+    for line in text.lines() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => {
+                let c: Vec<f32> = words.take(3).filter_map(|w| w.parse().ok()).collect();
+                positions.push(Vec3::new(c[0], c[1], c[2]));
+            }
+            Some("f") => {
+                let idx: Vec<u32> = words
+                    .filter_map(|w| w.split('/').next()?.parse::<i64>().ok())
+                    .map(|i| if i < 0 { positions.len() as i64 + i } else { i - 1 } as u32)
+                    .collect();
+                for k in 1..idx.len().saturating_sub(1) {
+                    triangles.push([idx[0], idx[k], idx[k + 1]]);
+                }
+            }
+            _ => {}
+        }
+    }
+    TriangleMesh::new(positions, triangles).ok()
+}
+
+#[test]
+fn kd_tree_on_the_stanford_bunny_if_present() {
+    let path = "/work/shared/data/bunny.obj";
+    let Some(mesh) = read_obj(path) else {
+        println!("skipped: {path} not found or not readable");
+        return;
+    };
+    let b = mesh.bounds().expect("valid test input");
+    let mut rng = 0x1234_5678_9abc_def0u64;
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 11) as f32 / (1u64 << 53) as f32
+    };
+    let rays: Vec<Ray> = (0..150)
+        .map(|_| {
+            let pick = |t: Vec3, lo: Vec3, hi: Vec3| lo + (hi - lo) * t;
+            let o = pick(
+                Vec3::new(next(), next(), next()),
+                b.min - b.extent(),
+                b.max + b.extent(),
+            );
+            let target = pick(Vec3::new(next(), next(), next()), b.min, b.max);
+            Ray::new(o, target - o).expect("valid test input")
+        })
+        .collect();
+    let expected: Vec<_> = rays
+        .iter()
+        .map(|r| mesh.nearest_hit_brute_force(r))
+        .collect();
+    assert!(expected.iter().filter(|h| h.is_some()).count() > 30);
+    for straddlers in [
+        Straddlers::KeepAtNode,
+        Straddlers::Duplicate,
+        Straddlers::Split,
+    ] {
+        let tree = KdTree::build(
+            &mesh,
+            KdOptions {
+                straddlers,
+                ..KdOptions::default()
+            },
+        );
+        for (ray, want) in rays.iter().zip(&expected) {
+            let got = tree.nearest_hit(ray);
+            assert_eq!(got.is_some(), want.is_some(), "{straddlers:?}");
+            if let (Some(g), Some(w)) = (got, want) {
+                assert!(close(g.t, w.t), "{straddlers:?}: {} vs {}", g.t, w.t);
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// C3: the polygon-aligned BSP and its back-to-front order
+
+/// A convex polygon: 3–7 corners on a circle in a random or axis-aligned plane.
+fn convex_polygon() -> impl Strategy<Value = Vec<Vec3>> {
+    let normal = prop_oneof![
+        2 => offset(1.0),
+        1 => (0usize..3, prop::bool::ANY).prop_map(|(a, s)| {
+            let mut n = Vec3::ZERO;
+            n[a] = if s { 1.0 } else { -1.0 };
+            n
+        }),
+    ];
+    (
+        point(6.0),
+        normal,
+        0.5f32..5.0,
+        prop::collection::vec(0.0f64..TAU, 3..8),
+    )
+        .prop_map(|(c, n, r, mut angles)| {
+            let n = n.try_normalize().unwrap_or(Vec3::Z);
+            let u = n.any_orthonormal_vector();
+            let v = n.cross(u);
+            angles.sort_by(f64::total_cmp);
+            // Corners at least 0.2 rad apart, also across the wrap, keep polygons well shaped.
+            angles.dedup_by(|a, b| *a - *b < 0.2);
+            if angles.len() > 3 && angles[0] + TAU - angles[angles.len() - 1] < 0.2 {
+                angles.pop();
+            }
+            if angles.len() < 3 || angles[0] + TAU - angles[angles.len() - 1] < 0.2 {
+                angles = vec![0.0, 2.1, 4.2];
+            }
+            angles
+                .iter()
+                .map(|&a| c + r * (a.cos() as f32 * u + a.sin() as f32 * v))
+                .collect()
+        })
+}
+
+fn polygon_mesh(polys: &[Vec<Vec3>]) -> PolygonMesh {
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
+    for p in polys {
+        let base = positions.len() as u32;
+        positions.extend_from_slice(p);
+        indices.push((base..base + p.len() as u32).collect());
+    }
+    PolygonMesh::new(positions, indices).expect("valid test input")
+}
+
+fn area(poly: &[Vec3]) -> f64 {
+    let mut n = DVec3::ZERO;
+    for i in 1..poly.len().saturating_sub(1) {
+        let (a, b, c) = (
+            poly[0].as_dvec3(),
+            poly[i].as_dvec3(),
+            poly[i + 1].as_dvec3(),
+        );
+        n += (b - a).cross(c - a);
+    }
+    0.5 * n.length()
+}
+
+/// Nearest distance at which the ray meets the convex polygon (its fan).
+fn ray_polygon(ray: &Ray, poly: &[Vec3]) -> Option<f32> {
+    (1..poly.len() - 1)
+        .filter_map(|i| ray_triangle(ray, poly[0], poly[i], poly[i + 1]).map(|h| h.t))
+        .min_by(f32::total_cmp)
+}
+
+/// Checks the painter's order: along rays from the eye through sample points of each piece,
+/// no piece drawn earlier may be nearer than the sample. Pieces seen edge-on (the eye in their
+/// plane) cover no pixel and are skipped. Returns the first violation.
+fn painter_violation(
+    order: &[&collision::BspPiece],
+    mesh: &PolygonMesh,
+    eye: Vec3,
+) -> Option<String> {
+    let edge_on = |p: &collision::BspPiece| {
+        mesh.plane(p.source)
+            .is_none_or(|pl| pl.signed_distance(eye).abs() < 1e-3)
+    };
+    for (j, pj) in order.iter().enumerate() {
+        if edge_on(pj) {
+            continue;
+        }
+        let n = pj.vertices.len() as f32;
+        let centroid = pj.vertices.iter().copied().sum::<Vec3>() / n;
+        let samples = std::iter::once(centroid)
+            .chain(pj.vertices.iter().map(|&v| centroid + 0.8 * (v - centroid)));
+        for q in samples {
+            let Ok(ray) = Ray::new(eye, q - eye) else {
+                continue;
+            };
+            let depth = eye.distance(q);
+            if depth < 1e-3 {
+                continue;
+            }
+            for (i, pi) in order[..j].iter().enumerate().filter(|(_, p)| !edge_on(p)) {
+                if let Some(t) = ray_polygon(&ray, &pi.vertices) {
+                    if t < depth - 1e-3 * (1.0 + depth) {
+                        return Some(format!(
+                            "piece {i} (source {}) drawn before piece {j} (source {}) but nearer: {t} < {depth}",
+                            pi.source, pj.source
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    None
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(160))]
+
+    /// For random soups (intersecting polygons included) and random eyes, inside the scene or
+    /// out: the order is a valid painter's order, and the pieces tile their sources.
+    #[test]
+    fn bsp_back_to_front_is_a_painters_order(polys in prop::collection::vec(convex_polygon(), 1..24),
+                                            eyes in prop::collection::vec(point(14.0), 3),
+                                            seed in any::<u64>(), k in 1usize..8) {
+        let mesh = polygon_mesh(&polys);
+        let options = BspOptions { candidates: k, seed, ..BspOptions::default() };
+        let bsp = PolygonBsp::build(&mesh, &options).expect("valid test input");
+        let mut piece_area = vec![0.0; polys.len()];
+        for p in bsp.pieces() {
+            piece_area[p.source as usize] += area(&p.vertices);
+            let plane = mesh.plane(p.source).expect("valid test input");
+            for &v in &p.vertices {
+                prop_assert!(plane.signed_distance(v).abs() < 1e-3, "piece off its source plane");
+            }
+        }
+        for (id, poly) in polys.iter().enumerate() {
+            if mesh.plane(id as u32).is_some() {
+                let a = area(poly);
+                prop_assert!((piece_area[id] - a).abs() <= 1e-4 * a.max(1.0), "polygon {id}: {} vs {a}", piece_area[id]);
+            }
+        }
+        for eye in eyes {
+            let order = bsp.back_to_front(eye).expect("valid test input");
+            prop_assert_eq!(order.len(), bsp.pieces().len());
+            if let Some(v) = painter_violation(&order, &mesh, eye) {
+                prop_assert!(false, "eye {eye}: {v}");
+            }
+            let mut reverse = bsp.front_to_back(eye).expect("valid test input");
+            reverse.reverse();
+            prop_assert_eq!(reverse, order);
+        }
+    }
+}
+
+#[test]
+fn bsp_is_reproducible_and_least_crossed_beats_a_bad_fixed_choice() {
+    let polys: Vec<Vec<Vec3>> = (0..40)
+        .map(|i| {
+            let a = i as f32 * 0.7;
+            let c = Vec3::new(a.cos() * 4.0, a.sin() * 4.0, (i % 5) as f32);
+            let n = Vec3::new(a.sin(), a.cos(), 0.3).normalize();
+            let u = n.any_orthonormal_vector();
+            let v = n.cross(u);
+            (0..4)
+                .map(|k| c + 2.0 * ((k as f32 * 1.57).cos() * u + (k as f32 * 1.57).sin() * v))
+                .collect()
+        })
+        .collect();
+    let mesh = polygon_mesh(&polys);
+    let options = BspOptions {
+        seed: 7,
+        ..BspOptions::default()
+    };
+    let a = PolygonBsp::build(&mesh, &options).expect("valid test input");
+    let b = PolygonBsp::build(&mesh, &options).expect("valid test input");
+    assert_eq!(a.pieces(), b.pieces());
+    assert_eq!(a.stats(), b.stats());
+    // With one candidate the splitter is a random pick; five candidates should cut less.
+    let mut one = 0;
+    let mut five = 0;
+    for seed in 0..8 {
+        one += PolygonBsp::build(
+            &mesh,
+            &BspOptions {
+                candidates: 1,
+                seed,
+                ..options
+            },
+        )
+        .expect("valid test input")
+        .stats()
+        .splits;
+        five += PolygonBsp::build(
+            &mesh,
+            &BspOptions {
+                candidates: 5,
+                seed,
+                ..options
+            },
+        )
+        .expect("valid test input")
+        .stats()
+        .splits;
+    }
+    assert!(
+        five < one,
+        "least-crossed of 5 made {five} splits, random choice {one}"
+    );
+    assert!(matches!(
+        PolygonBsp::build(
+            &mesh,
+            &BspOptions {
+                candidates: 0,
+                ..options
+            }
+        ),
+        Err(Error::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        a.back_to_front(Vec3::splat(f32::NAN)),
+        Err(Error::NonFinite { .. })
+    ));
+}
+
+#[test]
+fn bsp_handles_thousands_of_parallel_polygons_without_deep_recursion() {
+    // Parallel slices: every splitter leaves all others on one side, the worst case for depth.
+    let polys: Vec<Vec<Vec3>> = (0..3000)
+        .map(|i| {
+            let z = i as f32 * 0.01;
+            vec![
+                Vec3::new(0.0, 0.0, z),
+                Vec3::new(1.0, 0.0, z),
+                Vec3::new(1.0, 1.0, z),
+                Vec3::new(0.0, 1.0, z),
+            ]
+        })
+        .collect();
+    let mesh = polygon_mesh(&polys);
+    let bsp = PolygonBsp::build(&mesh, &BspOptions::default()).expect("valid test input");
+    assert_eq!(bsp.stats().splits, 0);
+    let order = bsp
+        .back_to_front(Vec3::new(0.5, 0.5, -10.0))
+        .expect("valid test input");
+    let zs: Vec<f32> = order.iter().map(|p| p.vertices[0].z).collect();
+    assert!(zs.windows(2).all(|w| w[0] > w[1]), "not far to near");
+}
+
+#[test]
+fn bad_polygon_meshes_are_named_errors() {
+    let sq = vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y];
+    assert_eq!(
+        PolygonMesh::new(sq.clone(), vec![vec![0, 1]]),
+        Err(Error::PolygonTooSmall {
+            polygon: 0,
+            count: 2
+        })
+    );
+    assert_eq!(
+        PolygonMesh::new(sq.clone(), vec![vec![0, 1, 2], vec![0, 2, 9]]),
+        Err(Error::PolygonIndexOutOfRange {
+            polygon: 1,
+            index: 9,
+            vertex_count: 4
+        })
+    );
+    let mut bent = sq.clone();
+    bent[2].z = 0.3;
+    assert!(matches!(
+        PolygonMesh::new(bent, vec![vec![0, 1, 2, 3]]),
+        Err(Error::NonPlanarPolygon { polygon: 0, .. })
+    ));
+    // A pentagram turns the same way at every corner but is not convex.
+    let star: Vec<Vec3> = (0..5)
+        .map(|k| {
+            let a = k as f32 * 4.0 * std::f32::consts::PI / 5.0;
+            Vec3::new(a.cos(), a.sin(), 0.0)
+        })
+        .collect();
+    assert!(matches!(
+        PolygonMesh::new(star, vec![vec![0, 1, 2, 3, 4]]),
+        Err(Error::NonConvexPolygon { polygon: 0, .. })
+    ));
+    let open = PolygonMesh::new(sq, vec![vec![0, 1, 2, 3]]).expect("valid test input");
+    assert!(matches!(
+        SolidBsp::build(&open, &SolidBspOptions::default()),
+        Err(Error::OpenMesh { polygon: 0, .. })
+    ));
+}
+
+// ---------------------------------------------------------------------------------------------
+// C4: swept shapes against a solid BSP
+
+/// First `t` in `[0, 1]` where the convex `g` is ≤ 0, with the minimum of `g` there.
+fn convex_min(g: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> (f64, f64) {
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (lo, hi);
+    for _ in 0..90 {
+        let c = b - phi * (b - a);
+        let d = a + phi * (b - a);
+        if g(c) <= g(d) {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    let t = 0.5 * (a + b);
+    [(lo, g(lo)), (t, g(t)), (hi, g(hi))]
+        .into_iter()
+        .min_by(|x, y| x.1.total_cmp(&y.1))
+        .unwrap_or((t, g(t)))
+}
+
+/// A part of an oracle: a convex function of the segment parameter, ≤ 0 where the shape
+/// overlaps that part (a signed distance, so tolerances are lengths).
+type Part<'a> = Box<dyn Fn(f64) -> f64 + 'a>;
+
+/// The result `hit` (segment parameter) against oracle parts:
+/// - conservative: before the hit (over the whole segment for a miss) no part is entered deeper
+///   than `tol`;
+/// - with `tight`, the hit point lies in some part within `tol`.
+fn check_parts(parts: &[Part], hit: Option<f64>, tight: bool, tol: f64) -> Result<(), String> {
+    let end = hit.unwrap_or(1.0);
+    if end > 0.0 {
+        for (k, g) in parts.iter().enumerate() {
+            let (t, depth) = convex_min(g.as_ref(), 0.0, end);
+            if depth < -tol {
+                return Err(format!(
+                    "part {k} entered {depth} deep at t = {t}, before {hit:?}"
+                ));
+            }
+        }
+    }
+    if let (true, Some(t)) = (tight, hit) {
+        let nearest = parts.iter().map(|g| g(t)).fold(f64::INFINITY, f64::min);
+        if nearest > tol {
+            return Err(format!("hit at t = {t} is {nearest} outside every part"));
+        }
+    }
+    Ok(())
+}
+
+/// A convex solid of a scene: its mesh and what the oracles need.
+#[derive(Clone, Debug)]
+struct Solid {
+    mesh: PolygonMesh,
+    planes: Vec<(DVec3, f64)>,
+    faces: Vec<Vec<DVec3>>,
+    edges: Vec<DVec3>,
+    vertices: Vec<DVec3>,
+    center: Vec3,
+    radius: f32,
+}
+
+impl Solid {
+    fn new(mesh: PolygonMesh) -> Self {
+        let n = mesh.polygons().len() as u32;
+        let faces: Vec<Vec<DVec3>> = (0..n)
+            .map(|i| {
+                mesh.polygon(i)
+                    .expect("face")
+                    .iter()
+                    .map(|v| v.as_dvec3())
+                    .collect()
+            })
+            .collect();
+        let planes = (0..n)
+            .map(|i| {
+                let p = mesh.plane(i).expect("planar face");
+                (p.normal.as_dvec3(), f64::from(p.d))
+            })
+            .collect();
+        let edges = faces
+            .iter()
+            .flat_map(|f| (0..f.len()).map(move |i| f[(i + 1) % f.len()] - f[i]))
+            .collect();
+        let vertices: Vec<DVec3> = mesh.positions().iter().map(|v| v.as_dvec3()).collect();
+        let center = mesh.positions().iter().copied().sum::<Vec3>() / mesh.positions().len() as f32;
+        let radius = mesh
+            .positions()
+            .iter()
+            .map(|v| v.distance(center))
+            .fold(0.0, f32::max);
+        Self {
+            mesh,
+            planes,
+            faces,
+            edges,
+            vertices,
+            center,
+            radius,
+        }
+    }
+
+    fn plane_value(&self, p: DVec3) -> f64 {
+        self.planes
+            .iter()
+            .map(|(n, d)| n.dot(p) + d)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Signed distance from `p`: negative inside.
+    fn signed_distance(&self, p: DVec3) -> f64 {
+        let inside = self.plane_value(p);
+        if inside <= 0.0 {
+            return inside;
+        }
+        self.faces
+            .iter()
+            .zip(&self.planes)
+            .map(|(f, (n, _))| point_polygon_distance(p, f, *n))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+fn point_segment_distance(p: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let ab = b - a;
+    let t = ((p - a).dot(ab) / ab.length_squared().max(1e-300)).clamp(0.0, 1.0);
+    p.distance(a + ab * t)
+}
+
+fn point_polygon_distance(p: DVec3, poly: &[DVec3], n: DVec3) -> f64 {
+    let inside = (0..poly.len()).all(|i| {
+        let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+        n.cross(b - a).dot(p - a) >= 0.0
+    });
+    if inside {
+        return n.dot(p - poly[0]).abs();
+    }
+    (0..poly.len())
+        .map(|i| point_segment_distance(p, poly[i], poly[(i + 1) % poly.len()]))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A convex polytope given by vertices, face normals and edge directions, for SAT.
+struct Polytope {
+    vertices: Vec<DVec3>,
+    normals: Vec<DVec3>,
+    edges: Vec<DVec3>,
+}
+
+fn tetra_polytope(points: &[Vec3]) -> Polytope {
+    let v: Vec<DVec3> = points.iter().map(|p| p.as_dvec3()).collect();
+    let mut normals = Vec::new();
+    for (a, b, c) in [(0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3)] {
+        normals.extend((v[b] - v[a]).cross(v[c] - v[a]).try_normalize());
+    }
+    let edges = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)]
+        .map(|(a, b)| v[b] - v[a])
+        .to_vec();
+    Polytope {
+        vertices: v,
+        normals,
+        edges,
+    }
+}
+
+/// A regular prism inscribed in the vertical cylinder: inside it, so it touches no earlier.
+fn inscribed_prism(radius: f32, height: f32) -> (Vec<Vec3>, Polytope) {
+    let sides = 16;
+    let mut points = Vec::new();
+    for k in 0..sides {
+        let a = TAU * k as f64 / sides as f64;
+        let (x, y) = (radius * a.cos() as f32, radius * a.sin() as f32);
+        points.push(Vec3::new(x, y, 0.0));
+        points.push(Vec3::new(x, y, height));
+    }
+    let v: Vec<DVec3> = points.iter().map(|p| p.as_dvec3()).collect();
+    let mut normals = vec![DVec3::Z];
+    let mut edges = vec![DVec3::Z];
+    for k in 0..sides {
+        let (a, b) = (v[2 * k], v[2 * ((k + 1) % sides)]);
+        edges.push(b - a);
+        normals.extend((b - a).cross(DVec3::Z).try_normalize());
+    }
+    (
+        points,
+        Polytope {
+            vertices: v,
+            normals,
+            edges,
+        },
+    )
+}
+
+/// SAT separation of `moving` translated by `at` from `solid`: > 0 apart, ≤ 0 overlapping, and
+/// −(penetration depth) when overlapping.
+fn sat_gap(moving: &Polytope, at: DVec3, solid: &Solid) -> f64 {
+    let mut axes: Vec<DVec3> = solid.planes.iter().map(|(n, _)| *n).collect();
+    axes.extend(&moving.normals);
+    for e in &solid.edges {
+        for f in &moving.edges {
+            axes.extend(e.cross(*f).try_normalize());
+        }
+    }
+    let range = |pts: &mut dyn Iterator<Item = f64>| {
+        pts.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+            (lo.min(x), hi.max(x))
+        })
+    };
+    axes.iter()
+        .map(|a| {
+            let (slo, shi) = range(&mut solid.vertices.iter().map(|v| a.dot(*v)));
+            let (mlo, mhi) = range(&mut moving.vertices.iter().map(|v| a.dot(*v + at)));
+            (slo - mhi).max(mlo - shi)
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+fn lerp(p0: Vec3, p1: Vec3, t: f64) -> DVec3 {
+    p0.as_dvec3() + (p1 - p0).as_dvec3() * t
+}
+
+/// Oracle of the plane-shifting model itself: every solid cell of the tree with each plane
+/// shifted by the shape's support, brute force instead of HitCheckBSP's traversal.
+fn cell_parts<'a>(bsp: &SolidBsp, shape: &'a Shape, p0: Vec3, p1: Vec3) -> Vec<Part<'a>> {
+    bsp.solid_cells()
+        .into_iter()
+        .map(|cell| {
+            let planes: Vec<(DVec3, f64)> = cell
+                .iter()
+                .map(|pl| {
+                    let n = pl.normal.as_dvec3();
+                    (n, f64::from(pl.d) - f64::from(shape.support(-pl.normal)))
+                })
+                .collect();
+            Box::new(move |t: f64| {
+                let p = lerp(p0, p1, t);
+                planes
+                    .iter()
+                    .map(|(n, d)| n.dot(p) + d)
+                    .fold(f64::NEG_INFINITY, f64::max)
+            }) as Part<'a>
+        })
+        .collect()
+}
+
+/// Exact overlap oracles for each solid, shape by shape (the cylinder by its inscribed prism,
+/// which is only good for the conservative check).
+fn exact_parts<'a>(solids: &'a [Solid], shape: &'a Shape, p0: Vec3, p1: Vec3) -> Vec<Part<'a>> {
+    solids
+        .iter()
+        .map(|s| -> Part<'a> {
+            match shape {
+                Shape::Point => Box::new(move |t| s.plane_value(lerp(p0, p1, t))),
+                Shape::Sphere { radius } => {
+                    Box::new(move |t| s.signed_distance(lerp(p0, p1, t)) - f64::from(*radius))
+                }
+                Shape::Hull { points } => {
+                    let poly = tetra_polytope(points);
+                    Box::new(move |t| sat_gap(&poly, lerp(p0, p1, t), s))
+                }
+                Shape::Cylinder { radius, height } => {
+                    let (_, poly) = inscribed_prism(*radius, *height);
+                    Box::new(move |t| sat_gap(&poly, lerp(p0, p1, t), s))
+                }
+            }
+        })
+        .collect()
+}
+
+#[derive(Clone, Debug)]
+struct Sweep {
+    p0: Vec3,
+    p1: Vec3,
+    radius: f32,
+    height: f32,
+    hull: Vec<Vec3>,
+}
+
+impl Sweep {
+    fn shapes(&self) -> [Shape; 4] {
+        [
+            Shape::Point,
+            Shape::Sphere {
+                radius: self.radius,
+            },
+            Shape::Cylinder {
+                radius: self.radius,
+                height: self.height,
+            },
+            Shape::Hull {
+                points: self.hull.clone(),
+            },
+        ]
+    }
+}
+
+fn tetra_points() -> impl Strategy<Value = [Vec3; 4]> {
+    [offset(1.5), offset(1.5), offset(1.5), offset(1.5)].prop_map(|mut p| {
+        let vol = (p[1] - p[0]).dot((p[2] - p[0]).cross(p[3] - p[0]));
+        if vol.abs() < 0.3 {
+            p = [Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
+        } else if vol < 0.0 {
+            p.swap(1, 2);
+        }
+        p
+    })
+}
+
+fn sweeps() -> impl Strategy<Value = Vec<Sweep>> {
+    let sweep = (
+        point(12.0),
+        point(5.0),
+        0.5f32..2.0,
+        0.05f32..1.5,
+        0.0f32..2.5,
+        tetra_points(),
+    )
+        .prop_map(|(p0, target, reach, radius, height, hull)| Sweep {
+            p0,
+            p1: p0 + (target - p0) * reach,
+            radius,
+            height,
+            hull: hull.map(|p| p * 0.6).to_vec(),
+        });
+    prop::collection::vec(sweep, 6)
+}
+
+fn bevel_policy() -> impl Strategy<Value = Bevels> {
+    prop_oneof![
+        Just(Bevels::None),
+        Just(Bevels::Edges),
+        Just(Bevels::EdgesAndCorners)
+    ]
+}
+
+/// Up to four axis-aligned boxes, overlapping ones dropped (solids must not overlap).
+fn aabb_scene() -> impl Strategy<Value = Vec<(Vec3, Vec3)>> {
+    let b = (point(6.0), (0.3f32..2.5, 0.3f32..2.5, 0.3f32..2.5)).prop_map(|(c, (x, y, z))| {
+        let h = Vec3::new(x, y, z);
+        (c - h, c + h)
+    });
+    prop::collection::vec(b, 1..5).prop_map(|boxes| {
+        let mut kept: Vec<(Vec3, Vec3)> = Vec::new();
+        for (lo, hi) in boxes {
+            let apart =
+                |(l, h): &(Vec3, Vec3)| (0..3).any(|a| lo[a] > h[a] + 0.05 || hi[a] < l[a] - 0.05);
+            if kept.iter().all(apart) {
+                kept.push((lo, hi));
+            }
+        }
+        kept
+    })
+}
+
+fn aabb_solids(boxes: &[(Vec3, Vec3)]) -> Vec<Solid> {
+    boxes
+        .iter()
+        .map(|&(lo, hi)| {
+            Solid::new(
+                PolygonMesh::cuboid((lo + hi) * 0.5, (hi - lo) * 0.5, Quat::IDENTITY).expect("box"),
+            )
+        })
+        .collect()
+}
+
+fn solid_bsp(solids: &[Solid], bevels: Bevels, seed: u64) -> SolidBsp {
+    let meshes: Vec<PolygonMesh> = solids.iter().map(|s| s.mesh.clone()).collect();
+    let mesh = PolygonMesh::merge(&meshes).expect("merge");
+    let options = SolidBspOptions {
+        bsp: BspOptions {
+            seed,
+            ..BspOptions::default()
+        },
+        bevels,
+    };
+    SolidBsp::build(&mesh, &options).expect("closed solids")
+}
+
+/// The shape's exact extent along ±x, ±y, ±z: its AABB relative to the reference point.
+fn shape_box(shape: &Shape) -> (DVec3, DVec3) {
+    match shape {
+        Shape::Point => (DVec3::ZERO, DVec3::ZERO),
+        Shape::Sphere { radius } => (
+            DVec3::splat(-f64::from(*radius)),
+            DVec3::splat(f64::from(*radius)),
+        ),
+        Shape::Cylinder { radius, height } => {
+            let r = f64::from(*radius);
+            (
+                DVec3::new(-r, -r, 0.0),
+                DVec3::new(r, r, f64::from(*height)),
+            )
+        }
+        Shape::Hull { points } => {
+            let v: Vec<DVec3> = points.iter().map(|p| p.as_dvec3()).collect();
+            (
+                v.iter().copied().fold(v[0], DVec3::min),
+                v.iter().copied().fold(v[0], DVec3::max),
+            )
+        }
+    }
+}
+
+const TOL: f64 = 1e-4;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Axis-aligned boxes: every cell is a box, so no bevel is added and the plane-shifting
+    /// model is exactly "the shape's AABB against the boxes". The sweep must agree with that
+    /// analytic model, with the brute-force clip over all cells, and be conservative against
+    /// the exact geometry: exact for points, exact for spheres and cylinders touching a face,
+    /// and a sphere's early hit at a corner no more than (√3 − 1) r away.
+    #[test]
+    fn sweeps_against_boxes_match_the_oracles(boxes in aabb_scene(), sweeps in sweeps(),
+                                              bevels in bevel_policy(), seed in any::<u64>()) {
+        let solids = aabb_solids(&boxes);
+        let bsp = solid_bsp(&solids, bevels, seed);
+        prop_assert_eq!(bsp.stats().bevels, 0);
+        for sw in &sweeps {
+            for shape in sw.shapes() {
+                let hit = bsp.sweep(&shape, sw.p0, sw.p1).expect("valid sweep");
+                let t = hit.map(|h| f64::from(h.t));
+                if let Some(h) = hit {
+                    prop_assert!((h.point.as_dvec3() - lerp(sw.p0, sw.p1, t.unwrap_or(0.0))).length() < 1e-4);
+                    if let Some(n) = h.normal {
+                        prop_assert!((n.length() - 1.0).abs() < 1e-4);
+                        prop_assert!(n.dot(sw.p1 - sw.p0) <= 1e-4, "entered along its normal");
+                    }
+                }
+                let (slo, shi) = shape_box(&shape);
+                let analytic: Vec<Part> = boxes.iter().map(|&(lo, hi)| {
+                    let (lo, hi) = (lo.as_dvec3() - shi, hi.as_dvec3() - slo);
+                    Box::new(move |t: f64| {
+                        let p = lerp(sw.p0, sw.p1, t);
+                        (lo - p).max(p - hi).max_element()
+                    }) as Part
+                }).collect();
+                let ctx = format!("{shape:?} {sw:?} → {hit:?}");
+                check_parts(&analytic, t, true, TOL).map_err(|e| TestCaseError::fail(format!("analytic: {e}; {ctx}")))?;
+                check_parts(&cell_parts(&bsp, &shape, sw.p0, sw.p1), t, true, TOL)
+                    .map_err(|e| TestCaseError::fail(format!("cells: {e}; {ctx}")))?;
+                let exact = exact_parts(&solids, &shape, sw.p0, sw.p1);
+                let tight = matches!(shape, Shape::Point);
+                check_parts(&exact, t, tight, TOL).map_err(|e| TestCaseError::fail(format!("exact: {e}; {ctx}")))?;
+                let Some(t) = t else { continue };
+                let p = lerp(sw.p0, sw.p1, t);
+                match shape {
+                    Shape::Sphere { radius } => {
+                        let r = f64::from(radius);
+                        let gap = exact.iter().map(|g| g(t)).fold(f64::INFINITY, f64::min);
+                        prop_assert!(gap <= (3f64.sqrt() - 1.0) * r + TOL, "corner overshoot {gap}; {ctx}");
+                        // In a face region of the box it touches, the shifted plane is exact.
+                        let face = boxes.iter().any(|&(lo, hi)| {
+                            let outside = (0..3).filter(|&a| p[a] < f64::from(lo[a]) - 1e-3 || p[a] > f64::from(hi[a]) + 1e-3).count();
+                            let near = (0..3).all(|a| p[a] > f64::from(lo[a]) - r - TOL && p[a] < f64::from(hi[a]) + r + TOL);
+                            near && outside <= 1
+                        });
+                        if face && t > 0.0 {
+                            prop_assert!(gap <= TOL, "face contact not exact: {gap}; {ctx}");
+                        }
+                    }
+                    Shape::Cylinder { radius, height } => {
+                        let (r, h) = (f64::from(radius), f64::from(height));
+                        let gaps: Vec<f64> = boxes.iter().map(|&(lo, hi)| {
+                            let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
+                            let dx = (lo.x - p.x).max(p.x - hi.x);
+                            let dy = (lo.y - p.y).max(p.y - hi.y);
+                            let xy = if dx > 0.0 && dy > 0.0 { dx.hypot(dy) } else { dx.max(dy) };
+                            (xy - r).max((lo.z - (p.z + h)).max(p.z - hi.z))
+                        }).collect();
+                        let gap = gaps.iter().copied().fold(f64::INFINITY, f64::min);
+                        prop_assert!(gap <= (2f64.sqrt() - 1.0) * r + TOL, "rim overshoot {gap}; {ctx}");
+                        let face = boxes.iter().any(|&(lo, hi)| {
+                            let out_x = p.x < f64::from(lo.x) - 1e-3 || p.x > f64::from(hi.x) + 1e-3;
+                            let out_y = p.y < f64::from(lo.y) - 1e-3 || p.y > f64::from(hi.y) + 1e-3;
+                            let near = (0..2).all(|a| p[a] > f64::from(lo[a]) - r - TOL && p[a] < f64::from(hi[a]) + r + TOL)
+                                && p.z > f64::from(lo.z) - h - TOL && p.z < f64::from(hi.z) + TOL;
+                            near && !(out_x && out_y)
+                        });
+                        if face && t > 0.0 {
+                            prop_assert!(gap <= TOL, "face contact not exact: {gap}; {ctx}");
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+}
+
+/// Rotated boxes and tetrahedra, kept apart by their bounding spheres.
+fn convex_scene() -> impl Strategy<Value = Vec<Solid>> {
+    let solid = (
+        point(6.0),
+        prop::bool::ANY,
+        (0.3f32..2.0, 0.3f32..2.0, 0.3f32..2.0),
+        tetra_points(),
+        offset(1.0),
+        -3.2f32..3.2,
+    )
+        .prop_map(|(c, is_box, (x, y, z), tet, axis, angle)| {
+            let q = Quat::from_axis_angle(axis.try_normalize().unwrap_or(Vec3::Z), angle);
+            let mesh = if is_box {
+                PolygonMesh::cuboid(c, Vec3::new(x, y, z), q).expect("box")
+            } else {
+                let p: Vec<Vec3> = tet.iter().map(|&v| c + q * (v * 1.5)).collect();
+                PolygonMesh::new(
+                    p,
+                    vec![vec![0, 2, 1], vec![0, 1, 3], vec![0, 3, 2], vec![1, 2, 3]],
+                )
+                .expect("tetrahedron")
+            };
+            Solid::new(mesh)
+        });
+    prop::collection::vec(solid, 1..4).prop_map(|all| {
+        let mut kept: Vec<Solid> = Vec::new();
+        for s in all {
+            if kept
+                .iter()
+                .all(|k| k.center.distance(s.center) > k.radius + s.radius + 0.05)
+            {
+                kept.push(s);
+            }
+        }
+        kept
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Rotated boxes and tetrahedra (sharp edges, so bevels matter): the sweep equals the
+    /// brute-force clip over all cells of the shifted model, is exact for points, and never
+    /// later than the exact contact of any shape (spheres by exact distance, hulls by SAT,
+    /// cylinders by an inscribed prism); with corner bevels a sphere's early hit is at most
+    /// r away from the solid.
+    #[test]
+    fn sweeps_against_convex_solids_match_the_oracles(solids in convex_scene(), sweeps in sweeps(),
+                                                      bevels in bevel_policy(), seed in any::<u64>()) {
+        let bsp = solid_bsp(&solids, bevels, seed);
+        for sw in &sweeps {
+            for shape in sw.shapes() {
+                let hit = bsp.sweep(&shape, sw.p0, sw.p1).expect("valid sweep");
+                let t = hit.map(|h| f64::from(h.t));
+                let ctx = format!("{bevels:?} {shape:?} {sw:?} → {hit:?}");
+                check_parts(&cell_parts(&bsp, &shape, sw.p0, sw.p1), t, true, TOL)
+                    .map_err(|e| TestCaseError::fail(format!("cells: {e}; {ctx}")))?;
+                let exact = exact_parts(&solids, &shape, sw.p0, sw.p1);
+                check_parts(&exact, t, matches!(shape, Shape::Point), TOL)
+                    .map_err(|e| TestCaseError::fail(format!("exact: {e}; {ctx}")))?;
+                if let (Shape::Sphere { radius }, Some(t), Bevels::EdgesAndCorners) = (&shape, t, bevels) {
+                    let gap = exact.iter().map(|g| g(t)).fold(f64::INFINITY, f64::min);
+                    let r = f64::from(*radius);
+                    // Empirical: over 18 000 random sweeps the worst was 0.65 r (box corners,
+                    // which get no bevel, reach (√3 − 1) r); Bevels::Edges reached 2.8 r and no
+                    // bevels 56 r, on sharp slivers.
+                    prop_assert!(gap <= 1.0 * r + TOL, "overshoot {} r; {ctx}", gap / r);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn sweep_rejects_bad_input_and_reports_starting_overlap() {
+    let bx = PolygonMesh::cuboid(Vec3::ZERO, Vec3::ONE, Quat::IDENTITY).expect("box");
+    let bsp = SolidBsp::build(&bx, &SolidBspOptions::default()).expect("closed box");
+    let sphere = Shape::Sphere { radius: 0.5 };
+    assert!(matches!(
+        bsp.sweep(&sphere, Vec3::new(f32::NAN, 0.0, 0.0), Vec3::ZERO),
+        Err(Error::NonFinite {
+            what: "sweep start p0",
+            ..
+        })
+    ));
+    assert!(matches!(
+        bsp.sweep(&sphere, Vec3::ZERO, Vec3::splat(f32::INFINITY)),
+        Err(Error::NonFinite { .. })
+    ));
+    assert!(matches!(
+        bsp.sweep(&Shape::Sphere { radius: -1.0 }, Vec3::ZERO, Vec3::X),
+        Err(Error::InvalidParameter {
+            what: "sphere radius",
+            ..
+        })
+    ));
+    assert!(matches!(
+        bsp.sweep(
+            &Shape::Cylinder {
+                radius: 1.0,
+                height: f32::NAN
+            },
+            Vec3::ZERO,
+            Vec3::X
+        ),
+        Err(Error::InvalidParameter {
+            what: "cylinder height",
+            ..
+        })
+    ));
+    assert_eq!(
+        bsp.sweep(&Shape::Hull { points: vec![] }, Vec3::ZERO, Vec3::X),
+        Err(Error::EmptyHull)
+    );
+    // Starting inside: t = 0 and no entry plane.
+    let inside = bsp
+        .sweep(&Shape::Point, Vec3::splat(0.5), Vec3::splat(5.0))
+        .expect("valid");
+    assert_eq!(inside.map(|h| (h.t, h.normal)), Some((0.0, None)));
+    // A zero-length sweep is a static overlap test.
+    assert!(bsp
+        .overlaps(&sphere, Vec3::new(1.4, 0.0, 0.0))
+        .expect("valid"));
+    assert!(!bsp
+        .overlaps(&sphere, Vec3::new(1.6, 0.0, 0.0))
+        .expect("valid"));
+    // An empty mesh is empty everywhere.
+    let nothing = PolygonMesh::new(vec![], vec![]).expect("empty mesh");
+    let empty = SolidBsp::build(&nothing, &SolidBspOptions::default()).expect("empty tree");
+    assert_eq!(
+        empty.sweep(&sphere, Vec3::ZERO, Vec3::X).expect("valid"),
+        None
+    );
+}
+
+#[test]
+fn a_thousand_sided_prism_builds_and_sweeps_without_deep_recursion() {
+    let n = 1000u32;
+    let (r, h) = (3.0f32, 2.0f32);
+    let mut positions = Vec::new();
+    for z in [0.0, h] {
+        for k in 0..n {
+            let a = std::f32::consts::TAU * k as f32 / n as f32;
+            positions.push(Vec3::new(r * a.cos(), r * a.sin(), z));
+        }
+    }
+    let mut polys: Vec<Vec<u32>> = (0..n)
+        .map(|k| vec![k, (k + 1) % n, n + (k + 1) % n, n + k])
+        .collect();
+    polys.push((n..2 * n).collect());
+    polys.push((0..n).rev().collect());
+    let mesh = PolygonMesh::new(positions, polys).expect("prism");
+    let bsp = SolidBsp::build(&mesh, &SolidBspOptions::default()).expect("closed prism");
+    assert!(bsp.stats().depth >= n as usize, "{:?}", bsp.stats());
+    // A sphere dropped on the top face touches it when its centre is r above.
+    let hit = bsp
+        .sweep(
+            &Shape::Sphere { radius: 0.5 },
+            Vec3::new(0.3, -0.2, 10.0),
+            Vec3::new(0.3, -0.2, 0.0),
+        )
+        .expect("valid")
+        .expect("hits the top");
+    assert!((hit.point.z - 2.5).abs() < 1e-4, "{hit:?}");
+    assert_eq!(hit.normal, Some(Vec3::Z));
+    // A cylinder moving sideways touches the rim when its axis is r + R from the centre.
+    let side = bsp
+        .sweep(
+            &Shape::Cylinder {
+                radius: 0.5,
+                height: 1.0,
+            },
+            Vec3::new(-10.0, 0.0, 0.5),
+            Vec3::new(0.0, 0.0, 0.5),
+        )
+        .expect("valid")
+        .expect("hits the side");
+    assert!((side.point.x + 3.5).abs() < 1e-3, "{side:?}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// C1: the car on the hilly road
+
+#[test]
+fn car_follows_a_hilly_road_on_four_wheel_rays() {
+    let road = HillyRoad::default();
+    let mesh = road.mesh().expect("road mesh");
+    let tree = KdTree::build(&mesh, KdOptions::default());
+    let car = Car {
+        wheelbase: 2.6,
+        track: 1.5,
+    };
+    for step in 0..50 {
+        let x = 5.0 + step as f32 * 1.8;
+        let y = 1.5 * (x / 9.0).sin();
+        let heading = 0.15 * (x / 7.0).cos();
+        let pose = place_car(&tree, &car, x, y, heading).expect("on the road");
+        let wheels = pose.wheel_positions(&car);
+        // Four points of a rectangle on a curved surface need not be coplanar; the car's plane
+        // then leaves each wheel a quarter of the twist off the road.
+        let [fl, fr, rl, rr] = wheels.map(|w| road.height(w.x, w.y));
+        let slack = 0.3 * (fl + rr - fr - rl).abs() + 5e-3;
+        for w in wheels {
+            assert!(
+                (w.z - road.height(w.x, w.y)).abs() <= slack,
+                "x = {x}: wheel {w} off the road"
+            );
+        }
+        let forward = pose.rotation * Vec3::X;
+        assert!(
+            (forward.y.atan2(forward.x) - heading).abs() < 0.02,
+            "heading {forward}"
+        );
+        let contacts = wheel_contacts(&tree, &car, &pose).expect("valid");
+        let brute = wheel_contacts(&mesh, &car, &pose).expect("valid");
+        for (c, b) in contacts.iter().zip(&brute) {
+            let (c, b) = (c.expect("road below"), b.expect("road below"));
+            assert!(
+                c.distance.abs() <= slack,
+                "x = {x}: distance {}",
+                c.distance
+            );
+            assert!(
+                (c.distance - b.distance).abs() < 1e-5,
+                "tree and brute force differ"
+            );
+            assert!(c.normal.z > 0.0);
+        }
+        // Signed distances: above the road > 0, sunk into it < 0.
+        for (lift, sign) in [(0.4f32, 1.0f32), (-0.25, -1.0)] {
+            let moved = CarPose {
+                position: pose.position + Vec3::Z * lift,
+                ..pose
+            };
+            for c in wheel_contacts(&tree, &car, &moved).expect("valid") {
+                let d = c.expect("road below").distance;
+                assert!(
+                    d * sign > 0.0 && (d - lift).abs() <= slack + 1e-4,
+                    "lift {lift}: {d}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn car_and_road_errors() {
+    let road = HillyRoad {
+        segments_along: 40,
+        ..HillyRoad::default()
+    };
+    let mesh = road.mesh().expect("road mesh");
+    let car = Car {
+        wheelbase: 2.6,
+        track: 1.5,
+    };
+    // Past the end of the road the front wheels find nothing.
+    assert!(matches!(
+        place_car(&mesh, &car, road.length + 0.5, 0.0, 0.0),
+        Err(Error::WheelOffRoad { wheel: 0, .. })
+    ));
+    let pose = CarPose {
+        position: Vec3::new(road.length + 0.5, 0.0, 0.0),
+        rotation: Quat::IDENTITY,
+    };
+    let contacts = wheel_contacts(&mesh, &car, &pose).expect("valid");
+    assert!(contacts[0].is_none() && contacts[2].is_some());
+    assert!(matches!(
+        place_car(
+            &mesh,
+            &Car {
+                wheelbase: 0.0,
+                track: 1.0
+            },
+            5.0,
+            0.0,
+            0.0
+        ),
+        Err(Error::InvalidParameter {
+            what: "car wheelbase",
+            ..
+        })
+    ));
+    assert!(matches!(
+        place_car(&mesh, &car, f32::NAN, 0.0, 0.0),
+        Err(Error::InvalidParameter { what: "car x", .. })
+    ));
+    assert!(matches!(
+        HillyRoad {
+            segments_across: 0,
+            ..road
+        }
+        .mesh(),
+        Err(Error::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        HillyRoad {
+            width: -1.0,
+            ..road
+        }
+        .mesh(),
+        Err(Error::InvalidParameter {
+            what: "road width",
+            ..
+        })
+    ));
+    let empty = TriangleMesh::new(vec![], vec![]).expect("empty");
+    assert_eq!(
+        wheel_contacts(&empty, &car, &pose).expect("valid"),
+        [None; 4]
+    );
+}
