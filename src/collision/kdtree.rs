@@ -454,10 +454,8 @@ impl RayCast for KdTree<'_> {
                     if d == 0.0 || o == split {
                         // Parallel to the plane, or starting on it: the ray stays on one side
                         // (both when it lies in the plane).
-                        let to_below =
-                            o < split || (o == split && d < 0.0) || (o == split && d == 0.0);
-                        let to_above =
-                            o > split || (o == split && d > 0.0) || (o == split && d == 0.0);
+                        let to_below = o < split || (o == split && d <= 0.0);
+                        let to_above = o > split || (o == split && d >= 0.0);
                         if to_above {
                             stack.push((above, tmin, tmax));
                         }
