@@ -11,6 +11,12 @@ pub enum Error {
     /// From a scene file.
     #[error(transparent)]
     Scene(#[from] crate::scene::Error),
+    /// From the math layer (e.g. invalid skinning weights).
+    #[error(transparent)]
+    Math(#[from] crate::math::Error),
+    /// From collision detection.
+    #[error(transparent)]
+    Collision(#[from] crate::collision::Error),
     /// Writing an output file.
     #[error("{}: {message}", path.display())]
     Output {

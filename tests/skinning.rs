@@ -4,7 +4,8 @@
 
 mod common;
 
-use ashlar::render::skinning::{skin_positions, SkinVertex};
+use ashlar::math::{Bone, Skeleton, SkinWeights};
+use ashlar::render::skinning::{skin_positions, skin_skeleton, SkinVertex};
 use glam::{Mat4, Quat, Vec3};
 
 /// A small deterministic generator, so failures reproduce.
@@ -110,5 +111,72 @@ fn bad_bone_indices_are_errors() {
         assert!(skin_positions(r, &[], &[])
             .expect("nothing to do")
             .is_empty());
+    });
+}
+
+/// A bending arm: a chain of three bones (parented), a cylinder of points along it with
+/// weights shared between neighbouring bones, posed with rotations at each joint. The GPU's
+/// blend must equal `Skeleton::blend_positions` on the CPU.
+#[test]
+fn a_posed_skeleton_blends_the_same_on_gpu_and_cpu() {
+    common::gpu(|r| {
+        let bones: Vec<Bone> = (0..3)
+            .map(|i: usize| Bone {
+                bind: Mat4::from_translation(Vec3::new(2.0 * i as f32, 0.0, 0.0)),
+                parent: i.checked_sub(1),
+            })
+            .collect();
+        let skeleton = Skeleton::new(bones).expect("skeleton");
+        let mut positions = Vec::new();
+        let mut per_vertex: Vec<Vec<(u32, f32)>> = Vec::new();
+        for step in 0..=60 {
+            let x = step as f32 * 0.1;
+            for k in 0..8 {
+                let a = k as f32 * std::f32::consts::TAU / 8.0;
+                positions.push(Vec3::new(x, 0.3 * a.cos(), 0.3 * a.sin()));
+                // Linear falloff between the two nearest joints.
+                let b = ((x / 2.0).floor() as u32).min(2);
+                let f = (x / 2.0 - b as f32).clamp(0.0, 1.0);
+                let next = (b + 1).min(2);
+                per_vertex.push(if next == b {
+                    vec![(b, 1.0)]
+                } else {
+                    vec![(b, 1.0 - f), (next, f)]
+                });
+            }
+        }
+        let weights = SkinWeights::new(3, &per_vertex).expect("weights");
+        // Local transforms: each joint bends about z, the root also moves.
+        let pose: Vec<Mat4> = (0..3)
+            .map(|i| {
+                let offset = if i == 0 {
+                    Vec3::new(0.5, 1.0, 0.0)
+                } else {
+                    Vec3::new(2.0, 0.0, 0.0)
+                };
+                Mat4::from_translation(offset) * Mat4::from_rotation_z(0.4 + 0.3 * i as f32)
+            })
+            .collect();
+        let cpu = skeleton
+            .blend_positions(&positions, &weights, &pose)
+            .expect("CPU blend");
+        let gpu = skin_skeleton(r, &skeleton, &positions, &weights, &pose).expect("GPU blend");
+        assert_eq!(gpu.len(), cpu.len());
+        let mut moved = 0;
+        for (i, ((g, c), p)) in gpu.iter().zip(&cpu).zip(&positions).enumerate() {
+            assert!(
+                (*g - *c).length() <= 1e-4 * c.length().max(1.0),
+                "vertex {i}: GPU {g} vs CPU {c}"
+            );
+            if (*c - *p).length() > 0.1 {
+                moved += 1;
+            }
+        }
+        // The pose really deforms the arm (the comparison is not between two identities).
+        assert!(
+            moved > positions.len() / 2,
+            "{moved} of {} vertices moved",
+            positions.len()
+        );
     });
 }

@@ -63,7 +63,7 @@ impl ImageDesc {
 
 /// A `VkImage`, its memory and a view of all of it. The layout the image will be in once the
 /// commands recorded so far have executed is tracked here, and every transition goes through
-/// [`Image::transition`], so barriers are derived from the real old layout.
+/// `Image::transition`, so barriers are derived from the real old layout.
 pub struct Image {
     device: Arc<Device>,
     raw: vk::Image,

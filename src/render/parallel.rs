@@ -6,7 +6,7 @@
 //! one submission at a time: the pass keeps the set alive until the submission's fence
 //! signalled, and the recorder resets a set (`vkResetCommandPool`) only once that happened.
 //! Planning a draw (raster plan, pipeline lookup) needs only shared borrows of the renderer
-//! ([`super::pass::DrawContext`]), so the threads do that part too; only the pipeline cache's
+//! (`pass::DrawContext`), so the threads do that part too; only the pipeline cache's
 //! misses serialise on its write lock. The worker threads are a pool owned by the recorder;
 //! a recording of a single chunk runs on the calling thread.
 //!

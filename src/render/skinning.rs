@@ -13,6 +13,7 @@ use crate::gpu::descriptor::{Binding, DescriptorPool, DescriptorSetLayout};
 use crate::gpu::shader::spirv;
 use crate::gpu::{transfer, Buffer, BufferDesc, CustomPipeline, CustomPipelineDesc, Error};
 use crate::gpu::{Load, Result};
+use crate::math::{Skeleton, SkinWeights};
 
 /// A vertex of the skinning shader: position, four bone indices, four weights.
 #[repr(C)]
@@ -27,6 +28,36 @@ pub struct SkinVertex {
 }
 
 const _: () = assert!(std::mem::size_of::<SkinVertex>() == 44);
+
+/// The GPU counterpart of [`Skeleton::blend_positions`]: the same skeleton, weights and
+/// pose, blended in the vertex shader.
+pub fn skin_skeleton(
+    renderer: &mut Renderer,
+    skeleton: &Skeleton,
+    positions: &[Vec3],
+    weights: &SkinWeights,
+    pose: &[Mat4],
+) -> crate::Result<Vec<Vec3>> {
+    if positions.len() != weights.len() {
+        return Err(Error::Usage(format!(
+            "{} positions but {} weighted vertices",
+            positions.len(),
+            weights.len()
+        ))
+        .into());
+    }
+    let skinning = skeleton.skinning_matrices(pose)?;
+    let vertices: Vec<SkinVertex> = positions
+        .iter()
+        .zip(weights.influences())
+        .map(|(p, influence)| SkinVertex {
+            position: p.to_array(),
+            joints: influence.bones,
+            weights: influence.weights,
+        })
+        .collect();
+    Ok(skin_positions(renderer, &vertices, &skinning)?)
+}
 
 /// Widest readback row; more vertices wrap onto further rows.
 const READBACK_WIDTH: usize = 1024;
@@ -45,6 +76,14 @@ pub fn skin_positions(
         return Err(Error::Usage(
             "vertex blending needs at least one bone".into(),
         ));
+    }
+    // The shader blends all four slots, so even an unused bone's matrix must be finite.
+    if let Some(bone) = skinning.iter().position(|m| !m.is_finite()) {
+        return Err(Error::OutOfRange {
+            what: format!("skinning matrix of bone {bone}"),
+            value: format!("{:?}", skinning[bone]),
+            expected: "finite entries".into(),
+        });
     }
     for (i, v) in vertices.iter().enumerate() {
         if let Some(&j) = v.joints.iter().find(|&&j| j as usize >= skinning.len()) {

@@ -125,6 +125,23 @@ pub fn all() -> Vec<Builtin> {
             toml: big_point(true),
         },
         Builtin {
+            name: "arm_rigid",
+            description:
+                "fig. 3.7(a): an arm's upper and lower parts moved rigidly (the elbow breaks)",
+            toml: arm(false),
+        },
+        Builtin {
+            name: "arm_blended",
+            description: "fig. 3.7(b): the same pose with vertex blending across the elbow (3.69)",
+            toml: arm(true),
+        },
+        Builtin {
+            name: "orientations_slerp_squad",
+            description:
+                "5 key orientations interpolated per segment by slerp (top) and by squad (bottom)",
+            toml: orientation_sheet(),
+        },
+        Builtin {
             name: "cylinder_smooth",
             description: "fig. 4.6: the cylinder mantle with smooth shading (colour gradients)",
             toml: cylinder_scene_with(
@@ -190,6 +207,142 @@ primitive = "points"
 vertices = [[50, 50, 0]]
 colors = [[1, 1, 1]]
 "#
+    )
+}
+
+/// Fig. 3.7: an arm along x, the upper part bone 0 (bind at the shoulder), the forearm bone
+/// 1 (bind at the elbow, x = 2), bent by 60° at the elbow. Rigid: two overlapping quad
+/// strips, each bound to one bone. Blended: one strip whose weights fade from the upper arm
+/// to the forearm over the elbow, as the figure's (2/3, 1/3) vertices do.
+fn arm(blended: bool) -> String {
+    const BONES: &str =
+        "bones = [ { bind = [] }, { bind = [{ translate = [2, 0, 0] }], parent = 0 } ]";
+    const POSE: &str = "pose = [ [{ translate = [0.3, 0.2, 0] }, { rotate = [15, 0, 0, 1] }], [{ translate = [2, 0, 0] }, { rotate = [60, 0, 0, 1] }] ]";
+    let strip = |from: f32,
+                 to: f32,
+                 weight: &dyn Fn(f32) -> String,
+                 colour: &dyn Fn(f32) -> String| {
+        let steps = 12;
+        let (mut vertices, mut weights, mut colors) = (Vec::new(), Vec::new(), Vec::new());
+        for k in 0..=steps {
+            let x = from + (to - from) * k as f32 / steps as f32;
+            for y in [-0.3f32, 0.3] {
+                vertices.push(format!("[{x}, {y}, 0]"));
+                weights.push(weight(x));
+                colors.push(colour(x));
+            }
+        }
+        format!(
+            "[[object]]\nprimitive = \"quad_strip\"\nvertices = [{}]\ncolors = [{}]\n[object.skin]\n{BONES}\n{POSE}\nweights = [{}]\n\n",
+            vertices.join(", "),
+            colors.join(", "),
+            weights.join(", ")
+        )
+    };
+    let upper = |_: f32| "[1, 0.3, 0.2]".to_owned();
+    let lower = |_: f32| "[0.2, 0.4, 1]".to_owned();
+    let objects = if blended {
+        // Upper arm weight 1 up to x = 1.5, 0 from x = 2.5, linear between.
+        let w = |x: f32| {
+            let f = ((x - 1.5) / 1.0).clamp(0.0, 1.0);
+            format!("[[0, {}], [1, {}]]", 1.0 - f, f)
+        };
+        let c = |x: f32| {
+            let f = ((x - 1.5) / 1.0).clamp(0.0, 1.0);
+            format!("[{}, {}, {}]", 1.0 - 0.8 * f, 0.3 + 0.1 * f, 0.2 + 0.8 * f)
+        };
+        strip(0.0, 4.0, &w, &c)
+    } else {
+        strip(0.0, 2.2, &|_| "[[0, 1]]".into(), &upper)
+            + &strip(1.8, 4.0, &|_| "[[1, 1]]".into(), &lower)
+    };
+    format!(
+        "# Fig. 3.7({}): {}.\n[output]\nwidth = 320\nheight = 320\nclear_color = [0, 0, 0, 1]\n\n\
+         [camera]\nprojection = {{ ortho = {{ left = -0.5, right = 4.5, bottom = -0.5, top = 4.5, near = -1, far = 1 }} }}\n\n\
+         [state]\npolygon_mode = {{ front = \"fill\", back = \"fill\" }}\n\n{objects}",
+        if blended { "b" } else { "a" },
+        if blended {
+            "one skin, weights blended across the elbow"
+        } else {
+            "upper arm and forearm transformed rigidly"
+        }
+    )
+}
+
+/// A coordinate-frame glyph (red x, green y, blue z bars) at 9 parameters through 5 key
+/// orientations: per-segment slerp in the top row, squad (3.64–3.65) in the bottom row.
+fn orientation_sheet() -> String {
+    use glam::{Quat, Vec3};
+    let keys = [
+        Quat::IDENTITY,
+        Quat::from_axis_angle(Vec3::Y, 1.4),
+        Quat::from_axis_angle(Vec3::new(1.0, 1.0, 0.0).normalize(), 2.2),
+        Quat::from_axis_angle(Vec3::X, -1.2) * Quat::from_axis_angle(Vec3::Z, 0.8),
+        Quat::from_axis_angle(Vec3::Z, 2.6),
+    ];
+    let spline = crate::math::QuatSpline::new(&keys);
+    let bar = |axis: usize, color: &str| {
+        let mut lo = [-0.1f32; 3];
+        let mut hi = [0.1f32; 3];
+        lo[axis] = 0.0;
+        hi[axis] = 1.0;
+        // An axis-aligned box as 6 quads.
+        let corner = |i: usize| {
+            [
+                if i & 1 == 0 { lo[0] } else { hi[0] },
+                if i & 2 == 0 { lo[1] } else { hi[1] },
+                if i & 4 == 0 { lo[2] } else { hi[2] },
+            ]
+        };
+        let faces = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let v: Vec<String> = faces
+            .iter()
+            .flatten()
+            .map(|&i| format!("[{}, {}, {}]", corner(i)[0], corner(i)[1], corner(i)[2]))
+            .collect();
+        (v.join(", "), color.to_owned())
+    };
+    let bars = [
+        bar(0, "[1, 0.2, 0.2]"),
+        bar(1, "[0.2, 1, 0.2]"),
+        bar(2, "[0.3, 0.4, 1]"),
+    ];
+    let mut objects = String::new();
+    for row in 0..2 {
+        for k in 0..9 {
+            let t = k as f32 * 0.5;
+            let q = if row == 0 {
+                let i = (t.floor() as usize).min(keys.len() - 2);
+                crate::math::slerp(keys[i], keys[i + 1], t - i as f32)
+            } else {
+                match &spline {
+                    Ok(s) => s.evaluate(t),
+                    Err(_) => Quat::IDENTITY,
+                }
+            };
+            let (x, y) = (50.0 + 87.5 * k as f32, if row == 0 { 150.0 } else { 50.0 });
+            for (vertices, color) in &bars {
+                objects.push_str(&format!(
+                    "[[object]]\nprimitive = \"quads\"\nvertices = [{vertices}]\ncolors = [{color}]\n\
+                     transform = [{{ translate = [{x}, {y}, 0] }}, {{ quat = [{}, {}, {}, {}] }}, {{ scale = [32, 32, 32] }}]\n\n",
+                    q.x, q.y, q.z, q.w
+                ));
+            }
+        }
+    }
+    format!(
+        "# Five key orientations (t = 0, 1, 2, 3, 4) sampled every 0.5: per-segment slerp (top row)\n\
+         # changes direction abruptly at the keys; squad (bottom row) passes through the same keys smoothly.\n\
+         [output]\nwidth = 800\nheight = 200\nclear_color = [0.1, 0.1, 0.1, 1]\n\n\
+         [camera]\nprojection = {{ ortho = {{ left = 0, right = 800, bottom = 0, top = 200, near = -100, far = 100 }} }}\n\n\
+         [state]\ndepth_test = true\n\n{objects}"
     )
 }
 

@@ -55,7 +55,7 @@ pub struct CameraSpec {
 }
 
 /// `look_at = { eye, center, up }`.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Copy, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LookAtSpec {
     /// Eye position.
@@ -218,6 +218,89 @@ pub enum TransformSpec {
     Scale([f32; 3]),
     /// glMultMatrixf, column-major.
     Matrix([f32; 16]),
+    /// Shear H_ij(s) (textbook 3.13): coordinate `axis` += `amount` × coordinate `by`.
+    Shear(ShearSpec),
+    /// Euler E(h, p, r) = R_z(r) R_x(p) R_y(h) (3.28), degrees.
+    Euler([f32; 3]),
+    /// Rotation by a quaternion [x, y, z, w] (normalised; zero is an error).
+    Quat([f32; 4]),
+    /// Rotation about an axis by Goldman's formula (3.37).
+    AxisAngle(AxisAngleSpec),
+    /// gluLookAt, multiplied onto the current matrix as GL does.
+    LookAt(LookAtSpec),
+}
+
+/// `shear = { axis, by, amount }`.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShearSpec {
+    /// The coordinate that changes: "x", "y" or "z".
+    pub axis: AxisName,
+    /// The coordinate it changes by (another axis).
+    pub by: AxisName,
+    /// The shear factor.
+    pub amount: f32,
+}
+
+/// A coordinate axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AxisName {
+    /// x.
+    X,
+    /// y.
+    Y,
+    /// z.
+    Z,
+}
+
+/// `axis_angle = { axis, degrees }`.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisAngleSpec {
+    /// Rotation axis (non-zero, normalised).
+    pub axis: [f32; 3],
+    /// Angle in degrees, counter-clockwise looking down the axis.
+    pub degrees: f32,
+}
+
+/// `[object.skin]`: vertex blending (textbook 3.69) applied to the object's vertices.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SkinSpec {
+    /// The bones, parents before children.
+    pub bones: Vec<BoneSpec>,
+    /// Per vertex, up to four `[bone, weight]` pairs (normalised; negative or all-zero
+    /// weights are errors).
+    pub weights: Spanned<Vec<Vec<(i64, f32)>>>,
+    /// The local transform of each bone (B_i = B_parent · L_i) — or use `keys` + `time`.
+    pub pose: Option<Vec<Vec<TransformSpec>>>,
+    /// Key poses at times, interpolated at `time` (translation and scale linearly, rotation
+    /// by slerp).
+    pub keys: Option<Vec<SkinKeySpec>>,
+    /// The time `keys` are evaluated at.
+    pub time: Option<f32>,
+}
+
+/// One bone.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoneSpec {
+    /// M_i: the bone's frame in model space at bind time, as transform steps.
+    #[serde(default)]
+    pub bind: Vec<TransformSpec>,
+    /// Index of the parent bone (lower than this bone's).
+    pub parent: Option<i64>,
+}
+
+/// A key pose.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SkinKeySpec {
+    /// Its time.
+    pub time: f32,
+    /// The local transform of each bone.
+    pub pose: Vec<Vec<TransformSpec>>,
 }
 
 /// `[[object]]`.
@@ -237,4 +320,7 @@ pub struct ObjectSpec {
     /// State overrides for this object.
     #[serde(default)]
     pub state: Option<StateSpec>,
+    /// Vertex blending of the vertices.
+    #[serde(default)]
+    pub skin: Option<Spanned<SkinSpec>>,
 }

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use glam::{Mat4, Vec3};
 
 use super::format::{
-    CameraSpec, LineStippleSpec, ObjectSpec, OutputSpec, ProjectionSpec, SceneFile, StateSpec,
-    TransformSpec,
+    AxisName, CameraSpec, LineStippleSpec, LookAtSpec, ObjectSpec, OutputSpec, ProjectionSpec,
+    SceneFile, SkinSpec, StateSpec, TransformSpec,
 };
 use super::{Error, Scene, SceneObject};
 use crate::geometry::Primitive;
@@ -229,33 +229,41 @@ fn byte(ctx: &Ctx<'_>, span: Option<Range<usize>>, key: &str, value: i64) -> Res
     }
 }
 
+/// gluLookAt's matrix, after checking the view direction and up vector.
+fn look_at(
+    ctx: &Ctx<'_>,
+    span: Option<Range<usize>>,
+    key: &str,
+    l: &LookAtSpec,
+) -> Result<Mat4, Error> {
+    for (field, v) in [("eye", l.eye), ("center", l.center), ("up", l.up)] {
+        finite(ctx, span.clone(), &format!("{key}.{field}"), &v)?;
+    }
+    let (eye, center, up) = (Vec3::from(l.eye), Vec3::from(l.center), Vec3::from(l.up));
+    let forward = center - eye;
+    if forward.length() < 1e-12 {
+        return Err(ctx.error(
+            span,
+            key,
+            "eye and center are the same point: no view direction",
+        ));
+    }
+    if forward.cross(up).length() < 1e-6 * forward.length() * up.length().max(1e-30)
+        || up.length() < 1e-12
+    {
+        return Err(ctx.error(
+            span,
+            format!("{key}.up"),
+            "up must be non-zero and not parallel to center - eye",
+        ));
+    }
+    Ok(math::look_at(eye, center, up))
+}
+
 fn camera(ctx: &Ctx<'_>, spec: &CameraSpec) -> Result<(Mat4, Mat4), Error> {
     let mut view = Mat4::IDENTITY;
     if let Some(look) = &spec.look_at {
-        let span = Some(look.span());
-        let l = look.get_ref();
-        for (key, v) in [("eye", l.eye), ("center", l.center), ("up", l.up)] {
-            finite(ctx, span.clone(), &format!("camera.look_at.{key}"), &v)?;
-        }
-        let (eye, center, up) = (Vec3::from(l.eye), Vec3::from(l.center), Vec3::from(l.up));
-        let forward = center - eye;
-        if forward.length() < 1e-12 {
-            return Err(ctx.error(
-                span,
-                "camera.look_at",
-                "eye and center are the same point: no view direction",
-            ));
-        }
-        if forward.cross(up).length() < 1e-6 * forward.length() * up.length().max(1e-30)
-            || up.length() < 1e-12
-        {
-            return Err(ctx.error(
-                span,
-                "camera.look_at.up",
-                "up must be non-zero and not parallel to center - eye",
-            ));
-        }
-        view = math::look_at(eye, center, up);
+        view = look_at(ctx, Some(look.span()), "camera.look_at", look.get_ref())?;
     }
     let mut projection = Mat4::IDENTITY;
     if let Some(proj) = &spec.projection {
@@ -581,9 +589,35 @@ fn object(
         .enumerate()
         .map(|(i, &p)| ColorVertex::new(p, colors[if colors.len() == 1 { 0 } else { i }]))
         .collect();
+    let model = transforms(ctx, &span, &format!("{key}.transform"), &spec.transform)?;
+    let mut vertices: Vec<ColorVertex> = vertices;
+    if let Some(skin) = &spec.skin {
+        blend(ctx, skin, &format!("{key}.skin"), &mut vertices)?;
+    }
+    let state = match &spec.state {
+        Some(overrides) => state(ctx, overrides, *base, &format!("{key}.state"))?,
+        None => *base,
+    };
+    Ok(SceneObject {
+        index,
+        line: ctx.line(Some(span)),
+        primitive: spec.primitive,
+        vertices,
+        model,
+        state,
+    })
+}
+
+/// A transform list's product in GL order (each step post-multiplies).
+fn transforms(
+    ctx: &Ctx<'_>,
+    span: &Range<usize>,
+    key: &str,
+    list: &[TransformSpec],
+) -> Result<Mat4, Error> {
     let mut model = Mat4::IDENTITY;
-    for (i, t) in spec.transform.iter().enumerate() {
-        let tkey = format!("{key}.transform[{i}]");
+    for (i, t) in list.iter().enumerate() {
+        let tkey = format!("{key}[{i}]");
         let step = match t {
             TransformSpec::Translate(v) => {
                 finite(ctx, Some(span.clone()), &tkey, v)?;
@@ -607,21 +641,198 @@ fn object(
                 finite(ctx, Some(span.clone()), &tkey, m)?;
                 Mat4::from_cols_array(m)
             }
+            TransformSpec::Shear(s) => {
+                finite(ctx, Some(span.clone()), &tkey, &[s.amount])?;
+                let axis = |a: AxisName| match a {
+                    AxisName::X => math::Axis::X,
+                    AxisName::Y => math::Axis::Y,
+                    AxisName::Z => math::Axis::Z,
+                };
+                math::from_shear(axis(s.axis), axis(s.by), s.amount).map_err(|e| {
+                    ctx.error(Some(span.clone()), format!("{tkey}.shear"), e.to_string())
+                })?
+            }
+            TransformSpec::Euler(hpr) => {
+                finite(ctx, Some(span.clone()), &tkey, hpr)?;
+                let [h, p, r] = hpr.map(f32::to_radians);
+                math::EulerAngles::new(h, p, r).to_mat4()
+            }
+            TransformSpec::Quat(q) => {
+                finite(ctx, Some(span.clone()), &tkey, q)?;
+                let q = glam::Quat::from_array(*q);
+                if q.length() < 1e-12 {
+                    return Err(ctx.error(
+                        Some(span.clone()),
+                        format!("{tkey}.quat"),
+                        "expected a non-zero quaternion [x, y, z, w]",
+                    ));
+                }
+                Mat4::from_quat(q.normalize())
+            }
+            TransformSpec::AxisAngle(a) => {
+                finite(
+                    ctx,
+                    Some(span.clone()),
+                    &tkey,
+                    &[a.axis[0], a.axis[1], a.axis[2], a.degrees],
+                )?;
+                math::try_from_axis_angle(Vec3::from(a.axis), a.degrees.to_radians()).map_err(
+                    |e| {
+                        ctx.error(
+                            Some(span.clone()),
+                            format!("{tkey}.axis_angle.axis"),
+                            e.to_string(),
+                        )
+                    },
+                )?
+            }
+            TransformSpec::LookAt(l) => {
+                look_at(ctx, Some(span.clone()), &format!("{tkey}.look_at"), l)?
+            }
         };
         model *= step;
     }
-    let state = match &spec.state {
-        Some(overrides) => state(ctx, overrides, *base, &format!("{key}.state"))?,
-        None => *base,
+    Ok(model)
+}
+
+/// Replaces the vertices' positions by their blend (textbook 3.69) under the skin's pose.
+fn blend(
+    ctx: &Ctx<'_>,
+    skin: &toml::Spanned<SkinSpec>,
+    key: &str,
+    vertices: &mut [ColorVertex],
+) -> Result<(), Error> {
+    let span = skin.span();
+    let spec = skin.get_ref();
+    let invalid = |field: String, message: String| ctx.error(Some(span.clone()), field, message);
+    let mut bones = Vec::with_capacity(spec.bones.len());
+    for (i, b) in spec.bones.iter().enumerate() {
+        let parent = match b.parent {
+            None => None,
+            Some(p) if (0..i as i64).contains(&p) => Some(p as usize),
+            Some(p) => {
+                return Err(invalid(
+                    format!("{key}.bones[{i}].parent"),
+                    format!("expected the index of an earlier bone (0..{i}), got {p}"),
+                ))
+            }
+        };
+        let bind = transforms(ctx, &span, &format!("{key}.bones[{i}].bind"), &b.bind)?;
+        bones.push(math::Bone { bind, parent });
+    }
+    let skeleton =
+        math::Skeleton::new(bones).map_err(|e| invalid(format!("{key}.bones"), e.to_string()))?;
+    let weights = spec.weights.get_ref();
+    if weights.len() != vertices.len() {
+        return Err(ctx.error(
+            Some(spec.weights.span()),
+            format!("{key}.weights"),
+            format!(
+                "expected one list of [bone, weight] pairs per vertex ({}), got {}",
+                vertices.len(),
+                weights.len()
+            ),
+        ));
+    }
+    let mut pairs = Vec::with_capacity(weights.len());
+    for (v, list) in weights.iter().enumerate() {
+        let mut converted = Vec::with_capacity(list.len());
+        for &(bone, w) in list {
+            let Ok(bone) = u32::try_from(bone) else {
+                return Err(ctx.error(
+                    Some(spec.weights.span()),
+                    format!("{key}.weights[{v}]"),
+                    format!("expected a bone index >= 0, got {bone}"),
+                ));
+            };
+            converted.push((bone, w));
+        }
+        pairs.push(converted);
+    }
+    let weights = math::SkinWeights::new(skeleton.bone_count(), &pairs).map_err(|e| {
+        ctx.error(
+            Some(spec.weights.span()),
+            format!("{key}.weights"),
+            e.to_string(),
+        )
+    })?;
+    let pose_of = |list: &[Vec<TransformSpec>], pkey: &str| -> Result<Vec<Mat4>, Error> {
+        if list.len() != skeleton.bone_count() {
+            return Err(invalid(
+                pkey.to_owned(),
+                format!(
+                    "expected one transform list per bone ({}), got {}",
+                    skeleton.bone_count(),
+                    list.len()
+                ),
+            ));
+        }
+        list.iter()
+            .enumerate()
+            .map(|(i, steps)| transforms(ctx, &span, &format!("{pkey}[{i}]"), steps))
+            .collect()
     };
-    Ok(SceneObject {
-        index,
-        line: ctx.line(Some(span)),
-        primitive: spec.primitive,
-        vertices,
-        model,
-        state,
-    })
+    let pose = match (&spec.pose, &spec.keys, spec.time) {
+        (Some(pose), None, None) => pose_of(pose, &format!("{key}.pose"))?,
+        (None, Some(keys), Some(time)) => {
+            if keys.is_empty() || !time.is_finite() {
+                return Err(invalid(
+                    format!("{key}.keys"),
+                    "expected at least one key and a finite time".into(),
+                ));
+            }
+            let finite_times = keys.iter().all(|k| k.time.is_finite());
+            if !finite_times || keys.windows(2).any(|w| w[0].time >= w[1].time) {
+                return Err(invalid(
+                    format!("{key}.keys"),
+                    "expected keys with finite, increasing times".into(),
+                ));
+            }
+            let poses: Vec<Vec<Mat4>> = keys
+                .iter()
+                .enumerate()
+                .map(|(k, key_spec)| pose_of(&key_spec.pose, &format!("{key}.keys[{k}].pose")))
+                .collect::<Result<_, _>>()?;
+            // The bracketing keys; times outside hold the end poses.
+            let next = keys
+                .iter()
+                .position(|k| k.time > time)
+                .unwrap_or(keys.len());
+            if next == 0 || next == keys.len() {
+                poses[next.min(keys.len() - 1)].clone()
+            } else {
+                let (a, b) = (&keys[next - 1], &keys[next]);
+                let t = (time - a.time) / (b.time - a.time);
+                poses[next - 1]
+                    .iter()
+                    .zip(&poses[next])
+                    .map(|(m0, m1)| {
+                        let (s0, r0, t0) = m0.to_scale_rotation_translation();
+                        let (s1, r1, t1) = m1.to_scale_rotation_translation();
+                        Mat4::from_scale_rotation_translation(
+                            s0.lerp(s1, t),
+                            math::slerp(r0, r1, t),
+                            t0.lerp(t1, t),
+                        )
+                    })
+                    .collect()
+            }
+        }
+        _ => {
+            return Err(invalid(
+                key.to_owned(),
+                "expected either `pose` or `keys` with `time`".into(),
+            ))
+        }
+    };
+    let positions: Vec<Vec3> = vertices.iter().map(|v| Vec3::from(v.position)).collect();
+    let blended = skeleton
+        .blend_positions(&positions, &weights, &pose)
+        .map_err(|e| invalid(key.to_owned(), e.to_string()))?;
+    for (v, p) in vertices.iter_mut().zip(blended) {
+        v.position = p.to_array();
+    }
+    Ok(())
 }
 
 /// Where a scene came from, for messages about scenes built in code.
