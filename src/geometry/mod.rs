@@ -19,8 +19,10 @@ pub mod draw;
 pub mod error;
 pub mod mesh;
 pub mod primitive;
+pub mod quadric;
 
 pub use draw::{Draw, Immediate, Vertex};
 pub use error::{Error, Result};
 pub use mesh::{calc_normal, Aabb, Mesh, MeshPrimitive};
 pub use primitive::{IndexedPrimitives, PolygonTriangle, Primitive};
+pub use quadric::{DrawStyle, Normals, Orientation, Quadric};
