@@ -14,6 +14,7 @@
 //! Generators come in pairs: `*_draws` returns the GL primitives the original code draws
 //! (for rendering the textbook's way, with edge flags and glFrontFace), the plain name the
 //! mesh GL rasterizes from them.
+pub mod bezier;
 pub mod check;
 pub mod draw;
 pub mod error;
@@ -21,6 +22,10 @@ pub mod mesh;
 pub mod primitive;
 pub mod quadric;
 
+pub use bezier::{
+    BezierCurve, BezierSurface, Continuity, EvalMode, Evaluator1, Evaluator2, Map1, Map2, MapGrid1,
+    MapGrid2,
+};
 pub use draw::{Draw, Immediate, Vertex};
 pub use error::{Error, Result};
 pub use mesh::{calc_normal, Aabb, Mesh, MeshPrimitive};
