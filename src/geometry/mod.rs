@@ -21,6 +21,8 @@ pub mod error;
 pub mod mesh;
 pub mod primitive;
 pub mod quadric;
+pub mod solids;
+pub mod teapot;
 
 pub use bezier::{
     BezierCurve, BezierSurface, Continuity, EvalMode, Evaluator1, Evaluator2, Map1, Map2, MapGrid1,
@@ -31,3 +33,4 @@ pub use error::{Error, Result};
 pub use mesh::{calc_normal, Aabb, Mesh, MeshPrimitive};
 pub use primitive::{IndexedPrimitives, PolygonTriangle, Primitive};
 pub use quadric::{DrawStyle, Normals, Orientation, Quadric};
+pub use solids::Style;
