@@ -14,6 +14,7 @@
 //! Generators come in pairs: `*_draws` returns the GL primitives the original code draws
 //! (for rendering the textbook's way, with edge flags and glFrontFace), the plain name the
 //! mesh GL rasterizes from them.
+
 pub mod bezier;
 pub mod check;
 pub mod draw;
@@ -23,6 +24,7 @@ pub mod primitive;
 pub mod quadric;
 pub mod solids;
 pub mod teapot;
+pub mod textbook;
 
 pub use bezier::{
     BezierCurve, BezierSurface, Continuity, EvalMode, Evaluator1, Evaluator2, Map1, Map2, MapGrid1,
