@@ -90,6 +90,25 @@ fn mesh_area(mesh: &Mesh) -> f64 {
         .sum()
 }
 
+/// The middle of the longitude range (angle from +y towards +x) spanned by `points`, ignoring
+/// points on the axis and unwrapping the seam at 0 = 2π.
+fn middle_longitude(points: &[glam::DVec3]) -> f64 {
+    let mut phis: Vec<f64> = points
+        .iter()
+        .filter(|p| p.truncate().length() > 1e-6)
+        .map(|p| p.x.atan2(p.y).rem_euclid(2.0 * PI))
+        .collect();
+    let max = phis.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    for phi in &mut phis {
+        if max - *phi > PI {
+            *phi += 2.0 * PI;
+        }
+    }
+    let lo = phis.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = phis.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    (lo + hi) / 2.0
+}
+
 fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * a.abs().max(b.abs()).max(1e-12)
 }
@@ -284,6 +303,14 @@ fn validation_names_what_is_wrong() {
     let mut mesh = hand_cube();
     mesh.indices.pop();
     assert!(matches!(mesh.validate(), Err(Error::IndexCount { .. })));
+    // Queries on a malformed mesh do not panic.
+    let mut broken = hand_cube();
+    broken.indices[0] = 1000;
+    assert_eq!(broken.face_normals()[0], Vec3::ZERO);
+    assert!(broken.signed_volume().is_finite());
+    assert!(!broken.boundary_edges().is_empty());
+    assert!(broken.check_watertight().is_err());
+    assert!(broken.compute_smooth_normals(30.0).is_err());
 }
 
 #[test]
@@ -381,7 +408,7 @@ fn cylinder_mantle_quads_alternate_colours_under_flat_shading() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
+    #![proptest_config(ProptestConfig::with_cases(40))]
 
     /// The mantle with its fan caps (footnote 1 of 4.1) is a closed, outward solid whose
     /// volume is the inscribed prism's.
@@ -552,7 +579,7 @@ fn straw_and_umbrella() {
 // G3: GLU quadrics
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
+    #![proptest_config(ProptestConfig::with_cases(40))]
 
     /// gluSphere fill: closed and outward, every vertex on the radius with the radial normal,
     /// GLU's texture coordinates, and the counts of its fans and strips.
@@ -609,9 +636,16 @@ proptest! {
             let n = flat.normals[a as usize];
             prop_assert_eq!(n, flat.normals[b as usize]);
             prop_assert_eq!(n, flat.normals[c as usize]);
-            // GLU's flat normal is the radial direction through the face's centre angles,
-            // close to the facet's own normal.
-            prop_assert!(n.dot(face) > 0.9, "{n} vs {face}");
+            prop_assert!(n.dot(face) > 0.5, "{n} vs {face}");
+            // GLU's flat normal is the radial direction through the middle of the face's
+            // colatitude and longitude ranges (a neighbouring face's would be a step off).
+            let pts = [a, b, c].map(|v| flat.positions[v as usize].as_dvec3());
+            let thetas = pts.map(|p| p.z.clamp(-1.0, 1.0).acos());
+            let theta = (thetas.iter().copied().fold(f64::INFINITY, f64::min)
+                + thetas.iter().copied().fold(f64::NEG_INFINITY, f64::max)) / 2.0;
+            let phi = middle_longitude(&pts);
+            let expected = glam::DVec3::new(phi.sin() * theta.sin(), phi.cos() * theta.sin(), theta.cos());
+            prop_assert!((n.as_dvec3() - expected).length() < 2e-3, "{n} vs {expected}");
         }
     }
 
@@ -630,7 +664,32 @@ proptest! {
         for (i, p) in tube.positions.iter().enumerate() {
             prop_assert!((p.truncate().length() - radius).abs() < 1e-5 * radius.max(1.0));
             if texture {
-                prop_assert!((tube.tex_coords[i].y - p.z / height).abs() < 1e-5);
+                let tc = tube.tex_coords[i];
+                prop_assert!((tc.y - p.z / height).abs() < 1e-5);
+                // s = 1 − i/slices: decreasing with the angle from +y towards +x.
+                let phi = (p.x as f64).atan2(p.y as f64).rem_euclid(2.0 * PI);
+                let s_expected = 1.0 - phi / (2.0 * PI);
+                prop_assert!(
+                    (tc.x as f64 - s_expected).abs() < 1e-4 || (tc.x < 1e-6 && s_expected > 1.0 - 1e-4),
+                    "{p}: {tc}"
+                );
+            }
+        }
+        // GLU_FLAT on a frustum: the cone's own normal at the middle longitude of each face,
+        // (height·sin φ, height·cos φ, base − top) normalized.
+        let flat = Quadric { normals: Normals::Flat, ..q }
+            .cylinder(radius, radius * 0.5, height, slices, stacks)
+            .expect("flat frustum");
+        for [a, b, c] in flat.triangles() {
+            let phi = middle_longitude(&[a, b, c].map(|v| flat.positions[v as usize].as_dvec3()));
+            let expected = glam::DVec3::new(
+                height as f64 * phi.sin(),
+                height as f64 * phi.cos(),
+                radius as f64 * 0.5,
+            )
+            .normalize();
+            for v in [a, b, c] {
+                prop_assert!((flat.normals[v as usize].as_dvec3() - expected).length() < 1e-4);
             }
         }
         let bottom = Quadric { orientation: Orientation::Inside, ..q }
@@ -827,6 +886,27 @@ fn glu_rejects_degenerate_parameters_by_name() {
         invalid_parameter(q.partial_disk(0.0, 1.0, 8, 1, f32::INFINITY, 90.0)).0,
         "gluPartialDisk"
     );
+    // Counts that would lay out more than 2²⁴ vertices are errors, not allocations.
+    assert_eq!(
+        invalid_parameter(q.sphere(1.0, i32::MAX, 1000)).1,
+        "slices × stacks"
+    );
+    assert!(solids::torus(Style::Solid, 0.5, 1.0, 100_000, 100_000).is_err());
+    assert!(textbook::cylinder(1.0, 1.0, i32::MAX).is_err());
+    assert!(teapot::teapot_grid_draws(1.0, 100_000, EvalMode::Fill).is_err());
+    let eval = Evaluator2::with_vertex_map(
+        Map2::new(
+            0.0,
+            1.0,
+            0.0,
+            1.0,
+            vec![vec![Vec3::ZERO, Vec3::X], vec![Vec3::Y, Vec3::ONE]],
+        )
+        .expect("map"),
+    );
+    assert!(eval
+        .eval_mesh(EvalMode::Fill, i32::MIN, i32::MAX, 0, 1)
+        .is_err());
     // GLU accepts 2 slices (a flat, two-sided shape) and one stack.
     assert!(q.sphere(1.0, 2, 1).is_ok());
     assert!(q.cylinder(1.0, 1.0, 1.0, 2, 1).is_ok());
@@ -1335,7 +1415,7 @@ fn glut_cube_sphere_and_cone() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
+    #![proptest_config(ProptestConfig::with_cases(40))]
 
     /// glutSolidTorus: closed and outward, every vertex at tube distance from the core circle
     /// with the normal pointing away from it; the counts of a quad torus.

@@ -17,7 +17,7 @@ use glam::{DVec3, DVec4, Vec2, Vec3, Vec4};
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::draw::{Draw, Immediate, Vertex};
-use crate::geometry::error::{invalid, Error, Result};
+use crate::geometry::error::{grid_size, invalid, Error, Result};
 use crate::geometry::mesh::{unit_or_zero, Mesh};
 use crate::geometry::Primitive;
 use crate::gpu::state::ShadeModel;
@@ -139,6 +139,8 @@ fn check_finite<P: ControlPoint>(function: &'static str, points: &[P]) -> Result
 }
 
 /// A Bézier curve over `[0, 1]`.
+///
+/// GL: the curve a glMap1f evaluator evaluates (textbook 4.2.2, fig. 4.8).
 #[derive(Clone, Debug, PartialEq)]
 pub struct BezierCurve<P> {
     points: Vec<P>,
@@ -179,7 +181,8 @@ impl<P: ControlPoint> BezierCurve<P> {
     }
 
     /// The point at `t` as the sum of the control points weighted by the Bernstein
-    /// polynomials.
+    /// polynomials. (Its binomial coefficients are exact up to order 57 and overflow `f64`
+    /// beyond order ~1000; de Casteljau has no such limit.)
     pub fn bernstein(&self, t: f32) -> P {
         P::from_wide(bernstein_wide(&self.wide, t as f64))
     }
@@ -273,6 +276,8 @@ pub fn continuity<P: ControlPoint>(
 }
 
 /// A tensor-product Bézier surface over `[0, 1]²`: `P(u, v) = Σᵢ Σⱼ Bᵢ(u) Bⱼ(v) Pᵢⱼ`.
+///
+/// GL: the surface a glMap2f evaluator evaluates (textbook 4.2.2, fig. 4.9).
 #[derive(Clone, Debug, PartialEq)]
 pub struct BezierSurface<P> {
     u_order: usize,
@@ -840,6 +845,13 @@ impl Evaluator1 {
                 ))
             }
         };
+        grid_size(
+            "glEvalMesh1",
+            "i2 − i1",
+            i64::from(i2) - i64::from(i1),
+            0,
+            1,
+        )?;
         gl.begin(primitive);
         for i in i1..=i2 {
             self.eval_point(gl, i);
@@ -950,6 +962,8 @@ impl Evaluator2 {
     /// j (vertices (i, j), (i, j + 1) for each i), GL_LINE line strips along every row and
     /// then every column, GL_POINT all points.
     ///
+    /// Errors: a block of more than [`crate::geometry::error::MAX_GRID_VERTICES`] points.
+    ///
     /// GL: glEvalMesh2.
     pub fn eval_mesh_into(
         &self,
@@ -959,7 +973,14 @@ impl Evaluator2 {
         i2: i32,
         j1: i32,
         j2: i32,
-    ) {
+    ) -> Result<()> {
+        grid_size(
+            "glEvalMesh2",
+            "(i2 − i1) × (j2 − j1)",
+            i64::from(i2) - i64::from(i1),
+            i64::from(j2) - i64::from(j1),
+            1,
+        )?;
         match mode {
             EvalMode::Fill => {
                 for j in j1..j2 {
@@ -997,6 +1018,7 @@ impl Evaluator2 {
                 gl.end();
             }
         }
+        Ok(())
     }
 
     /// [`Evaluator2::eval_mesh_into`] on a fresh recorder.
@@ -1011,7 +1033,7 @@ impl Evaluator2 {
         j2: i32,
     ) -> Result<Vec<Draw>> {
         let mut gl = Immediate::new();
-        self.eval_mesh_into(&mut gl, mode, i1, i2, j1, j2);
+        self.eval_mesh_into(&mut gl, mode, i1, i2, j1, j2)?;
         gl.finish()
     }
 

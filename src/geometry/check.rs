@@ -81,8 +81,14 @@ impl Mesh {
     /// Directed edges of the triangles on welded positions, with how often each occurs.
     fn directed_edges(&self, class: &[u32]) -> HashMap<(u32, u32), usize> {
         let mut edges = HashMap::new();
-        for [a, b, c] in self.triangles() {
-            let t = [class[a as usize], class[b as usize], class[c as usize]];
+        for tri in self.triangles() {
+            let Some(t) = tri
+                .map(|i| class.get(i as usize).copied())
+                .into_iter()
+                .collect::<Option<Vec<u32>>>()
+            else {
+                continue;
+            };
             for k in 0..3 {
                 *edges.entry((t[k], t[(k + 1) % 3])).or_insert(0) += 1;
             }
@@ -137,6 +143,7 @@ impl Mesh {
 
     /// The boundary of an open surface: directed edges (on welded positions, as indices of
     /// representative vertices) that no triangle traverses in the opposite direction.
+    /// Triangles with an index out of range are ignored.
     pub fn boundary_edges(&self) -> Vec<[u32; 2]> {
         let class = self.weld_positions(self.weld_tolerance());
         let edges = self.directed_edges(&class);
@@ -150,15 +157,13 @@ impl Mesh {
     }
 
     /// The volume enclosed by the triangles (divergence theorem), positive when a closed
-    /// surface is wound counter-clockwise seen from outside.
+    /// surface is wound counter-clockwise seen from outside. Triangles with an index out of
+    /// range are ignored.
     pub fn signed_volume(&self) -> f64 {
         self.triangles()
-            .map(|[a, b, c]| {
-                let (p, q, r) = (
-                    self.positions[a as usize].as_dvec3(),
-                    self.positions[b as usize].as_dvec3(),
-                    self.positions[c as usize].as_dvec3(),
-                );
+            .filter_map(|tri| self.triangle_positions(tri))
+            .map(|[p, q, r]| {
+                let (p, q, r) = (p.as_dvec3(), q.as_dvec3(), r.as_dvec3());
                 p.dot(q.cross(r)) / 6.0
             })
             .sum()

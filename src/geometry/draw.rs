@@ -60,6 +60,8 @@ impl Attributes {
 }
 
 /// One glBegin/glEnd pair.
+///
+/// GL: glBegin(mode) … glEnd.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Draw {
     /// glBegin's mode.

@@ -180,3 +180,31 @@ pub(crate) fn at_least(
         Err(invalid(function, parameter, value, expected))
     }
 }
+
+/// The most vertices one generator call may lay out on its grid (2²⁴): far beyond any useful
+/// tessellation (GLU itself stops at 239 slices), and small enough that a mistyped count is an
+/// error rather than an allocation that exhausts memory.
+pub const MAX_GRID_VERTICES: u64 = 1 << 24;
+
+/// Checks that `copies` grids of (a + 1) × (b + 1) vertices stay within [`MAX_GRID_VERTICES`].
+pub(crate) fn grid_size(
+    function: &'static str,
+    parameters: &'static str,
+    a: i64,
+    b: i64,
+    copies: u64,
+) -> Result<()> {
+    let vertices = (a.max(0) as u64 + 1)
+        .saturating_mul(b.max(0) as u64 + 1)
+        .saturating_mul(copies);
+    if vertices <= MAX_GRID_VERTICES {
+        Ok(())
+    } else {
+        Err(invalid(
+            function,
+            parameters,
+            format!("{a} × {b}"),
+            "a grid of at most 2²⁴ = 16777216 vertices",
+        ))
+    }
+}

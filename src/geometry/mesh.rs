@@ -128,6 +128,9 @@ pub(crate) fn unit_or_zero(v: Vec3) -> Vec3 {
 /// An indexed mesh. Every attribute array is either empty (the mesh does not have that
 /// attribute) or holds one entry per position. Triangles are counter-clockwise seen from their
 /// front side, whatever glFrontFace the GL draws they came from used.
+///
+/// GL: the vertex arrays and index list of glDrawElements (8.1), replacing the immediate-mode
+/// calls of the textbook's listings.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
     /// What the indices describe.
@@ -296,15 +299,19 @@ impl Mesh {
         Aabb::from_points(self.positions.iter().copied())
     }
 
-    /// One [`calc_normal`] per triangle (zero for degenerate triangles).
+    /// The corner positions of triangle `tri`, or `None` if an index is out of range.
+    pub fn triangle_positions(&self, [a, b, c]: [u32; 3]) -> Option<[Vec3; 3]> {
+        let p = |i: u32| self.positions.get(i as usize).copied();
+        Some([p(a)?, p(b)?, p(c)?])
+    }
+
+    /// One [`calc_normal`] per triangle (zero for degenerate triangles and for triangles with
+    /// an index out of range).
     pub fn face_normals(&self) -> Vec<Vec3> {
         self.triangles()
-            .map(|[a, b, c]| {
-                calc_normal(
-                    self.positions[a as usize],
-                    self.positions[b as usize],
-                    self.positions[c as usize],
-                )
+            .map(|tri| {
+                self.triangle_positions(tri)
+                    .map_or(Vec3::ZERO, |[p, q, r]| calc_normal(p, q, r))
             })
             .collect()
     }

@@ -13,7 +13,8 @@
 //!
 //! Generators come in pairs: `*_draws` returns the GL primitives the original code draws
 //! (for rendering the textbook's way, with edge flags and glFrontFace), the plain name the
-//! mesh GL rasterizes from them.
+//! mesh GL rasterizes from them. Besides the errors each documents, every generator rejects
+//! counts whose grid would exceed [`error::MAX_GRID_VERTICES`] vertices.
 
 pub mod bezier;
 pub mod check;

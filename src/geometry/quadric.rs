@@ -22,7 +22,9 @@ use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::draw::{Draw, Immediate};
-use crate::geometry::error::{at_least, finite, invalid, non_negative, positive, Result};
+use crate::geometry::error::{
+    at_least, finite, grid_size, invalid, non_negative, positive, Result,
+};
 use crate::geometry::mesh::Mesh;
 use crate::geometry::Primitive;
 use crate::gpu::state::ShadeModel;
@@ -122,7 +124,7 @@ impl Quadric {
     }
 
     /// A sphere of `radius` around the origin, `slices` around the z axis and `stacks` from
-    /// +z (stack 0) to −z, as GL calls. Texture coordinates are s = 1 − i/slices along the
+    /// +z (stack 0) to −z, in GLU's call order. Texture coordinates are s = 1 − i/slices along the
     /// slices and t = 1 − j/stacks from the north pole (t = 1) down. Filled without texture
     /// coordinates the poles are triangle fans, otherwise every stack is a quad strip.
     ///
@@ -143,6 +145,7 @@ impl Quadric {
         let f = function;
         at_least(f, "slices", slices, 2, "an integer ≥ 2")?;
         at_least(f, "stacks", stacks, 1, "an integer ≥ 1")?;
+        grid_size(f, "slices × stacks", slices.into(), stacks.into(), 1)?;
         non_negative(f, "radius", radius)?;
         let (ns, nt) = (slices as usize, stacks as usize);
         let sign = self.sign();
@@ -361,6 +364,7 @@ impl Quadric {
         let f = function;
         at_least(f, "slices", slices, 2, "an integer ≥ 2")?;
         at_least(f, "stacks", stacks, 1, "an integer ≥ 1")?;
+        grid_size(f, "slices × stacks", slices.into(), stacks.into(), 1)?;
         non_negative(f, "baseRadius", base)?;
         non_negative(f, "topRadius", top)?;
         non_negative(f, "height", height)?;
@@ -559,6 +563,7 @@ impl Quadric {
     ) -> Result<Vec<Draw>> {
         at_least(function, "slices", slices, 2, "an integer ≥ 2")?;
         at_least(function, "loops", loops, 1, "an integer ≥ 1")?;
+        grid_size(function, "slices × loops", slices.into(), loops.into(), 1)?;
         positive(function, "outerRadius", outer)?;
         non_negative(function, "innerRadius", inner)?;
         if inner > outer {

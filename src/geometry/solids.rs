@@ -13,7 +13,7 @@ use glam::{DVec3, Vec3};
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::draw::{Draw, Immediate};
-use crate::geometry::error::{at_least, non_negative, Result};
+use crate::geometry::error::{at_least, grid_size, non_negative, Result};
 use crate::geometry::mesh::{calc_normal, Mesh};
 use crate::geometry::quadric::{DrawStyle, Normals, Orientation, Quadric};
 use crate::geometry::Primitive;
@@ -352,6 +352,7 @@ pub fn torus_draws(
     non_negative(f, "outerRadius", outer)?;
     at_least(f, "nsides", sides, 3, "an integer ≥ 3")?;
     at_least(f, "rings", rings, 3, "an integer ≥ 3")?;
+    grid_size(f, "nsides × rings", sides.into(), rings.into(), 1)?;
     let (ns, nr) = (sides as usize, rings as usize);
     let angle = |k: usize, n: usize| {
         let a = 2.0 * std::f64::consts::PI * (k % n) as f64 / n as f64;

@@ -7,7 +7,7 @@ use glam::{Vec2, Vec3};
 
 use crate::geometry::bezier::{BezierSurface, EvalMode, Evaluator2, Map2, MapGrid2, VertexMap2};
 use crate::geometry::draw::{Draw, Immediate};
-use crate::geometry::error::{at_least, non_negative, Result};
+use crate::geometry::error::{at_least, grid_size, non_negative, Result};
 use crate::geometry::mesh::Mesh;
 use crate::geometry::solids::{to_mesh, Style};
 use crate::gpu::state::FrontFace;
@@ -246,6 +246,13 @@ pub fn teapot_patches(size: f32) -> Result<Vec<BezierSurface<Vec3>>> {
 /// GL: the tessellation inside glutSolidTeapot / glutWireTeapot.
 pub fn teapot_grid_draws(size: f32, grid: i32, mode: EvalMode) -> Result<Vec<Draw>> {
     at_least("glutSolidTeapot", "grid", grid, 1, "an integer ≥ 1")?;
+    grid_size(
+        "glutSolidTeapot",
+        "grid × grid",
+        grid.into(),
+        grid.into(),
+        32,
+    )?;
     let tex = Map2::new(
         0.0,
         1.0,
@@ -273,7 +280,7 @@ pub fn teapot_grid_draws(size: f32, grid: i32, mode: EvalMode) -> Result<Vec<Dra
             grid: grid_state,
             ..Evaluator2::default()
         };
-        evaluator.eval_mesh_into(&mut gl, mode, 0, grid, 0, grid);
+        evaluator.eval_mesh_into(&mut gl, mode, 0, grid, 0, grid)?;
     }
     gl.finish()
 }

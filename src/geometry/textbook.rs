@@ -16,7 +16,7 @@ use std::f64::consts::TAU;
 use glam::{Vec2, Vec3, Vec4};
 
 use crate::geometry::draw::{Draw, Immediate};
-use crate::geometry::error::{at_least, finite, non_negative, positive, Result};
+use crate::geometry::error::{at_least, finite, grid_size, non_negative, positive, Result};
 use crate::geometry::mesh::{calc_normal, Mesh};
 use crate::geometry::Primitive;
 use crate::gpu::state::{FrontFace, ShadeModel};
@@ -80,7 +80,8 @@ pub fn listing_4_1_mantle_draws() -> Result<Vec<Draw>> {
 fn check_cylinder(function: &'static str, radius: f32, height: f32, steps: i32) -> Result<()> {
     positive(function, "radius", radius)?;
     positive(function, "height", height)?;
-    at_least(function, "steps", steps, 3, "an integer ≥ 3")
+    at_least(function, "steps", steps, 3, "an integer ≥ 3")?;
+    grid_size(function, "steps", steps.into(), 1, 1)
 }
 
 fn mantle(gl: &mut Immediate, radius: f32, height: f32, n: usize) {
@@ -174,6 +175,7 @@ pub fn cylinder(radius: f32, height: f32, steps: i32) -> Result<Mesh> {
 pub fn gear_draws(n: i32, radius: f32, x: f32, y: f32, filled: bool) -> Result<Vec<Draw>> {
     const F: &str = "fogaskerek";
     at_least(F, "n", n, 3, "an integer ≥ 3")?;
+    grid_size(F, "n", n.into(), 2, 1)?;
     positive(F, "radius", radius)?;
     finite(F, "x", x)?;
     finite(F, "y", y)?;
@@ -231,6 +233,7 @@ fn check_glass(
     height: f32,
 ) -> Result<()> {
     at_least(function, "n", n, 3, "an integer ≥ 3")?;
+    grid_size(function, "n", n.into(), 3, 1)?;
     positive(function, "radius1", radius1)?;
     positive(function, "radius2", radius2)?;
     positive(function, "height", height)
@@ -353,6 +356,7 @@ pub fn listing_5_4_glass_draws() -> Result<Vec<Draw>> {
 pub fn straw_draws(n: i32, radius: f32, height: f32, color: Vec4) -> Result<Vec<Draw>> {
     const F: &str = "Szivoszal";
     at_least(F, "n", n, 3, "an integer ≥ 3")?;
+    grid_size(F, "n", n.into(), 1, 1)?;
     positive(F, "radius", radius)?;
     positive(F, "height", height)?;
     check_color(F, color)?;
@@ -409,6 +413,7 @@ pub fn umbrella_draws(
 ) -> Result<Vec<Draw>> {
     const F: &str = "Ernyo";
     at_least(F, "n", n, 3, "an integer ≥ 3")?;
+    grid_size(F, "n", n.into(), 1, 1)?;
     non_negative(F, "radius1", radius1)?;
     non_negative(F, "radius2", radius2)?;
     positive(F, "radius1 + radius2", radius1 + radius2)?;
