@@ -11,6 +11,9 @@ pub enum Error {
     /// From a scene file.
     #[error(transparent)]
     Scene(#[from] crate::scene::Error),
+    /// From the modelling generators (degenerate parameters).
+    #[error(transparent)]
+    Geometry(#[from] crate::geometry::Error),
     /// From the math layer (e.g. invalid skinning weights).
     #[error(transparent)]
     Math(#[from] crate::math::Error),
