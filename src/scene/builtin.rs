@@ -142,6 +142,28 @@ pub fn all() -> Vec<Builtin> {
             toml: orientation_sheet(),
         },
         Builtin {
+            name: "gear_all_edges",
+            description: "fig. 4.5(a): the gear of listing 4.2 in line mode without edge flags",
+            toml: gear(false),
+        },
+        Builtin {
+            name: "gear_edge_flags",
+            description: "fig. 4.5(b): the same with the listing's edge flags (inner edges hidden)",
+            toml: gear(true),
+        },
+        Builtin {
+            name: "bezier_curve",
+            description:
+                "fig. 4.8: a cubic Bézier curve (glMap1 + glEvalMesh1) with its control points",
+            toml: BEZIER_CURVE.into(),
+        },
+        Builtin {
+            name: "gallery",
+            description:
+                "every GLU quadric and GLUT solid, filled (normals as colours) and as wire",
+            toml: gallery(),
+        },
+        Builtin {
             name: "cylinder_smooth",
             description: "fig. 4.6: the cylinder mantle with smooth shading (colour gradients)",
             toml: cylinder_scene_with(
@@ -346,6 +368,116 @@ fn orientation_sheet() -> String {
     )
 }
 
+/// Fig. 4.5: the gear of listing 4.2 in line mode, with and without its edge flags.
+fn gear(edge_flags: bool) -> String {
+    format!(
+        r#"# Fig. 4.5({}): listing 4.2's gear, glPolygonMode(GL_FRONT_AND_BACK, GL_LINE){}.
+[output]
+width = 300
+height = 300
+clear_color = [0, 0, 0, 1]
+
+[camera]
+projection = {{ ortho = {{ left = -3, right = 3, bottom = -3, top = 3, near = -1, far = 1 }} }}
+
+[state]
+polygon_mode = {{ front = "line", back = "line" }}
+
+[[object]]
+shape = {{ textbook_gear = {{ teeth = 12, radius = 1.0 }} }}
+color = [1, 1, 0]
+edge_flags = {edge_flags}
+"#,
+        if edge_flags { "b" } else { "a" },
+        if edge_flags {
+            ", edge flags hiding the inner edges"
+        } else {
+            ", every edge drawn"
+        }
+    )
+}
+
+/// Fig. 4.8: a cubic Bézier curve evaluated on a 30-segment grid, its control polygon and
+/// control points.
+const BEZIER_CURVE: &str = r#"# Fig. 4.8: glMap1f(GL_MAP1_VERTEX_3, ...), glMapGrid1f(30, 0, 1), glEvalMesh1(GL_LINE).
+[output]
+width = 400
+height = 300
+clear_color = [1, 1, 1, 1]
+
+[camera]
+projection = { ortho = { left = 0, right = 10, bottom = 0, top = 7.5, near = -1, far = 1 } }
+
+[[object]]
+primitive = "line_strip"
+vertices = [[1, 1, 0], [2.5, 6.5, 0], [7, 6.5, 0], [9, 1.5, 0]]
+colors = [[0.6, 0.6, 0.6]]
+
+[[object]]
+primitive = "points"
+vertices = [[1, 1, 0], [2.5, 6.5, 0], [7, 6.5, 0], [9, 1.5, 0]]
+colors = [[1, 0, 0]]
+state = { point_size = 7.0 }
+
+[[object]]
+shape = { bezier_curve = { points = [[1, 1, 0], [2.5, 6.5, 0], [7, 6.5, 0], [9, 1.5, 0]], segments = 30 } }
+color = [0, 0, 0.8]
+state = { line_width = 2.0 }
+"#;
+
+/// All GLU quadrics and GLUT solids: top two rows filled (normals shown as colours), bottom
+/// two rows as lines.
+fn gallery() -> String {
+    let shapes = [
+        "glu_sphere = { radius = 1, slices = 16, stacks = 12 }",
+        "glu_cylinder = { base = 0.8, top = 0.5, height = 1.6, slices = 16, stacks = 4 }",
+        "glu_cylinder = { base = 0.9, top = 0, height = 1.6, slices = 16, stacks = 4 }",
+        "glu_disk = { inner = 0.4, outer = 1, slices = 16, loops = 3 }",
+        "glu_partial_disk = { inner = 0.3, outer = 1, slices = 16, loops = 3, start = 30, sweep = 240 }",
+        "glut_STYLE_sphere = { radius = 1, slices = 14, stacks = 10 }",
+        "glut_STYLE_cube = { size = 1.4 }",
+        "glut_STYLE_cone = { base = 0.9, height = 1.6, slices = 14, stacks = 4 }",
+        "glut_STYLE_torus = { inner = 0.25, outer = 0.75, sides = 10, rings = 20 }",
+        "glut_STYLE_tetrahedron = {}",
+        "glut_STYLE_octahedron = {}",
+        "glut_STYLE_dodecahedron = {}",
+        "glut_STYLE_icosahedron = {}",
+        "glut_STYLE_teapot = { size = 0.8 }",
+    ];
+    let columns = 7;
+    let mut objects = String::new();
+    for (wire, row0) in [(false, 0), (true, 2)] {
+        for (k, shape) in shapes.iter().enumerate() {
+            let (col, row) = (k % columns, row0 + k / columns);
+            let (x, y) = (col as f32 + 0.5, 3.5 - row as f32);
+            let scale = if shape.contains("dodecahedron") {
+                0.22
+            } else {
+                0.33
+            };
+            let glu = shape.starts_with("glu_");
+            let shape = shape.replace("STYLE", if wire { "wire" } else { "solid" });
+            let extra = match (glu, wire) {
+                (true, true) => "draw_style = \"line\"\n",
+                _ => "",
+            };
+            let color = if wire { "[1, 1, 1]" } else { "\"normal\"" };
+            objects.push_str(&format!(
+                "[[object]]\nshape = {{ {shape} }}\n{extra}color = {color}\n\
+                 transform = [{{ translate = [{x}, {y}, 0] }}, {{ rotate = [-60, 1, 0, 0] }}, {{ rotate = [30, 0, 0, 1] }}, {{ scale = [{scale}, {scale}, {scale}] }}]\n\n"
+            ));
+        }
+    }
+    format!(
+        "# GLU quadrics (sphere, cylinder, cone, disk, partial disk) and GLUT solids (sphere, cube,\n\
+         # cone, torus, tetrahedron, octahedron, dodecahedron, icosahedron, teapot): filled with\n\
+         # normals as colours (top), as lines (bottom). No lighting yet.\n\
+         [output]\nwidth = 700\nheight = 400\nclear_color = [0.1, 0.1, 0.12, 1]\n\n\
+         [camera]\nprojection = {{ ortho = {{ left = 0, right = 7, bottom = 0, top = 4, near = -10, far = 10 }} }}\n\n\
+         [state]\ndepth_test = true\n\n{objects}"
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -353,7 +485,8 @@ mod tests {
     #[test]
     fn every_builtin_parses() {
         for b in all() {
-            b.scene().unwrap_or_else(|e| panic!("{}: {e}", b.name));
+            b.scene()
+                .unwrap_or_else(|e| panic!("{}: {e}\n{}", b.name, b.toml));
         }
     }
 
@@ -363,8 +496,8 @@ mod tests {
             let scene = b.scene().unwrap_or_else(|e| panic!("{}: {e}", b.name));
             assert_eq!(scene.objects.len(), 1);
             // 16 steps of π/8 with the listing's float loop: 32 vertices, 15 quads.
-            assert_eq!(scene.objects[0].vertices.len() % 2, 0);
-            assert!(scene.objects[0].vertices.len() >= 32);
+            assert_eq!(scene.objects[0].draws[0].vertices.len() % 2, 0);
+            assert!(scene.objects[0].draws[0].vertices.len() >= 32);
         }
     }
 }

@@ -303,14 +303,29 @@ pub struct SkinKeySpec {
     pub pose: Vec<Vec<TransformSpec>>,
 }
 
-/// `[[object]]`.
+/// `[[object]]`: either `primitive` + `vertices`, or a generated `shape`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectSpec {
     /// glBegin's mode.
-    pub primitive: Primitive,
+    pub primitive: Option<Primitive>,
     /// glVertex3f calls, in order.
-    pub vertices: Spanned<Vec<[f32; 3]>>,
+    pub vertices: Option<Spanned<Vec<[f32; 3]>>>,
+    /// A generated shape (GLU quadric, GLUT solid, Bézier evaluator, textbook model).
+    pub shape: Option<Spanned<ShapeSpec>>,
+    /// GLU draw style of a quadric: fill, line, point, silhouette.
+    pub draw_style: Option<QuadricDrawStyle>,
+    /// GLU normals of a quadric: none, flat, smooth.
+    pub normals: Option<QuadricNormals>,
+    /// GLU orientation of a quadric: outside, inside.
+    pub orientation: Option<QuadricOrientation>,
+    /// gluQuadricTexture: generate texture coordinates.
+    pub texture_coords: Option<bool>,
+    /// One colour for a shape, or "normal" to show its normals as colours (n/2 + 1/2).
+    pub color: Option<Spanned<ColorSpec>>,
+    /// Whether a shape's glEdgeFlag calls are honoured (default true; false draws every
+    /// edge, as fig. 4.5(a)).
+    pub edge_flags: Option<bool>,
     /// glColor per vertex, or one for all; RGB or RGBA.
     #[serde(default)]
     pub colors: Option<Spanned<Vec<Vec<f32>>>>,
@@ -323,4 +338,204 @@ pub struct ObjectSpec {
     /// Vertex blending of the vertices.
     #[serde(default)]
     pub skin: Option<Spanned<SkinSpec>>,
+}
+
+/// `color = [r, g, b(, a)]` or `color = "normal"`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum ColorSpec {
+    /// A colour.
+    Rgba(Vec<f32>),
+    /// A keyword: "normal".
+    Keyword(String),
+}
+
+/// GLU_FILL / GLU_LINE / GLU_POINT / GLU_SILHOUETTE.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum QuadricDrawStyle {
+    /// GLU_FILL.
+    Fill,
+    /// GLU_LINE.
+    Line,
+    /// GLU_POINT.
+    Point,
+    /// GLU_SILHOUETTE.
+    Silhouette,
+}
+
+/// GLU_NONE / GLU_FLAT / GLU_SMOOTH.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum QuadricNormals {
+    /// GLU_NONE.
+    None,
+    /// GLU_FLAT.
+    Flat,
+    /// GLU_SMOOTH.
+    Smooth,
+}
+
+/// GLU_OUTSIDE / GLU_INSIDE.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum QuadricOrientation {
+    /// GLU_OUTSIDE.
+    Outside,
+    /// GLU_INSIDE.
+    Inside,
+}
+
+/// `shape = { name = { parameters } }`, named after the GL/GLU/GLUT call or textbook listing.
+/// The fields are that call's parameters under their manual-page names (README "Scene
+/// format" lists them).
+#[allow(missing_docs)]
+#[derive(Clone, Debug, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// gluSphere.
+    GluSphere {
+        radius: f32,
+        slices: i32,
+        stacks: i32,
+    },
+    /// gluCylinder (a cone when top = 0).
+    GluCylinder {
+        base: f32,
+        top: f32,
+        height: f32,
+        slices: i32,
+        stacks: i32,
+    },
+    /// gluDisk.
+    GluDisk {
+        inner: f32,
+        outer: f32,
+        slices: i32,
+        loops: i32,
+    },
+    /// gluPartialDisk (angles in degrees).
+    GluPartialDisk {
+        inner: f32,
+        outer: f32,
+        slices: i32,
+        loops: i32,
+        start: f32,
+        sweep: f32,
+    },
+    /// glutSolidSphere.
+    GlutSolidSphere {
+        radius: f32,
+        slices: i32,
+        stacks: i32,
+    },
+    /// glutWireSphere.
+    GlutWireSphere {
+        radius: f32,
+        slices: i32,
+        stacks: i32,
+    },
+    /// glutSolidCube.
+    GlutSolidCube { size: f32 },
+    /// glutWireCube.
+    GlutWireCube { size: f32 },
+    /// glutSolidCone.
+    GlutSolidCone {
+        base: f32,
+        height: f32,
+        slices: i32,
+        stacks: i32,
+    },
+    /// glutWireCone.
+    GlutWireCone {
+        base: f32,
+        height: f32,
+        slices: i32,
+        stacks: i32,
+    },
+    /// glutSolidTorus.
+    GlutSolidTorus {
+        inner: f32,
+        outer: f32,
+        sides: i32,
+        rings: i32,
+    },
+    /// glutWireTorus.
+    GlutWireTorus {
+        inner: f32,
+        outer: f32,
+        sides: i32,
+        rings: i32,
+    },
+    /// glutSolidTetrahedron.
+    GlutSolidTetrahedron {},
+    /// glutWireTetrahedron.
+    GlutWireTetrahedron {},
+    /// glutSolidOctahedron.
+    GlutSolidOctahedron {},
+    /// glutWireOctahedron.
+    GlutWireOctahedron {},
+    /// glutSolidDodecahedron.
+    GlutSolidDodecahedron {},
+    /// glutWireDodecahedron.
+    GlutWireDodecahedron {},
+    /// glutSolidIcosahedron.
+    GlutSolidIcosahedron {},
+    /// glutWireIcosahedron.
+    GlutWireIcosahedron {},
+    /// glutSolidTeapot.
+    GlutSolidTeapot { size: f32 },
+    /// glutWireTeapot.
+    GlutWireTeapot { size: f32 },
+    /// glMap1 + glMapGrid1 + glEvalMesh1: a Bézier curve of any order.
+    BezierCurve {
+        /// Control points.
+        points: Vec<[f32; 3]>,
+        /// Grid segments (glMapGrid1's un).
+        segments: i32,
+        /// "line" or "point".
+        #[serde(default = "line_mode")]
+        mode: String,
+    },
+    /// glMap2 + glMapGrid2 + glEvalMesh2: a tensor-product Bézier surface.
+    BezierSurface {
+        /// Control net, rows of points (u along a row, v across rows).
+        points: Vec<Vec<[f32; 3]>>,
+        /// Grid segments in u and v.
+        segments: [i32; 2],
+        /// "fill", "line" or "point".
+        #[serde(default = "fill_mode")]
+        mode: String,
+    },
+    /// Listing 4.1: the cylinder mantle (quad strip, alternating colours) with fan caps.
+    TextbookCylinder {
+        radius: f32,
+        height: f32,
+        steps: i32,
+    },
+    /// Listing 4.2: the gear, with edge flags hiding the inner edges when drawn as lines.
+    TextbookGear { teeth: i32, radius: f32 },
+    /// Listings 5.2–5.4: the glass (outer and inner wall, bottom), the listing's parameters.
+    TextbookGlass {},
+    /// Listing 6.3's straw.
+    TextbookStraw {
+        sides: i32,
+        radius: f32,
+        height: f32,
+    },
+    /// Listing 6.2's cocktail umbrella.
+    TextbookUmbrella {
+        sides: i32,
+        radius1: f32,
+        radius2: f32,
+        height: f32,
+    },
+}
+
+fn line_mode() -> String {
+    "line".into()
+}
+
+fn fill_mode() -> String {
+    "fill".into()
 }

@@ -7,10 +7,11 @@ use std::path::{Path, PathBuf};
 use glam::{Mat4, Vec3};
 
 use super::format::{
-    AxisName, CameraSpec, LineStippleSpec, LookAtSpec, ObjectSpec, OutputSpec, ProjectionSpec,
-    SceneFile, SkinSpec, StateSpec, TransformSpec,
+    AxisName, CameraSpec, ColorSpec, LineStippleSpec, LookAtSpec, ObjectSpec, OutputSpec,
+    ProjectionSpec, QuadricDrawStyle, QuadricNormals, QuadricOrientation, SceneFile, ShapeSpec,
+    SkinSpec, StateSpec, TransformSpec,
 };
-use super::{Error, Scene, SceneObject};
+use super::{Error, Scene, SceneDraw, SceneObject};
 use crate::geometry::Primitive;
 use crate::gpu::state::{
     BlendState, ColorMask, LineStipple, PolygonStipple, StencilFace, StencilState,
@@ -532,18 +533,354 @@ fn object(
     base: &RasterState,
 ) -> Result<SceneObject, Error> {
     let key = format!("object[{index}]");
-    let positions = spec.vertices.get_ref();
-    let vspan = Some(spec.vertices.span());
+    let quadric_keys = [
+        ("draw_style", spec.draw_style.is_some()),
+        ("normals", spec.normals.is_some()),
+        ("orientation", spec.orientation.is_some()),
+        ("texture_coords", spec.texture_coords.is_some()),
+    ];
+    let draws = match (&spec.shape, spec.primitive, &spec.vertices) {
+        (Some(shape), None, None) => {
+            if spec.skin.is_some() || spec.colors.is_some() {
+                return Err(ctx.error(
+                    Some(shape.span()),
+                    key.clone(),
+                    "a shape takes `color` (one colour or \"normal\"), not `colors`, and no `skin`",
+                ));
+            }
+            shape_draws(ctx, spec, shape, &key)?
+        }
+        (Some(shape), _, _) => {
+            return Err(ctx.error(
+                Some(shape.span()),
+                key,
+                "`shape` replaces `primitive` and `vertices`: give one or the other",
+            ))
+        }
+        (None, Some(primitive), Some(vertices)) => {
+            if let Some((name, _)) = quadric_keys.iter().find(|(_, set)| *set) {
+                return Err(ctx.error(
+                    Some(span.clone()),
+                    format!("{key}.{name}"),
+                    "only shapes made by glu_* take draw_style, normals, orientation and texture_coords",
+                ));
+            }
+            if spec.color.is_some() || spec.edge_flags.is_some() {
+                return Err(ctx.error(
+                    Some(span.clone()),
+                    key.clone(),
+                    "listed vertices take `colors` (one per vertex or one for all); `color` and `edge_flags` belong to shapes",
+                ));
+            }
+            let mut vertices = listed_vertices(ctx, spec, primitive, vertices, &key)?;
+            if let Some(skin) = &spec.skin {
+                blend(ctx, skin, &format!("{key}.skin"), &mut vertices)?;
+            }
+            vec![SceneDraw {
+                primitive,
+                vertices,
+                edge_flags: None,
+                front_face: None,
+            }]
+        }
+        (None, None, _) => {
+            return Err(ctx.error(
+                Some(span),
+                key,
+                "missing field `primitive` (with `vertices`), or a `shape`",
+            ))
+        }
+        (None, Some(_), None) => {
+            return Err(ctx.error(
+                Some(span),
+                key,
+                "missing field `vertices` (or give a `shape` instead of `primitive`)",
+            ))
+        }
+    };
+    let model = transforms(ctx, &span, &format!("{key}.transform"), &spec.transform)?;
+    let state = match &spec.state {
+        Some(overrides) => state(ctx, overrides, *base, &format!("{key}.state"))?,
+        None => *base,
+    };
+    Ok(SceneObject {
+        index,
+        line: ctx.line(Some(span)),
+        draws,
+        model,
+        state,
+    })
+}
+
+/// The GL draws of a generated shape, coloured by the object's `color`.
+fn shape_draws(
+    ctx: &Ctx<'_>,
+    spec: &ObjectSpec,
+    shape: &toml::Spanned<ShapeSpec>,
+    key: &str,
+) -> Result<Vec<SceneDraw>, Error> {
+    use crate::geometry::{self as g, solids, teapot, textbook, EvalMode, Style};
+    let span = Some(shape.span());
+    let skey = format!("{key}.shape");
+    let is_quadric = matches!(
+        shape.get_ref(),
+        ShapeSpec::GluSphere { .. }
+            | ShapeSpec::GluCylinder { .. }
+            | ShapeSpec::GluDisk { .. }
+            | ShapeSpec::GluPartialDisk { .. }
+    );
+    if !is_quadric
+        && (spec.draw_style.is_some()
+            || spec.normals.is_some()
+            || spec.orientation.is_some()
+            || spec.texture_coords.is_some())
+    {
+        return Err(ctx.error(
+            span,
+            key,
+            "draw_style, normals, orientation and texture_coords apply to glu_* shapes only (GLUT solids choose solid or wire by name)",
+        ));
+    }
+    let quadric = g::Quadric {
+        draw_style: match spec.draw_style.unwrap_or(QuadricDrawStyle::Fill) {
+            QuadricDrawStyle::Fill => g::DrawStyle::Fill,
+            QuadricDrawStyle::Line => g::DrawStyle::Line,
+            QuadricDrawStyle::Point => g::DrawStyle::Point,
+            QuadricDrawStyle::Silhouette => g::DrawStyle::Silhouette,
+        },
+        normals: match spec.normals.unwrap_or(QuadricNormals::Smooth) {
+            QuadricNormals::None => g::Normals::None,
+            QuadricNormals::Flat => g::Normals::Flat,
+            QuadricNormals::Smooth => g::Normals::Smooth,
+        },
+        orientation: match spec.orientation.unwrap_or(QuadricOrientation::Outside) {
+            QuadricOrientation::Outside => g::Orientation::Outside,
+            QuadricOrientation::Inside => g::Orientation::Inside,
+        },
+        texture: spec.texture_coords.unwrap_or(false),
+    };
+    let mode = |m: &str, allowed: &[&str]| -> Result<EvalMode, Error> {
+        if !allowed.contains(&m) {
+            return Err(ctx.error(
+                span.clone(),
+                format!("{skey}.mode"),
+                format!("expected one of {allowed:?}, got {m:?}"),
+            ));
+        }
+        Ok(match m {
+            "point" => EvalMode::Point,
+            "line" => EvalMode::Line,
+            _ => EvalMode::Fill,
+        })
+    };
+    // The object's colour, also what the textbook's coloured models are given.
+    let (fixed, by_normal) = match spec.color.as_ref().map(|c| c.get_ref()) {
+        None => (None, false),
+        Some(ColorSpec::Keyword(k)) if k == "normal" => (None, true),
+        Some(ColorSpec::Keyword(k)) => {
+            return Err(ctx.error(
+                span.clone(),
+                format!("{key}.color"),
+                format!("expected [r, g, b], [r, g, b, a] or \"normal\", got {k:?}"),
+            ))
+        }
+        Some(ColorSpec::Rgba(c)) => {
+            let rgba = match c.as_slice() {
+                [r, g, b] => [*r, *g, *b, 1.0],
+                [r, g, b, a] => [*r, *g, *b, *a],
+                other => {
+                    return Err(ctx.error(
+                        span.clone(),
+                        format!("{key}.color"),
+                        format!(
+                            "expected [r, g, b] or [r, g, b, a], got {} components",
+                            other.len()
+                        ),
+                    ))
+                }
+            };
+            unit_interval(ctx, span.clone(), &format!("{key}.color"), &rgba)?;
+            (Some(rgba), false)
+        }
+    };
+    let model_color = glam::Vec4::from(fixed.unwrap_or([0.0, 0.2, 1.0, 1.0]));
+    let generated: Result<Vec<g::Draw>, g::Error> = match shape.get_ref() {
+        ShapeSpec::GluSphere {
+            radius,
+            slices,
+            stacks,
+        } => quadric.sphere_draws(*radius, *slices, *stacks),
+        ShapeSpec::GluCylinder {
+            base,
+            top,
+            height,
+            slices,
+            stacks,
+        } => quadric.cylinder_draws(*base, *top, *height, *slices, *stacks),
+        ShapeSpec::GluDisk {
+            inner,
+            outer,
+            slices,
+            loops,
+        } => quadric.disk_draws(*inner, *outer, *slices, *loops),
+        ShapeSpec::GluPartialDisk {
+            inner,
+            outer,
+            slices,
+            loops,
+            start,
+            sweep,
+        } => quadric.partial_disk_draws(*inner, *outer, *slices, *loops, *start, *sweep),
+        ShapeSpec::GlutSolidSphere {
+            radius,
+            slices,
+            stacks,
+        } => solids::sphere_draws(Style::Solid, *radius, *slices, *stacks),
+        ShapeSpec::GlutWireSphere {
+            radius,
+            slices,
+            stacks,
+        } => solids::sphere_draws(Style::Wire, *radius, *slices, *stacks),
+        ShapeSpec::GlutSolidCube { size } => solids::cube_draws(Style::Solid, *size),
+        ShapeSpec::GlutWireCube { size } => solids::cube_draws(Style::Wire, *size),
+        ShapeSpec::GlutSolidCone {
+            base,
+            height,
+            slices,
+            stacks,
+        } => solids::cone_draws(Style::Solid, *base, *height, *slices, *stacks),
+        ShapeSpec::GlutWireCone {
+            base,
+            height,
+            slices,
+            stacks,
+        } => solids::cone_draws(Style::Wire, *base, *height, *slices, *stacks),
+        ShapeSpec::GlutSolidTorus {
+            inner,
+            outer,
+            sides,
+            rings,
+        } => solids::torus_draws(Style::Solid, *inner, *outer, *sides, *rings),
+        ShapeSpec::GlutWireTorus {
+            inner,
+            outer,
+            sides,
+            rings,
+        } => solids::torus_draws(Style::Wire, *inner, *outer, *sides, *rings),
+        ShapeSpec::GlutSolidTetrahedron {} => solids::tetrahedron_draws(Style::Solid),
+        ShapeSpec::GlutWireTetrahedron {} => solids::tetrahedron_draws(Style::Wire),
+        ShapeSpec::GlutSolidOctahedron {} => solids::octahedron_draws(Style::Solid),
+        ShapeSpec::GlutWireOctahedron {} => solids::octahedron_draws(Style::Wire),
+        ShapeSpec::GlutSolidDodecahedron {} => solids::dodecahedron_draws(Style::Solid),
+        ShapeSpec::GlutWireDodecahedron {} => solids::dodecahedron_draws(Style::Wire),
+        ShapeSpec::GlutSolidIcosahedron {} => solids::icosahedron_draws(Style::Solid),
+        ShapeSpec::GlutWireIcosahedron {} => solids::icosahedron_draws(Style::Wire),
+        ShapeSpec::GlutSolidTeapot { size } => teapot::teapot_draws(Style::Solid, *size),
+        ShapeSpec::GlutWireTeapot { size } => teapot::teapot_draws(Style::Wire, *size),
+        ShapeSpec::BezierCurve {
+            points,
+            segments,
+            mode: m,
+        } => {
+            let mode = mode(m, &["line", "point"])?;
+            let points: Vec<Vec3> = points.iter().map(|p| Vec3::from(*p)).collect();
+            g::Map1::new(0.0, 1.0, points)
+                .and_then(|map| {
+                    Ok(g::Evaluator1 {
+                        vertex: Some(g::bezier::VertexMap1::Vertex3(map)),
+                        grid: g::MapGrid1::new(*segments, 0.0, 1.0)?,
+                        ..g::Evaluator1::default()
+                    })
+                })
+                .and_then(|e| e.eval_mesh(mode, 0, *segments))
+        }
+        ShapeSpec::BezierSurface {
+            points,
+            segments: [nu, nv],
+            mode: m,
+        } => {
+            let mode = mode(m, &["fill", "line", "point"])?;
+            let rows: Vec<Vec<Vec3>> = points
+                .iter()
+                .map(|row| row.iter().map(|p| Vec3::from(*p)).collect())
+                .collect();
+            g::Map2::new(0.0, 1.0, 0.0, 1.0, rows).and_then(|map| {
+                let mut e = g::Evaluator2::with_vertex_map(map);
+                e.grid = g::MapGrid2::new(*nu, 0.0, 1.0, *nv, 0.0, 1.0)?;
+                e.eval_mesh(mode, 0, *nu, 0, *nv)
+            })
+        }
+        ShapeSpec::TextbookCylinder {
+            radius,
+            height,
+            steps,
+        } => textbook::cylinder_draws(*radius, *height, *steps),
+        ShapeSpec::TextbookGear { teeth, radius } => {
+            textbook::gear_draws(*teeth, *radius, 0.0, 0.0, true)
+        }
+        ShapeSpec::TextbookGlass {} => textbook::listing_5_4_glass_draws(),
+        ShapeSpec::TextbookStraw {
+            sides,
+            radius,
+            height,
+        } => textbook::straw_draws(*sides, *radius, *height, model_color),
+        ShapeSpec::TextbookUmbrella {
+            sides,
+            radius1,
+            radius2,
+            height,
+        } => textbook::umbrella_draws(*sides, *radius1, *radius2, *height, model_color),
+    };
+    let generated = generated.map_err(|e| ctx.error(span.clone(), skey.clone(), e.to_string()))?;
+    Ok(generated
+        .into_iter()
+        .map(|d| {
+            let vertices = d
+                .vertices
+                .iter()
+                .map(|v| {
+                    let color = if by_normal {
+                        (v.normal * 0.5 + Vec3::splat(0.5)).extend(1.0).to_array()
+                    } else if let Some(c) = fixed {
+                        c
+                    } else if d.attributes.color {
+                        v.color.to_array()
+                    } else {
+                        [1.0; 4]
+                    };
+                    ColorVertex::new(v.position.to_array(), color)
+                })
+                .collect();
+            SceneDraw {
+                primitive: d.primitive,
+                vertices,
+                edge_flags: d.edge_flags.filter(|_| spec.edge_flags.unwrap_or(true)),
+                front_face: Some(d.front_face),
+            }
+        })
+        .collect())
+}
+
+/// The vertices of `primitive` + `vertices` + `colors`.
+fn listed_vertices(
+    ctx: &Ctx<'_>,
+    spec: &ObjectSpec,
+    primitive: Primitive,
+    vertices: &toml::Spanned<Vec<[f32; 3]>>,
+    key: &str,
+) -> Result<Vec<ColorVertex>, Error> {
+    let positions = vertices.get_ref();
+    let vspan = Some(vertices.span());
     for (i, p) in positions.iter().enumerate() {
         finite(ctx, vspan.clone(), &format!("{key}.vertices[{i}]"), p)?;
     }
-    if let Some(rule) = count_rule(spec.primitive, positions.len()) {
+    if let Some(rule) = count_rule(primitive, positions.len()) {
         return Err(ctx.error(
             vspan,
             format!("{key}.vertices"),
             format!(
                 "{} needs {rule}, got {}",
-                spec.primitive.gl_name(),
+                primitive.gl_name(),
                 positions.len()
             ),
         ));
@@ -584,28 +921,11 @@ fn object(
             colors.push(rgba);
         }
     }
-    let vertices = positions
+    Ok(positions
         .iter()
         .enumerate()
         .map(|(i, &p)| ColorVertex::new(p, colors[if colors.len() == 1 { 0 } else { i }]))
-        .collect();
-    let model = transforms(ctx, &span, &format!("{key}.transform"), &spec.transform)?;
-    let mut vertices: Vec<ColorVertex> = vertices;
-    if let Some(skin) = &spec.skin {
-        blend(ctx, skin, &format!("{key}.skin"), &mut vertices)?;
-    }
-    let state = match &spec.state {
-        Some(overrides) => state(ctx, overrides, *base, &format!("{key}.state"))?,
-        None => *base,
-    };
-    Ok(SceneObject {
-        index,
-        line: ctx.line(Some(span)),
-        primitive: spec.primitive,
-        vertices,
-        model,
-        state,
-    })
+        .collect())
 }
 
 /// A transform list's product in GL order (each step post-multiplies).

@@ -10,6 +10,7 @@ use std::path::PathBuf;
 use glam::Mat4;
 
 use crate::geometry::Primitive;
+use crate::gpu::state::FrontFace;
 use crate::gpu::ColorVertex;
 use crate::render::{Clear, Draw, RasterState, Renderer};
 
@@ -63,6 +64,19 @@ fn location(file: &std::path::Path, line: Option<usize>, key: &str) -> String {
     s
 }
 
+/// One glBegin/glEnd of an object: listed vertices, or one draw of a generated shape.
+#[derive(Clone, Debug)]
+pub struct SceneDraw {
+    /// GL primitive.
+    pub primitive: Primitive,
+    /// Vertices with colours.
+    pub vertices: Vec<ColorVertex>,
+    /// glEdgeFlag per vertex, when the shape sets them (the textbook's gear).
+    pub edge_flags: Option<Vec<bool>>,
+    /// glFrontFace the generator draws under (GLUT's teapot, the glass's inner wall).
+    pub front_face: Option<FrontFace>,
+}
+
 /// One `[[object]]`, validated.
 #[derive(Clone, Debug)]
 pub struct SceneObject {
@@ -70,10 +84,8 @@ pub struct SceneObject {
     pub index: usize,
     /// Line of its `[[object]]` table.
     pub line: Option<usize>,
-    /// GL primitive.
-    pub primitive: Primitive,
-    /// Vertices with colours.
-    pub vertices: Vec<ColorVertex>,
+    /// Its draws, in order.
+    pub draws: Vec<SceneDraw>,
     /// The object's modelling transform (its `transform` list, in GL order).
     pub model: Mat4,
     /// Its state: `[state]` with the object's overrides.
@@ -119,15 +131,21 @@ impl Scene {
                 .begin_pass(&target, &self.clear)
                 .map_err(fail(None, String::new()))?;
             for object in &self.objects {
-                pass.draw(&Draw {
-                    primitive: object.primitive,
-                    vertices: &object.vertices,
-                    edge_flags: None,
-                    modelview: self.view * object.model,
-                    projection: self.projection,
-                    state: &object.state,
-                })
-                .map_err(fail(object.line, format!("object[{}]", object.index)))?;
+                for draw in &object.draws {
+                    let mut state = object.state;
+                    if let Some(front_face) = draw.front_face {
+                        state.front_face = front_face;
+                    }
+                    pass.draw(&Draw {
+                        primitive: draw.primitive,
+                        vertices: &draw.vertices,
+                        edge_flags: draw.edge_flags.as_deref(),
+                        modelview: self.view * object.model,
+                        projection: self.projection,
+                        state: &state,
+                    })
+                    .map_err(fail(object.line, format!("object[{}]", object.index)))?;
+                }
             }
             pass.end().map_err(fail(None, String::new()))?;
         }
