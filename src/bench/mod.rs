@@ -347,6 +347,36 @@ pub fn run(renderer: &mut Renderer, options: &BenchOptions) -> crate::Result<Rep
     let mut baselines: std::collections::HashMap<usize, (image::RgbaImage, f64)> =
         std::collections::HashMap::new();
     let mut cells = Vec::new();
+    // One unmeasured cell first: the run's first cell (the baseline) would otherwise pay for
+    // the process's cold start (first pipelines, allocations, driver shader compilation),
+    // which its own warm-up frames do not all cover.
+    if let (Some(&strategy), Some(&objects), Some(variant)) = (
+        options.strategies.first(),
+        options.objects.first(),
+        variants.first(),
+    ) {
+        renderer.set_command_recycle(variant.recycle)?;
+        renderer.set_frames_in_flight(variant.frames_in_flight);
+        let placements = scene::grid(objects, options.width, options.height);
+        let mut recorder = match variant.threads {
+            0 => None,
+            t => Some(ParallelRecorder::new(renderer.device(), t)?),
+        };
+        run_cell(
+            renderer,
+            &CellSetup {
+                target: &target,
+                timestamps: &[],
+                torus: &torus,
+                placements: &placements,
+                strategy,
+                frames_in_flight: variant.frames_in_flight,
+                options,
+            },
+            recorder.as_mut(),
+            None,
+        )?;
+    }
     for variant in &variants {
         renderer.set_command_recycle(variant.recycle)?;
         renderer.set_frames_in_flight(variant.frames_in_flight);
