@@ -2,7 +2,9 @@
 //! real-time graphics textbook with OpenGL's semantics.
 //!
 //! Layers, bottom up: [`gpu`] (Vulkan objects), [`math`], [`geometry`] (CPU primitives),
-//! [`render`] (GL techniques on `gpu`), [`scene`] (the file format and built-in scenes).
+//! [`render`] (GL techniques on `gpu`), [`scene`] (the file format and built-in scenes), and
+//! [`mesh`] (CPU polygon techniques of ch. 8.5: loading, tessellation, strips, vertex caches,
+//! simplification, terrain LOD).
 #![warn(missing_docs)]
 #![warn(unsafe_op_in_unsafe_fn)]
 
@@ -11,6 +13,7 @@ pub mod error;
 pub mod geometry;
 pub mod gpu;
 pub mod math;
+pub mod mesh;
 pub mod png;
 pub mod render;
 pub mod scene;

@@ -1,0 +1,2 @@
+//! Mesh benchmarks (stub).
+fn main() {}

@@ -1,0 +1,552 @@
+//! Loading OBJ and PLY files into a [`TriMesh`].
+//!
+//! * OBJ through `tobj`. `tobj` says what kind of error it met but not where, so every file is
+//!   first scanned line by line by [`scan_obj`], which names the line, the statement and what
+//!   was expected (a malformed number, a face with fewer than three vertices, an index outside
+//!   the file's vertices, a NaN coordinate). Vertex numbering is `tobj`'s: per object, in order
+//!   of first use by a face, objects concatenated; `v` lines no face uses are dropped.
+//! * PLY (ASCII, binary little- or big-endian) through `ply-rs-bw`, a maintained fork of
+//!   `ply-rs`; gzip (recognised by its magic bytes, whatever the extension) through `flate2`.
+//!   The `vertex` element needs float properties `x`, `y`, `z` (`nx`, `ny`, `nz` are read as
+//!   normals when all three are present); the `face` element needs a list `vertex_indices` (or
+//!   `vertex_index`). Other elements are read and ignored. Vertex numbering is the file's.
+//!
+//! Polygons with more than three vertices are fan-triangulated from their first vertex
+//! (`(v0, v_i, v_{i+1})`), which is exact for the convex polygons such files hold (8.5.2: "egy
+//! általános konvex poligont könnyen lehet háromszög-legyezővé alakítani"); concave polygons need
+//! [`crate::mesh::tessellate`]. Welding ([`LoadOptions::weld`]) and the topology report are
+//! applied after loading; flaws are reported, never fatal.
+
+use std::fs::File;
+use std::io::{BufRead, BufReader, Read};
+use std::path::Path;
+
+use glam::Vec3;
+use ply_rs_bw::parser::{Parser, Reader};
+use ply_rs_bw::ply::{BeginList, DefaultElement, Property, PropertyAccess, PropertyAccessResult};
+
+use super::indexed::TopologyReport;
+use super::{Error, Location, Result, TriMesh};
+
+/// How to load a mesh.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LoadOptions {
+    /// Weld vertices closer than this distance ([`TriMesh::weld`]); `None` keeps them apart.
+    pub weld: Option<f32>,
+}
+
+/// What the loader did besides reading: how many polygons it split, how many vertices it
+/// welded, and the topology of the result.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct LoadReport {
+    /// Faces of the file with more than three vertices, fan-triangulated.
+    pub polygons_fanned: usize,
+    /// Faces as written in the file.
+    pub faces_in_file: usize,
+    /// Vertices merged into another by welding.
+    pub welded_vertices: usize,
+    /// Topology of the loaded (and welded) mesh.
+    pub topology: TopologyReport,
+}
+
+/// A loaded mesh and what the loader noticed.
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    /// The mesh.
+    pub mesh: TriMesh,
+    /// What the loader did and found.
+    pub report: LoadReport,
+}
+
+/// Loads an OBJ (`.obj`) or PLY (`.ply`, `.ply.gz`) file, chosen by extension.
+pub fn load(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Loaded> {
+    let path = path.as_ref();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let (mesh, polygons_fanned, faces_in_file) = if name.ends_with(".obj") {
+        load_obj_mesh(path)?
+    } else if name.ends_with(".ply") || name.ends_with(".ply.gz") {
+        load_ply_mesh(path)?
+    } else {
+        return Err(Error::UnknownFormat {
+            path: path.to_path_buf(),
+        });
+    };
+    finish(mesh, polygons_fanned, faces_in_file, options)
+}
+
+/// Loads an OBJ file (see the module documentation).
+pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Loaded> {
+    let (mesh, fanned, faces) = load_obj_mesh(path.as_ref())?;
+    finish(mesh, fanned, faces, options)
+}
+
+/// Loads a PLY file, gzipped or not (see the module documentation).
+pub fn load_ply(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Loaded> {
+    let (mesh, fanned, faces) = load_ply_mesh(path.as_ref())?;
+    finish(mesh, fanned, faces, options)
+}
+
+fn finish(mesh: TriMesh, polygons_fanned: usize, faces: usize, o: &LoadOptions) -> Result<Loaded> {
+    let (mesh, welded) = match o.weld {
+        Some(tol) => {
+            let before = mesh.positions.len();
+            let (m, _) = mesh.weld(tol)?;
+            let after = m.positions.len();
+            (m, before - after)
+        }
+        None => (mesh, 0),
+    };
+    let topology = mesh.topology();
+    Ok(Loaded {
+        mesh,
+        report: LoadReport {
+            polygons_fanned,
+            faces_in_file: faces,
+            welded_vertices: welded,
+            topology,
+        },
+    })
+}
+
+fn io_error(path: &Path, source: std::io::Error) -> Error {
+    Error::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Fan triangulation of one face; `None` when it has fewer than three vertices.
+fn fan(face: &[u32], out: &mut Vec<[u32; 3]>) -> bool {
+    if face.len() < 3 {
+        return false;
+    }
+    for i in 1..face.len() - 1 {
+        out.push([face[0], face[i], face[i + 1]]);
+    }
+    true
+}
+
+// ---------------------------------------------------------------------------------------------
+// OBJ
+
+fn load_obj_mesh(path: &Path) -> Result<(TriMesh, usize, usize)> {
+    let text = std::fs::read(path).map_err(|e| io_error(path, e))?;
+    let text = String::from_utf8_lossy(&text);
+    scan_obj(path, &text)?;
+    let options = tobj::LoadOptions {
+        single_index: false,
+        triangulate: false,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, _materials) = tobj::load_obj_buf(&mut text.as_bytes(), &options, |_| {
+        // Materials do not matter for geometry; a missing .mtl must not fail the load.
+        Err(tobj::LoadError::OpenFileFailed)
+    })
+    .map_err(|source| Error::Obj {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut mesh = TriMesh::default();
+    let mut normals: Vec<Option<Vec3>> = Vec::new();
+    let mut normals_consistent = true;
+    let mut fanned = 0;
+    let mut faces = 0;
+    for model in &models {
+        let m = &model.mesh;
+        let base = mesh.positions.len() as u32;
+        mesh.positions.extend(
+            m.positions
+                .chunks_exact(3)
+                .map(|p| Vec3::new(p[0], p[1], p[2])),
+        );
+        normals.resize(mesh.positions.len(), None);
+        let arities: Vec<u32> = if m.face_arities.is_empty() {
+            vec![3; m.indices.len() / 3]
+        } else {
+            m.face_arities.clone()
+        };
+        let mut start = 0usize;
+        for &arity in &arities {
+            let end = start + arity as usize;
+            let Some(face) = m.indices.get(start..end) else {
+                break;
+            };
+            let face: Vec<u32> = face.iter().map(|&i| base + i).collect();
+            faces += 1;
+            if face.len() > 3 {
+                fanned += 1;
+            }
+            fan(&face, &mut mesh.triangles);
+            if let Some(ni) = m.normal_indices.get(start..end) {
+                for (&v, &n) in face.iter().zip(ni) {
+                    let n = n as usize;
+                    if let Some(c) = m.normals.get(3 * n..3 * n + 3) {
+                        let nv = Vec3::new(c[0], c[1], c[2]);
+                        match normals[v as usize] {
+                            None => normals[v as usize] = Some(nv),
+                            // A position with two normals is a crease the positions-only
+                            // mesh cannot hold: drop the normals rather than pick one.
+                            Some(old) if old != nv => normals_consistent = false,
+                            Some(_) => {}
+                        }
+                    }
+                }
+            }
+            start = end;
+        }
+    }
+    if normals_consistent && !normals.is_empty() && normals.iter().all(Option::is_some) {
+        mesh.normals = Some(normals.into_iter().flatten().collect());
+    }
+    mesh.validate()?;
+    Ok((mesh, fanned, faces))
+}
+
+/// Checks an OBJ text statement by statement, for the errors `tobj` would report without a
+/// line: numbers that do not parse or are not finite, faces with fewer than three vertices,
+/// vertex references of zero or outside the file's vertices.
+pub fn scan_obj(path: &Path, text: &str) -> Result<()> {
+    let vertex_total = text
+        .lines()
+        .filter(|l| l.split_whitespace().next() == Some("v"))
+        .count();
+    let mut vertices_so_far = 0usize;
+    let syntax = |line: usize, statement: &str, expected: &'static str| Error::ObjSyntax {
+        path: path.to_path_buf(),
+        location: Location::Line(line),
+        statement: statement.trim().to_string(),
+        expected,
+    };
+    for (i, raw) in text.lines().enumerate() {
+        let line = i + 1;
+        let content = raw.split('#').next().unwrap_or("");
+        let mut words = content.split_whitespace();
+        let Some(keyword) = words.next() else {
+            continue;
+        };
+        match keyword {
+            "v" | "vn" | "vt" => {
+                let (min, expected) = match keyword {
+                    "v" => (3, "`v x y z [w]` with three or four numbers"),
+                    "vn" => (3, "`vn x y z` with three numbers"),
+                    _ => (1, "`vt u [v [w]]` with one to three numbers"),
+                };
+                let mut count = 0;
+                for (k, w) in words.enumerate() {
+                    let value: f32 = w.parse().map_err(|_| syntax(line, raw, expected))?;
+                    if keyword == "v" && k < 3 && !value.is_finite() {
+                        return Err(Error::NonFinite {
+                            path: path.to_path_buf(),
+                            location: Location::Line(line),
+                            axis: ['x', 'y', 'z'][k],
+                            value,
+                        });
+                    }
+                    count += 1;
+                }
+                if count < min {
+                    return Err(syntax(line, raw, expected));
+                }
+                if keyword == "v" {
+                    vertices_so_far += 1;
+                }
+            }
+            "f" => {
+                let refs: Vec<&str> = words.collect();
+                if refs.len() < 3 {
+                    return Err(Error::ShortFace {
+                        path: path.to_path_buf(),
+                        location: Location::Line(line),
+                        count: refs.len(),
+                    });
+                }
+                for r in refs {
+                    let first = r.split('/').next().unwrap_or("");
+                    let index: i64 = first.parse().map_err(|_| {
+                        syntax(
+                            line,
+                            raw,
+                            "vertex references `v`, `v/vt`, `v//vn` or `v/vt/vn` with integer v",
+                        )
+                    })?;
+                    // Positive references count from 1 over the whole file; negative ones count
+                    // back from the last vertex defined before the face.
+                    let ok = if index > 0 {
+                        index as usize <= vertex_total
+                    } else {
+                        index < 0 && index.unsigned_abs() as usize <= vertices_so_far
+                    };
+                    if !ok {
+                        return Err(Error::IndexOutOfRange {
+                            path: path.to_path_buf(),
+                            location: Location::Line(line),
+                            index,
+                            vertex_count: vertex_total,
+                        });
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+// PLY
+
+/// A `vertex` element as the parser fills it.
+#[derive(Default)]
+struct PlyVertex {
+    p: [f32; 6],
+    set: u8,
+}
+
+const VERTEX_PROPS: [&str; 6] = ["x", "y", "z", "nx", "ny", "nz"];
+
+impl PropertyAccess for PlyVertex {
+    fn new() -> Self {
+        Self::default()
+    }
+    fn set_property(&mut self, name: &str, property: Property) -> PropertyAccessResult {
+        match VERTEX_PROPS.iter().position(|&n| n == name) {
+            Some(k) => match property.to_f32_lossy() {
+                Some(v) => {
+                    self.p[k] = v;
+                    self.set |= 1 << k;
+                    PropertyAccessResult::Set
+                }
+                None => PropertyAccessResult::UnsupportedType,
+            },
+            None => PropertyAccessResult::Ignored,
+        }
+    }
+    fn set_float(&mut self, name: &str, v: f32) -> PropertyAccessResult {
+        self.set_property(name, Property::Float(v))
+    }
+}
+
+/// A `face` element as the parser fills it.
+#[derive(Default)]
+struct PlyFace {
+    ints: Vec<i32>,
+    uints: Vec<u32>,
+    other: Vec<i64>,
+}
+
+fn is_face_list(name: &str) -> bool {
+    name == "vertex_indices" || name == "vertex_index"
+}
+
+impl PropertyAccess for PlyFace {
+    fn new() -> Self {
+        Self::default()
+    }
+    fn set_property(&mut self, name: &str, property: Property) -> PropertyAccessResult {
+        if !is_face_list(name) {
+            return PropertyAccessResult::Ignored;
+        }
+        self.other = match property {
+            Property::ListChar(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListUChar(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListShort(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListUShort(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListInt(v) => v.into_iter().map(i64::from).collect(),
+            Property::ListUInt(v) => v.into_iter().map(i64::from).collect(),
+            _ => return PropertyAccessResult::UnsupportedType,
+        };
+        PropertyAccessResult::Set
+    }
+    fn begin_list_int(&mut self, name: &str, _len: usize) -> BeginList<'_, i32> {
+        if is_face_list(name) {
+            BeginList::Fill(&mut self.ints)
+        } else {
+            BeginList::UseSetter
+        }
+    }
+    fn begin_list_uint(&mut self, name: &str, _len: usize) -> BeginList<'_, u32> {
+        if is_face_list(name) {
+            BeginList::Fill(&mut self.uints)
+        } else {
+            BeginList::UseSetter
+        }
+    }
+}
+
+impl PlyFace {
+    fn indices(&self) -> Vec<i64> {
+        if !self.ints.is_empty() {
+            self.ints.iter().map(|&i| i64::from(i)).collect()
+        } else if !self.uints.is_empty() {
+            self.uints.iter().map(|&i| i64::from(i)).collect()
+        } else {
+            self.other.clone()
+        }
+    }
+}
+
+fn open_maybe_gz(path: &Path) -> Result<Box<dyn BufRead>> {
+    let file = File::open(path).map_err(|e| io_error(path, e))?;
+    let mut reader = BufReader::new(file);
+    let magic = reader.fill_buf().map_err(|e| io_error(path, e))?;
+    if magic.starts_with(&[0x1f, 0x8b]) {
+        Ok(Box::new(BufReader::new(flate2::read::GzDecoder::new(
+            reader,
+        ))))
+    } else {
+        Ok(Box::new(reader))
+    }
+}
+
+fn load_ply_mesh(path: &Path) -> Result<(TriMesh, usize, usize)> {
+    let source = open_maybe_gz(path)?;
+    read_ply(path, source)
+}
+
+/// Reads a PLY stream (already decompressed); `path` only names it in errors.
+pub fn read_ply(path: &Path, source: impl Read) -> Result<(TriMesh, usize, usize)> {
+    let ply_err = |source| Error::Ply {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut reader = Reader::new(BufReader::new(source));
+    let header = Parser::<DefaultElement>::new()
+        .read_header(&mut reader)
+        .map_err(ply_err)?;
+    let ascii = matches!(header.encoding, ply_rs_bw::ply::Encoding::Ascii);
+    let vertex_def = header
+        .elements
+        .get("vertex")
+        .ok_or_else(|| Error::MissingElement {
+            path: path.to_path_buf(),
+            element: "vertex",
+        })?;
+    let face_def = header
+        .elements
+        .get("face")
+        .ok_or_else(|| Error::MissingElement {
+            path: path.to_path_buf(),
+            element: "face",
+        })?;
+    for axis in ["x", "y", "z"] {
+        match vertex_def.properties.get(axis).map(|p| &p.data_type) {
+            Some(ply_rs_bw::ply::PropertyType::Scalar(_)) => {}
+            _ => {
+                return Err(Error::BadProperty {
+                    path: path.to_path_buf(),
+                    element: "vertex".into(),
+                    property: axis.into(),
+                    expected: "a scalar property (e.g. `property float x`)",
+                })
+            }
+        }
+    }
+    let face_prop = face_def
+        .properties
+        .iter()
+        .find(|(name, _)| is_face_list(name))
+        .map(|(_, p)| p.data_type.clone());
+    match face_prop {
+        Some(ply_rs_bw::ply::PropertyType::List(_, ref t))
+            if !matches!(
+                t,
+                ply_rs_bw::ply::ScalarType::Float | ply_rs_bw::ply::ScalarType::Double
+            ) => {}
+        _ => {
+            return Err(Error::BadProperty {
+                path: path.to_path_buf(),
+                element: "face".into(),
+                property: "vertex_indices".into(),
+                expected: "an integer list (e.g. `property list uchar int vertex_indices`)",
+            })
+        }
+    }
+    let mut vertices: Vec<PlyVertex> = Vec::new();
+    let mut faces: Vec<PlyFace> = Vec::new();
+    let mut vertex_line = None;
+    let mut face_line = None;
+    for (name, def) in &header.elements {
+        // The parser reports element k of an ASCII payload at this line plus k.
+        let start = reader.line().max(1);
+        match name.as_str() {
+            "vertex" => {
+                vertex_line = ascii.then_some(start);
+                vertices = Parser::<PlyVertex>::new()
+                    .read_payload_for_element(&mut reader, def, &header)
+                    .map_err(ply_err)?;
+            }
+            "face" => {
+                face_line = ascii.then_some(start);
+                faces = Parser::<PlyFace>::new()
+                    .read_payload_for_element(&mut reader, def, &header)
+                    .map_err(ply_err)?;
+            }
+            _ => {
+                Parser::<DefaultElement>::new()
+                    .read_payload_for_element(&mut reader, def, &header)
+                    .map_err(ply_err)?;
+            }
+        }
+    }
+    let at = |element: &str, index: usize, first: Option<usize>| Location::Element {
+        element: element.to_string(),
+        index,
+        line: first.map(|l| l + index),
+    };
+    let has_normals = ["nx", "ny", "nz"]
+        .iter()
+        .all(|n| vertex_def.properties.contains_key(*n));
+    let mut mesh = TriMesh::default();
+    let mut normals = Vec::new();
+    for (i, v) in vertices.iter().enumerate() {
+        for k in 0..3 {
+            if !v.p[k].is_finite() {
+                return Err(Error::NonFinite {
+                    path: path.to_path_buf(),
+                    location: at("vertex", i, vertex_line),
+                    axis: ['x', 'y', 'z'][k],
+                    value: v.p[k],
+                });
+            }
+        }
+        mesh.positions.push(Vec3::new(v.p[0], v.p[1], v.p[2]));
+        if has_normals {
+            normals.push(Vec3::new(v.p[3], v.p[4], v.p[5]));
+        }
+    }
+    if has_normals {
+        mesh.normals = Some(normals);
+    }
+    let n = mesh.positions.len();
+    let mut fanned = 0;
+    for (i, f) in faces.iter().enumerate() {
+        let idx = f.indices();
+        let mut face = Vec::with_capacity(idx.len());
+        for &k in &idx {
+            if k < 0 || k as usize >= n {
+                return Err(Error::IndexOutOfRange {
+                    path: path.to_path_buf(),
+                    location: at("face", i, face_line),
+                    index: k,
+                    vertex_count: n,
+                });
+            }
+            face.push(k as u32);
+        }
+        if !fan(&face, &mut mesh.triangles) {
+            return Err(Error::ShortFace {
+                path: path.to_path_buf(),
+                location: at("face", i, face_line),
+                count: face.len(),
+            });
+        }
+        if face.len() > 3 {
+            fanned += 1;
+        }
+    }
+    Ok((mesh, fanned, faces.len()))
+}

@@ -1,0 +1,1343 @@
+//! CPU polygon techniques (SPEC T1–T5) on real meshes and on generated input: loaders and
+//! their errors, tessellation, strips, vertex-cache orders, QEM simplification with its
+//! progressive round trip, and bintree terrain. Figures against meshoptimizer are printed
+//! (`cargo test --test mesh -- --nocapture`); the assertions hold the invariants.
+
+use std::collections::{HashMap, HashSet};
+use std::io::Write;
+use std::path::PathBuf;
+
+use ashlar::mesh::cache::{
+    apply_order, buffer_friendly_strip_order, forsyth_order, simulate, simulate_strip,
+    universal_order, CachePolicy,
+};
+use ashlar::mesh::indexed::canonical_triangle_set;
+use ashlar::mesh::load::{load_obj, load_ply};
+use ashlar::mesh::simplify::{
+    hausdorff_distance, lod_chain, simplify, Placement, Quadric, SimplifyOptions,
+};
+use ashlar::mesh::strip::{
+    check_strips, convex_fan, encode_strip, expand_fan, expand_strip, fan_to_strip, stripify,
+    StripOptions, Stripification, RESTART,
+};
+use ashlar::mesh::terrain::{Bintree, Heightfield, TerrainCamera, TerrainLod};
+use ashlar::mesh::tessellate::{polygon_area, projection_axis, tessellate, TessError, TessOptions};
+use ashlar::mesh::{load, Error, LoadOptions, Location, TriMesh};
+use glam::{DVec3, IVec2, Vec2, Vec3};
+use proptest::prelude::*;
+
+fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+}
+
+fn bunny() -> TriMesh {
+    load(data("bunny.obj"), &LoadOptions::default())
+        .expect("bunny loads")
+        .mesh
+}
+
+fn dragon() -> TriMesh {
+    load(data("dragon_vrip_res4.ply.gz"), &LoadOptions::default())
+        .expect("dragon loads")
+        .mesh
+}
+
+fn write(dir: &tempfile::TempDir, name: &str, bytes: &[u8]) -> PathBuf {
+    let p = dir.path().join(name);
+    std::fs::write(&p, bytes).expect("temp file");
+    p
+}
+
+// ---------------------------------------------------------------------------------------------
+// Loading
+
+#[test]
+fn bunny_obj_has_the_documented_counts() {
+    let l = load(data("bunny.obj"), &LoadOptions::default()).unwrap();
+    assert_eq!(l.mesh.positions.len(), 1839);
+    assert_eq!(l.mesh.triangles.len(), 3674);
+    assert_eq!(l.report.polygons_fanned, 0);
+    assert_eq!(l.report.topology.non_manifold_edges, 0);
+    println!("bunny: {}", l.report.topology);
+}
+
+#[test]
+fn teapot_obj_has_the_documented_counts() {
+    let l = load_obj(data("teapot.obj"), &LoadOptions::default()).unwrap();
+    assert_eq!(l.mesh.positions.len(), 792);
+    assert_eq!(l.mesh.triangles.len(), 992);
+    println!("teapot: {}", l.report.topology);
+    // The teapot's patches are separate sheets: welding coincident seam vertices joins them.
+    let w = load_obj(data("teapot.obj"), &LoadOptions { weld: Some(1e-5) }).unwrap();
+    println!(
+        "teapot welded: {} vertices merged; {}",
+        w.report.welded_vertices, w.report.topology
+    );
+    assert_eq!(
+        w.mesh.positions.len() + w.report.welded_vertices,
+        l.mesh.positions.len()
+    );
+    assert!(w.report.topology.boundary_edges <= l.report.topology.boundary_edges);
+}
+
+#[test]
+fn dragon_ply_gz_has_the_documented_counts_and_holes() {
+    let l = load_ply(data("dragon_vrip_res4.ply.gz"), &LoadOptions::default()).unwrap();
+    assert_eq!(l.mesh.positions.len(), 5205);
+    assert_eq!(l.report.faces_in_file, 11102);
+    assert_eq!(l.mesh.triangles.len(), 11102);
+    let t = &l.report.topology;
+    println!("dragon res4: {t}");
+    // "the decimated model has some holes": in this file they show as triangles repeated two
+    // to five times (mostly in opposite windings), so the edges around them are used four or
+    // more times and no edge is open. The report says so; loading does not fail.
+    assert_eq!(t.boundary_edges, 0);
+    assert!(t.non_manifold_edges > 700 && t.duplicate_triangles > 300);
+}
+
+fn small_ply_ascii(extra: &str) -> String {
+    format!(
+        "ply\nformat ascii 1.0\ncomment test\nelement vertex 5\nproperty float x\nproperty float y\n\
+         property float z\nelement face 2\nproperty list uchar int vertex_indices\n{extra}end_header\n\
+         0 0 0\n1 0 0\n1 1 0\n0 1 0\n2 0 0\n4 0 1 2 3\n3 1 4 2\n"
+    )
+}
+
+#[test]
+fn ply_ascii_and_binary_little_endian_load_the_same_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = write(&dir, "a.ply", small_ply_ascii("").as_bytes());
+    let ascii = load(&a, &LoadOptions::default()).unwrap();
+    assert_eq!(ascii.mesh.triangles, vec![[0, 1, 2], [0, 2, 3], [1, 4, 2]]);
+    assert_eq!(ascii.report.polygons_fanned, 1);
+
+    // The same mesh in binary little-endian, with an extra element to skip and normals.
+    let mut b = Vec::new();
+    b.extend_from_slice(
+        b"ply\nformat binary_little_endian 1.0\nelement vertex 5\nproperty float x\n\
+          property float y\nproperty float z\nproperty float nx\nproperty float ny\n\
+          property float nz\nelement material 1\nproperty uchar red\nelement face 2\n\
+          property list uchar uint vertex_indices\nend_header\n",
+    );
+    let verts = [
+        [0.0f32, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [2.0, 0.0, 0.0],
+    ];
+    for v in verts {
+        for c in v {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
+        for c in [0.0f32, 0.0, 1.0] {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    b.push(200);
+    b.push(4);
+    for i in [0u32, 1, 2, 3] {
+        b.extend_from_slice(&i.to_le_bytes());
+    }
+    b.push(3);
+    for i in [1u32, 4, 2] {
+        b.extend_from_slice(&i.to_le_bytes());
+    }
+    let p = write(&dir, "b.ply", &b);
+    let bin = load(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(bin.mesh.positions, ascii.mesh.positions);
+    assert_eq!(bin.mesh.triangles, ascii.mesh.triangles);
+    assert_eq!(bin.mesh.normals, Some(vec![Vec3::Z; 5]));
+
+    // Gzipped, whatever the extension says.
+    let mut gz = flate2_gzip(small_ply_ascii("").as_bytes());
+    let g = write(&dir, "c.ply", &gz);
+    assert_eq!(load(&g, &LoadOptions::default()).unwrap().mesh, ascii.mesh);
+    // Truncated gzip stream: an error naming the file, not a panic.
+    gz.truncate(gz.len() / 2);
+    let g = write(&dir, "cut.ply.gz", &gz);
+    let e = load(&g, &LoadOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("cut.ply.gz"), "{e}");
+}
+
+fn flate2_gzip(bytes: &[u8]) -> Vec<u8> {
+    // Compressed with the same crate the loader uses to decompress.
+    let mut enc = flate2_encoder();
+    enc.write_all(bytes).unwrap();
+    enc.finish().unwrap()
+}
+
+fn flate2_encoder() -> flate2::write::GzEncoder<Vec<u8>> {
+    flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default())
+}
+
+#[test]
+fn malformed_ply_files_give_precise_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    // Truncated in the face list.
+    let full = small_ply_ascii("");
+    let cut = &full[..full.len() - 8];
+    let p = write(&dir, "trunc.ply", cut.as_bytes());
+    let e = load(&p, &LoadOptions::default()).unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, Error::Ply { .. }), "{msg}");
+    assert!(msg.contains("trunc.ply") && msg.contains("face"), "{msg}");
+
+    // Index out of range: face 1 (line 17: ten header lines, five vertices) refers to vertex 9 of 5.
+    let bad = full.replace("3 1 4 2", "3 1 9 2");
+    let p = write(&dir, "index.ply", bad.as_bytes());
+    let e = load(&p, &LoadOptions::default()).unwrap_err();
+    match &e {
+        Error::IndexOutOfRange {
+            location,
+            index,
+            vertex_count,
+            ..
+        } => {
+            assert_eq!(*index, 9);
+            assert_eq!(*vertex_count, 5);
+            assert_eq!(
+                *location,
+                Location::Element {
+                    element: "face".into(),
+                    index: 1,
+                    line: Some(17)
+                }
+            );
+        }
+        other => panic!("expected IndexOutOfRange, got {other}"),
+    }
+    assert!(e.to_string().contains("index.ply: face 1 (line 17)"), "{e}");
+
+    // A NaN in an ASCII file does not even parse as a PLY number: the parser names line 13.
+    let nan = full.replace("1 1 0\n", "1 nan 0\n");
+    let p = write(&dir, "nan.ply", nan.as_bytes());
+    let e = load(&p, &LoadOptions::default()).unwrap_err();
+    assert!(
+        matches!(e, Error::Ply { .. }) && e.to_string().contains("Line 13"),
+        "{e}"
+    );
+    // In a binary file it does: vertex 2 is reported.
+    let mut b = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+                  property float y\nproperty float z\nelement face 1\n\
+                  property list uchar int vertex_indices\nend_header\n"
+        .to_vec();
+    for c in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, f32::NAN, 0.0] {
+        b.extend_from_slice(&c.to_le_bytes());
+    }
+    b.push(3);
+    for i in [0i32, 1, 2] {
+        b.extend_from_slice(&i.to_le_bytes());
+    }
+    let p = write(&dir, "nan_bin.ply", &b);
+    let e = load(&p, &LoadOptions::default()).unwrap_err();
+    assert!(
+        matches!(
+            &e,
+            Error::NonFinite {
+                axis: 'y',
+                location: Location::Element {
+                    index: 2,
+                    line: None,
+                    ..
+                },
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .contains("nan_bin.ply: vertex 2: coordinate y is NaN"),
+        "{e}"
+    );
+    // A binary file cut short.
+    let p = write(&dir, "cut_bin.ply", &b[..b.len() - 6]);
+    let e = load(&p, &LoadOptions::default()).unwrap_err();
+    assert!(matches!(e, Error::Ply { .. }), "{e}");
+
+    // No vertex element at all.
+    let nov = "ply\nformat ascii 1.0\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n";
+    let p = write(&dir, "novertex.ply", nov.as_bytes());
+    let e = load(&p, &LoadOptions::default()).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::MissingElement {
+                element: "vertex",
+                ..
+            }
+        ),
+        "{e}"
+    );
+
+    // A vertex element without z.
+    let noz = full.replace("property float z\n", "");
+    let p = write(&dir, "noz.ply", noz.as_bytes());
+    let e = load(&p, &LoadOptions::default()).unwrap_err();
+    assert!(
+        matches!(&e, Error::BadProperty { property, .. } if property == "z"),
+        "{e}"
+    );
+
+    // A face with two vertices.
+    let short = full.replace("3 1 4 2", "2 1 4");
+    let p = write(&dir, "short.ply", short.as_bytes());
+    let e = load(&p, &LoadOptions::default()).unwrap_err();
+    assert!(matches!(e, Error::ShortFace { count: 2, .. }), "{e}");
+
+    // Unknown extension.
+    let p = write(&dir, "mesh.stl", b"solid");
+    assert!(matches!(
+        load(&p, &LoadOptions::default()),
+        Err(Error::UnknownFormat { .. })
+    ));
+}
+
+#[test]
+fn malformed_obj_files_give_precise_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = "# quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+    let p = write(&dir, "quad.obj", good.as_bytes());
+    let l = load(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(l.mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]);
+    assert_eq!(l.report.polygons_fanned, 1);
+
+    let cases: [(&str, &str, fn(&Error) -> bool, &str); 5] = [
+        (
+            "index.obj",
+            "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 7\n",
+            |e| {
+                matches!(
+                    e,
+                    Error::IndexOutOfRange {
+                        index: 7,
+                        vertex_count: 3,
+                        location: Location::Line(4),
+                        ..
+                    }
+                )
+            },
+            "index.obj: line 4",
+        ),
+        (
+            "nan.obj",
+            "v 0 0 0\nv 1 NaN 0\nv 1 1 0\nf 1 2 3\n",
+            |e| {
+                matches!(
+                    e,
+                    Error::NonFinite {
+                        axis: 'y',
+                        location: Location::Line(2),
+                        ..
+                    }
+                )
+            },
+            "nan.obj: line 2",
+        ),
+        (
+            "short.obj",
+            "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2\n",
+            |e| {
+                matches!(
+                    e,
+                    Error::ShortFace {
+                        count: 2,
+                        location: Location::Line(4),
+                        ..
+                    }
+                )
+            },
+            "short.obj: line 4",
+        ),
+        (
+            "number.obj",
+            "v 0 0 0\nv 1 x 0\nv 1 1 0\nf 1 2 3\n",
+            |e| {
+                matches!(
+                    e,
+                    Error::ObjSyntax {
+                        location: Location::Line(2),
+                        ..
+                    }
+                )
+            },
+            "number.obj: line 2: `v 1 x 0`",
+        ),
+        (
+            // A file cut off in the middle of a vertex line.
+            "trunc.obj",
+            "v 0 0 0\nv 1 0 0\nv 1 1",
+            |e| {
+                matches!(
+                    e,
+                    Error::ObjSyntax {
+                        location: Location::Line(3),
+                        ..
+                    }
+                )
+            },
+            "trunc.obj: line 3",
+        ),
+    ];
+    for (name, text, check, shown) in cases {
+        let p = write(&dir, name, text.as_bytes());
+        let e = load(&p, &LoadOptions::default()).unwrap_err();
+        assert!(check(&e), "{name}: unexpected {e:?}");
+        assert!(e.to_string().contains(shown), "{name}: {e}");
+    }
+}
+
+#[test]
+fn welding_merges_coincident_vertices_and_topology_reports_flaws() {
+    // Two triangles sharing an edge through duplicated vertices, one degenerate triangle and one
+    // non-manifold fin.
+    let positions = vec![
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(1.0, 1.0, 0.0),
+        Vec3::new(0.5, 0.5, 1.0),
+        Vec3::new(0.5, 0.5, -1.0),
+    ];
+    let triangles = vec![[0, 1, 2], [3, 5, 4], [0, 0, 1]];
+    let m = TriMesh::new(positions.clone(), triangles).unwrap();
+    let t = m.topology();
+    assert_eq!(t.boundary_edges, 6);
+    assert_eq!(t.degenerate_triangles, 1);
+    assert_eq!(t.unreferenced_vertices, 2);
+    let (w, remap) = m.weld(1e-6).unwrap();
+    assert_eq!(remap[3], 1);
+    assert_eq!(remap[4], 2);
+    assert_eq!(w.positions.len(), 6);
+    let tw = w.topology();
+    assert_eq!(tw.boundary_edges, 4);
+    assert_eq!(tw.boundary_loops, 1);
+    assert_eq!(tw.components, 2); // the degenerate triangle touches no edge of the others
+
+    // Three triangles on one edge: non-manifold, reported, not fatal.
+    let fin = TriMesh::new(positions, vec![[1, 2, 0], [2, 1, 5], [1, 2, 6], [7, 2, 1]]).unwrap();
+    let tf = fin.topology();
+    assert_eq!(tf.non_manifold_edges, 1);
+    assert!(matches!(
+        TriMesh::new(vec![Vec3::ZERO], vec![[0, 0, 3]]),
+        Err(Error::BadMesh { index: 3, .. })
+    ));
+}
+
+// ---------------------------------------------------------------------------------------------
+// T1 tessellation
+
+fn plane_frame(normal: Vec3) -> (Vec3, Vec3) {
+    let n = normal.normalize();
+    let u = n.any_orthonormal_vector();
+    (u, n.cross(u))
+}
+
+/// Checks a tessellation: triangle areas sum to the polygon's, every triangle lies inside the
+/// outer ring and outside the holes (its centroid and edge midpoints), and every triangle turns
+/// the same way as the outer ring.
+fn check_tessellation(outer: &[Vec3], holes: &[&[Vec3]], tris: &[[u32; 3]]) {
+    let all: Vec<Vec3> = outer
+        .iter()
+        .copied()
+        .chain(holes.iter().flat_map(|h| h.iter().copied()))
+        .collect();
+    let normal = ashlar::mesh::tessellate::newell_normal(outer).normalize();
+    let (u, v) = plane_frame(normal);
+    let to2 = |p: Vec3| Vec2::new(p.dot(u), p.dot(v));
+    let inside = |ring: &[Vec3], p: Vec2| {
+        let mut c = false;
+        for i in 0..ring.len() {
+            let (a, b) = (to2(ring[i]), to2(ring[(i + 1) % ring.len()]));
+            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                c = !c;
+            }
+        }
+        c
+    };
+    let mut area = 0.0f64;
+    for t in tris {
+        let [a, b, c] = t.map(|i| all[i as usize]);
+        let cr = (b - a).cross(c - a);
+        area += 0.5 * f64::from(cr.length());
+        assert!(cr.dot(normal) > 0.0, "triangle {t:?} turns the wrong way");
+        for p in [(a + b + c) / 3.0] {
+            let q = to2(p);
+            assert!(inside(outer, q), "triangle {t:?} outside the polygon");
+            for h in holes {
+                assert!(!inside(h, q), "triangle {t:?} inside a hole");
+            }
+        }
+    }
+    let expect = f64::from(polygon_area(outer, holes));
+    assert!(
+        (area - expect).abs() <= 1e-3 * expect.max(1e-6),
+        "area {area} vs polygon {expect}"
+    );
+}
+
+#[test]
+fn textbook_projection_axis_example() {
+    // 8.5.1: normal (−5, 2, 4): drop x.
+    assert_eq!(projection_axis(Vec3::new(-5.0, 2.0, 4.0)), 0);
+    assert_eq!(projection_axis(Vec3::new(0.1, -3.0, 2.0)), 1);
+    assert_eq!(projection_axis(Vec3::new(0.1, 0.3, -2.0)), 2);
+}
+
+#[test]
+fn concave_polygon_in_a_tilted_plane() {
+    // A comb (concave, 12 vertices) in the plane with normal (1, 2, 3), both windings.
+    let (u, v) = plane_frame(Vec3::new(1.0, 2.0, 3.0));
+    let pts2 = [
+        (0.0, 0.0),
+        (5.0, 0.0),
+        (5.0, 3.0),
+        (4.0, 3.0),
+        (4.0, 1.0),
+        (3.0, 1.0),
+        (3.0, 3.0),
+        (2.0, 3.0),
+        (2.0, 1.0),
+        (1.0, 1.0),
+        (1.0, 3.0),
+        (0.0, 3.0),
+    ];
+    let ring: Vec<Vec3> = pts2
+        .iter()
+        .map(|&(x, y)| Vec3::new(7.0, -1.0, 2.0) + u * x + v * y)
+        .collect();
+    for r in [ring.clone(), ring.iter().rev().copied().collect()] {
+        let t = tessellate(&r, &[], &TessOptions::default()).unwrap();
+        assert_eq!(t.triangles.len(), r.len() - 2);
+        check_tessellation(&r, &[], &t.triangles);
+    }
+}
+
+#[test]
+fn polygon_with_two_holes() {
+    let sq = |c: Vec2, s: f32, ccw: bool| -> Vec<Vec3> {
+        let mut r: Vec<Vec3> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+            .iter()
+            .map(|&(x, y)| Vec3::new(c.x + s * x, 0.5, c.y + s * y))
+            .collect();
+        if !ccw {
+            r.reverse();
+        }
+        r
+    };
+    let outer = sq(Vec2::ZERO, 4.0, true);
+    // Holes given in either winding; the tessellator normalises them.
+    let h1 = sq(Vec2::new(-1.5, 0.0), 1.0, true);
+    let h2 = sq(Vec2::new(1.5, 1.0), 0.8, false);
+    let t = tessellate(&outer, &[&h1, &h2], &TessOptions::default()).unwrap();
+    assert_eq!(t.dropped_axis, 1);
+    // n + 2h − 2 triangles for n vertices and h holes.
+    assert_eq!(t.triangles.len(), 12 + 4 - 2);
+    check_tessellation(&outer, &[&h1, &h2], &t.triangles);
+}
+
+#[test]
+fn bad_polygons_are_reported() {
+    let o = TessOptions::default();
+    let p = |v: &[(f32, f32, f32)]| -> Vec<Vec3> {
+        v.iter().map(|&(x, y, z)| Vec3::new(x, y, z)).collect()
+    };
+    let two = p(&[(0.0, 0.0, 0.0), (1.0, 0.0, 0.0)]);
+    assert!(matches!(
+        tessellate(&two, &[], &o),
+        Err(TessError::TooFewVertices { ring: 0, count: 2 })
+    ));
+    let line = p(&[(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (2.0, 0.0, 0.0)]);
+    assert!(matches!(
+        tessellate(&line, &[], &o),
+        Err(TessError::Degenerate { .. })
+    ));
+    let repeated = p(&[
+        (0.0, 0.0, 0.0),
+        (1.0, 0.0, 0.0),
+        (1.0, 0.0, 0.0),
+        (0.0, 1.0, 0.0),
+    ]);
+    assert!(matches!(
+        tessellate(&repeated, &[], &o),
+        Err(TessError::Degenerate { .. })
+    ));
+    let bent = p(&[
+        (0.0, 0.0, 0.0),
+        (1.0, 0.0, 0.0),
+        (1.0, 1.0, 0.2),
+        (0.0, 1.0, 0.0),
+    ]);
+    assert!(matches!(
+        tessellate(&bent, &[], &o),
+        Err(TessError::NonPlanar { .. })
+    ));
+    // Within a loose tolerance the same quad tessellates.
+    assert!(tessellate(
+        &bent,
+        &[],
+        &TessOptions {
+            planarity_tolerance: 0.2
+        }
+    )
+    .is_ok());
+    let bowtie = p(&[
+        (0.0, 0.0, 0.0),
+        (2.0, 2.0, 0.0),
+        (2.0, 0.0, 0.0),
+        (0.0, 1.0, 0.0),
+    ]);
+    assert!(matches!(
+        tessellate(&bowtie, &[], &o),
+        Err(TessError::SelfIntersecting { .. })
+    ));
+    // A symmetric bowtie's lobes cancel: its Newell normal is zero, reported as degenerate.
+    let symmetric = p(&[
+        (0.0, 0.0, 0.0),
+        (1.0, 1.0, 0.0),
+        (1.0, 0.0, 0.0),
+        (0.0, 1.0, 0.0),
+    ]);
+    assert!(matches!(
+        tessellate(&symmetric, &[], &o),
+        Err(TessError::Degenerate { .. })
+    ));
+    let square = p(&[
+        (0.0, 0.0, 0.0),
+        (4.0, 0.0, 0.0),
+        (4.0, 4.0, 0.0),
+        (0.0, 4.0, 0.0),
+    ]);
+    let outside = p(&[(5.0, 1.0, 0.0), (6.0, 1.0, 0.0), (6.0, 2.0, 0.0)]);
+    assert!(matches!(
+        tessellate(&square, &[&outside], &o),
+        Err(TessError::HoleOutside { hole: 0 })
+    ));
+    let crossing = p(&[(3.0, 1.0, 0.0), (6.0, 1.0, 0.0), (6.0, 2.0, 0.0)]);
+    assert!(matches!(
+        tessellate(&square, &[&crossing], &o),
+        Err(TessError::SelfIntersecting { .. })
+    ));
+    let nan = p(&[(0.0, 0.0, 0.0), (f32::NAN, 0.0, 0.0), (0.0, 1.0, 0.0)]);
+    assert!(matches!(
+        tessellate(&nan, &[], &o),
+        Err(TessError::NonFinite { vertex: 1, .. })
+    ));
+}
+
+/// A random star-shaped (hence simple) polygon around the origin in a random plane.
+fn star_polygon(angles: &[f32], radii: &[f32], normal: Vec3, offset: Vec3) -> Vec<Vec3> {
+    let mut a: Vec<f32> = angles.to_vec();
+    a.sort_by(f32::total_cmp);
+    a.dedup_by(|x, y| (*x - *y).abs() < 1e-2);
+    let (u, v) = plane_frame(normal);
+    a.iter()
+        .zip(radii)
+        .map(|(&t, &r)| offset + (u * t.cos() + v * t.sin()) * r)
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    #[test]
+    fn random_simple_polygons_tessellate_exactly(
+        angles in prop::collection::vec(0.0f32..std::f32::consts::TAU, 3..40),
+        radii in prop::collection::vec(1.0f32..10.0, 40),
+        normal in (-1.0f32..1.0, -1.0f32..1.0, 0.1f32..1.0),
+        reverse in any::<bool>(),
+    ) {
+        let n = Vec3::new(normal.0, normal.1, normal.2);
+        let mut ring = star_polygon(&angles, &radii, n, Vec3::new(3.0, -2.0, 1.0));
+        prop_assume!(ring.len() >= 3);
+        if reverse {
+            ring.reverse();
+        }
+        match tessellate(&ring, &[], &TessOptions::default()) {
+            Ok(t) => {
+                prop_assert_eq!(t.triangles.len(), ring.len() - 2);
+                check_tessellation(&ring, &[], &t.triangles);
+            }
+            // Sorted angles that nearly coincide can give near-zero-area sectors whose edges
+            // touch within rounding: only a degenerate or self-intersection report is allowed.
+            Err(TessError::SelfIntersecting { .. }) | Err(TessError::Degenerate { .. }) => {}
+            Err(e) => prop_assert!(false, "unexpected {e}"),
+        }
+    }
+
+    #[test]
+    fn random_polygons_with_a_hole(
+        angles in prop::collection::vec(0.0f32..std::f32::consts::TAU, 3..30),
+        radii in prop::collection::vec(3.0f32..10.0, 30),
+        hole_sides in 3usize..9,
+        hole_r in 0.5f32..2.5,
+        hole_c in (-0.4f32..0.4, -0.4f32..0.4),
+    ) {
+        let n = Vec3::new(0.3, 1.0, -0.2);
+        let ring = star_polygon(&angles, &radii, n, Vec3::ZERO);
+        prop_assume!(ring.len() >= 3);
+        let (u, v) = plane_frame(n);
+        let c = u * hole_c.0 + v * hole_c.1;
+        let hole: Vec<Vec3> = (0..hole_sides)
+            .map(|k| {
+                let t = k as f32 / hole_sides as f32 * std::f32::consts::TAU;
+                c + (u * t.cos() + v * t.sin()) * hole_r
+            })
+            .collect();
+        match tessellate(&ring, &[&hole], &TessOptions::default()) {
+            Ok(t) => {
+                prop_assert_eq!(t.triangles.len(), ring.len() + hole.len());
+                check_tessellation(&ring, &[&hole], &t.triangles);
+            }
+            Err(TessError::SelfIntersecting { .. }) | Err(TessError::Degenerate { .. })
+            | Err(TessError::HoleOutside { .. }) => {}
+            Err(e) => prop_assert!(false, "unexpected {e}"),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// T2 strips
+
+fn strips_report(name: &str, mesh: &TriMesh, s: &Stripification) {
+    let restart = s.restart_indices();
+    let joined = s.degenerate_joined();
+    check_strips(&mesh.triangles, &restart, Some(RESTART)).unwrap();
+    check_strips(&mesh.triangles, &joined, None).unwrap();
+    let indices = mesh.indices();
+    let n = mesh.positions.len();
+    let mo = meshopt::stripify(&indices, n, RESTART).unwrap();
+    let mo_opt =
+        meshopt::stripify(&meshopt::optimize_vertex_cache(&indices, n), n, RESTART).unwrap();
+    let count = |v: &[u32]| v.split(|&i| i == RESTART).count();
+    let lengths = s.lengths();
+    println!(
+        "{name}: {} strips (mean {:.1} triangles, longest {}), {} swaps, {} winding fixes, \
+         {} indices with restart, {} degenerate-joined; meshopt stripify: {} strips / {} indices \
+         (input order), {} strips / {} indices (after its cache optimisation)",
+        s.strips.len(),
+        lengths.iter().sum::<usize>() as f64 / lengths.len() as f64,
+        lengths.iter().max().unwrap(),
+        s.swaps,
+        s.winding_fixes,
+        restart.len(),
+        joined.len(),
+        count(&mo),
+        mo.len(),
+        count(&mo_opt),
+        mo_opt.len()
+    );
+    // Sanity: strips of real meshes average well above one triangle, and cost fewer indices
+    // than a triangle list.
+    assert!(lengths.iter().sum::<usize>() as f64 / lengths.len() as f64 > 3.0);
+    assert!(restart.len() < indices.len());
+}
+
+#[test]
+fn stripify_bunny_and_dragon_preserves_the_triangle_set() {
+    for (name, mesh) in [("bunny", bunny()), ("dragon res4", dragon())] {
+        let s = stripify(&mesh.triangles, &StripOptions::default());
+        assert_eq!(
+            s.triangle_count() + s.skipped_degenerate,
+            mesh.triangles.len()
+        );
+        strips_report(name, &mesh, &s);
+        let seq = stripify(&mesh.triangles, &StripOptions { swaps: false });
+        assert_eq!(seq.swaps, 0);
+        check_strips(&mesh.triangles, &seq.restart_indices(), Some(RESTART)).unwrap();
+        println!("{name}: without swaps {} strips", seq.strips.len());
+        assert!(seq.strips.len() >= s.strips.len());
+    }
+}
+
+#[test]
+fn check_strips_catches_a_flipped_or_missing_triangle() {
+    let mesh = bunny();
+    let s = stripify(&mesh.triangles, &StripOptions::default());
+    let mut idx = s.restart_indices();
+    // Exchanging the first two vertices of a strip flips its first triangle.
+    let i = (0..idx.len() - 1)
+        .find(|&i| (i == 0 || idx[i - 1] == RESTART) && idx[i] != idx[i + 1])
+        .unwrap();
+    idx.swap(i, i + 1);
+    let e = check_strips(&mesh.triangles, &idx, Some(RESTART)).unwrap_err();
+    assert!(e.missing_count > 0 && e.extra_count > 0, "{e}");
+    let idx = s.restart_indices();
+    let e = check_strips(&mesh.triangles, &idx[..idx.len() - 1], Some(RESTART)).unwrap_err();
+    assert_eq!((e.missing_count, e.extra_count), (1, 0));
+}
+
+#[test]
+fn textbook_swap_example_round_trips() {
+    // Fig. 8.3: (v0, v1, v2, v3, swap, v4, v5, v6) sent as v0 v1 v2 v3 v2 v4 v5 v6.
+    let sent = [0u32, 1, 2, 3, 2, 4, 5, 6];
+    let tris = expand_strip(&sent, None);
+    assert_eq!(tris.len(), 5);
+    let e = encode_strip(&tris).unwrap();
+    assert_eq!(e.indices, sent.to_vec());
+    assert_eq!(e.swaps, 1);
+    // 8.1: m triangles of a sequential strip cost m + 2 vertices.
+    let plain = [0u32, 1, 2, 3, 4, 5];
+    assert_eq!(
+        encode_strip(&expand_strip(&plain, None)).unwrap().indices,
+        plain.to_vec()
+    );
+}
+
+#[test]
+fn fans_of_convex_polygons() {
+    let positions: Vec<Vec3> = (0..7)
+        .map(|k| {
+            let t = k as f32 / 7.0 * std::f32::consts::TAU;
+            Vec3::new(t.cos(), t.sin(), 0.0)
+        })
+        .collect();
+    let poly: Vec<u32> = (0..7).collect();
+    let fan = convex_fan(&positions, &poly).unwrap();
+    let tris = expand_fan(&fan);
+    assert_eq!(tris.len(), 5);
+    for t in &tris {
+        let [a, b, c] = t.map(|i| positions[i as usize]);
+        assert!((b - a).cross(c - a).z > 0.0);
+    }
+    // The same triangles as a strip, with the swaps a fan needs.
+    let strip = fan_to_strip(&fan).unwrap();
+    check_strips(&tris, &strip, None).unwrap();
+    let mut concave = positions.clone();
+    concave[3] = Vec3::new(0.0, 0.1, 0.0);
+    assert!(convex_fan(&concave, &poly).is_err());
+}
+
+/// A grid of `w × h` quads with random diagonals and some triangles removed (holes).
+fn random_grid(w: usize, h: usize, diag: &[bool], holes: &[bool]) -> TriMesh {
+    let mut positions = Vec::new();
+    for y in 0..=h {
+        for x in 0..=w {
+            positions.push(Vec3::new(
+                x as f32,
+                y as f32,
+                ((x * 7 + y * 3) % 5) as f32 * 0.1,
+            ));
+        }
+    }
+    let id = |x: usize, y: usize| (y * (w + 1) + x) as u32;
+    let mut triangles = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let k = y * w + x;
+            let (a, b, c, d) = (id(x, y), id(x + 1, y), id(x + 1, y + 1), id(x, y + 1));
+            let quad = if diag[k % diag.len()] {
+                [[a, b, c], [a, c, d]]
+            } else {
+                [[a, b, d], [b, c, d]]
+            };
+            for (j, t) in quad.into_iter().enumerate() {
+                if !holes[(2 * k + j) % holes.len()] {
+                    triangles.push(t);
+                }
+            }
+        }
+    }
+    TriMesh::new(positions, triangles).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+
+    #[test]
+    fn random_meshes_strip_and_reorder_exactly(
+        w in 1usize..12,
+        h in 1usize..12,
+        diag in prop::collection::vec(any::<bool>(), 1..50),
+        holes in prop::collection::vec(prop::bool::weighted(0.1), 1..80),
+        swaps in any::<bool>(),
+    ) {
+        let mesh = random_grid(w, h, &diag, &holes);
+        let s = stripify(&mesh.triangles, &StripOptions { swaps });
+        prop_assert!(check_strips(&mesh.triangles, &s.restart_indices(), Some(RESTART)).is_ok());
+        prop_assert!(check_strips(&mesh.triangles, &s.degenerate_joined(), None).is_ok());
+        for order in [forsyth_order(&mesh.triangles), apply_order(&mesh.triangles, &universal_order(&mesh.triangles))] {
+            prop_assert_eq!(canonical_triangle_set(&order), canonical_triangle_set(&mesh.triangles));
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// T3 vertex caches
+
+#[test]
+fn cache_simulation_matches_a_hand_worked_example() {
+    // Triangles (0 1 2) (1 2 3) (4 5 6) (0 1 2), cache of 3.
+    let idx = [0u32, 1, 2, 1, 2, 3, 4, 5, 6, 0, 1, 2];
+    // FIFO: 0 1 2 miss (3); 1 2 hit, 3 miss evicting 0 → [1 2 3] (4); 4 5 6 miss (7):
+    // [4 5 6]; 0 1 2 miss (10).
+    let f = simulate(&idx, 3, CachePolicy::Fifo);
+    assert_eq!(f.misses, 10);
+    assert_eq!(f.triangles, 4);
+    assert_eq!(f.unique_vertices, 7);
+    assert!((f.acmr() - 2.5).abs() < 1e-12);
+    assert!((f.atvr() - 10.0 / 7.0).abs() < 1e-12);
+    // Where FIFO and LRU differ: (0 1 2) (0 3 4) with 3 entries. FIFO: 0 1 2 miss; 0 hit;
+    // 3 evicts 0, 4 evicts 1 → 5 misses, then (0 5 6): 0 misses again. LRU: the hit on 0 makes
+    // it most recent, 3 evicts 1, 4 evicts 2, so 0 still hits.
+    let idx = [0u32, 1, 2, 0, 3, 4, 0, 5, 6];
+    assert_eq!(simulate(&idx, 3, CachePolicy::Fifo).misses, 8);
+    assert_eq!(simulate(&idx, 3, CachePolicy::Lru).misses, 7);
+    // A strip reference stream: 0 1 2 3 (2 swap) 4 with 3 entries.
+    let s = simulate_strip(&[0, 1, 2, 3, 2, 4], None, 3, CachePolicy::Fifo);
+    assert_eq!((s.misses, s.triangles, s.references), (5, 3, 6));
+}
+
+#[test]
+fn fifo_simulation_agrees_with_meshoptimizer() {
+    let m = bunny();
+    let idx = m.indices();
+    for size in [8u32, 16, 32] {
+        let ours = simulate(&idx, size as usize, CachePolicy::Fifo);
+        let mo = meshopt::analyze_vertex_cache(&idx, m.positions.len(), size, 0, 0);
+        assert_eq!(ours.misses as u32, mo.vertices_transformed, "cache {size}");
+        assert!((ours.acmr() - f64::from(mo.acmr)).abs() < 1e-5);
+    }
+}
+
+#[test]
+fn cache_orders_on_bunny_and_dragon_against_meshoptimizer() {
+    for (name, mesh) in [("bunny", bunny()), ("dragon res4", dragon())] {
+        let idx = mesh.indices();
+        let n = mesh.positions.len();
+        let forsyth: Vec<u32> = forsyth_order(&mesh.triangles)
+            .into_iter()
+            .flatten()
+            .collect();
+        let universal: Vec<u32> = apply_order(&mesh.triangles, &universal_order(&mesh.triangles))
+            .into_iter()
+            .flatten()
+            .collect();
+        let mo = meshopt::optimize_vertex_cache(&idx, n);
+        for list in [&forsyth, &universal] {
+            let t: Vec<[u32; 3]> = list.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+            assert_eq!(
+                canonical_triangle_set(&t),
+                canonical_triangle_set(&mesh.triangles)
+            );
+        }
+        for size in [8usize, 16, 32, 64] {
+            let acmr = |v: &[u32]| simulate(v, size, CachePolicy::Fifo).acmr();
+            let (input, ours, uni, theirs) =
+                (acmr(&idx), acmr(&forsyth), acmr(&universal), acmr(&mo));
+            let lru = simulate(&forsyth, size, CachePolicy::Lru).acmr();
+            println!(
+                "{name} FIFO {size:2}: ACMR input {input:.3}, Forsyth {ours:.3} (LRU {lru:.3}), \
+                 universal {uni:.3}, meshopt {theirs:.3}; Forsyth/meshopt {:.3}, universal/meshopt {:.3}; \
+                 ATVR Forsyth {:.3}",
+                ours / theirs,
+                uni / theirs,
+                simulate(&forsyth, size, CachePolicy::Fifo).atvr()
+            );
+            assert!(ours < input, "Forsyth must beat the input order at {size}");
+            assert!(
+                uni < input,
+                "the universal order must beat the input order at {size}"
+            );
+            if size == 16 || size == 32 {
+                // Stated factor: within 10 % of meshoptimizer's ACMR.
+                assert!(
+                    ours <= 1.10 * theirs,
+                    "{name} {size}: {ours} vs meshopt {theirs}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn buffer_friendly_strip_order_helps_the_fifo() {
+    for (name, mesh) in [("bunny", bunny()), ("dragon res4", dragon())] {
+        let s = stripify(&mesh.triangles, &StripOptions::default());
+        for size in [16usize, 32] {
+            let order = buffer_friendly_strip_order(&s, size);
+            let mut sorted = order.clone();
+            sorted.sort_unstable();
+            assert_eq!(sorted, (0..s.strips.len()).collect::<Vec<_>>());
+            let reordered = Stripification {
+                strips: order.iter().map(|&i| s.strips[i].clone()).collect(),
+                ..s.clone()
+            };
+            let before =
+                simulate_strip(&s.restart_indices(), Some(RESTART), size, CachePolicy::Fifo);
+            let after = simulate_strip(
+                &reordered.restart_indices(),
+                Some(RESTART),
+                size,
+                CachePolicy::Fifo,
+            );
+            check_strips(&mesh.triangles, &reordered.restart_indices(), Some(RESTART)).unwrap();
+            println!(
+                "{name} strips, FIFO {size}: ACMR in SGI order {:.3}, buffer-friendly order {:.3}",
+                before.acmr(),
+                after.acmr()
+            );
+            assert!(after.misses <= before.misses);
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// T4 simplification
+
+fn positions_f32(m: &TriMesh) -> Vec<[f32; 3]> {
+    m.positions.iter().map(|p| p.to_array()).collect()
+}
+
+fn meshopt_simplify(m: &TriMesh, target: usize) -> (TriMesh, f32) {
+    let pos = positions_f32(m);
+    let adapter = meshopt::VertexDataAdapter::new(meshopt::typed_to_bytes(&pos), 12, 0).unwrap();
+    let mut err = 0.0f32;
+    let out = meshopt::simplify(
+        &m.indices(),
+        &adapter,
+        target * 3,
+        1.0,
+        meshopt::SimplifyOptions::None,
+        Some(&mut err),
+    );
+    let tris = out.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+    (
+        TriMesh {
+            positions: m.positions.clone(),
+            triangles: tris,
+            normals: None,
+        },
+        err * meshopt::simplify_scale(&adapter),
+    )
+}
+
+fn boundary_vertices(m: &TriMesh) -> HashSet<u32> {
+    let mut uses: HashMap<(u32, u32), u32> = HashMap::new();
+    for t in &m.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            *uses.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    uses.into_iter()
+        .filter(|&(_, c)| c == 1)
+        .flat_map(|((a, b), _)| [a, b])
+        .collect()
+}
+
+fn assert_costs_monotone(pm: &ashlar::mesh::simplify::ProgressiveMesh) {
+    for w in pm.collapses().windows(2) {
+        if w[0].round == w[1].round {
+            assert!(
+                w[1].cost >= w[0].cost * (1.0 - 1e-9),
+                "cost fell from {} to {}",
+                w[0].cost,
+                w[1].cost
+            );
+        }
+    }
+}
+
+#[test]
+fn simplify_bunny_to_half_and_tenth_against_meshoptimizer() {
+    let mesh = bunny();
+    let diag = {
+        let (lo, hi) = mesh.bounds().unwrap();
+        f64::from((hi - lo).length())
+    };
+    for fraction in [0.5f64, 0.1] {
+        let target = (fraction * mesh.triangles.len() as f64) as usize;
+        for placement in [Placement::Optimal, Placement::HalfEdge] {
+            let o = SimplifyOptions {
+                placement,
+                target_triangles: Some(target),
+                ..SimplifyOptions::default()
+            };
+            let pm = simplify(&mesh, &o).unwrap();
+            let ours = pm.mesh();
+            assert!(ours.triangles.len() <= target && ours.triangles.len() + 2 >= target);
+            assert_costs_monotone(&pm);
+            assert_eq!(ours.topology().non_manifold_edges, 0);
+            if placement == Placement::HalfEdge {
+                // Subset placement: every vertex stays where the input had it.
+                for v in ours.triangles.iter().flatten() {
+                    assert_eq!(ours.positions[*v as usize], mesh.positions[*v as usize]);
+                }
+            }
+            let h = hausdorff_distance(&mesh, &ours) / diag;
+            let (mo, mo_err) = meshopt_simplify(&mesh, target);
+            let hm = hausdorff_distance(&mesh, &mo) / diag;
+            println!(
+                "bunny {:>3.0} % ({placement:?}): ours {} triangles, max QEM cost {:.3e}, \
+                 Hausdorff {h:.5} of the diagonal, {} rounds; meshopt {} triangles, its error \
+                 {:.3e}, Hausdorff {hm:.5}; ratio ours/meshopt {:.2}",
+                fraction * 100.0,
+                ours.triangles.len(),
+                pm.error_at(pm.level()),
+                pm.collapses().last().map_or(0, |c| c.round) + 1,
+                mo.triangles.len(),
+                mo_err,
+                h / hm
+            );
+            // The text's goal is appearance: stay within a few per cent of the model's size.
+            assert!(h < 0.05, "Hausdorff {h}");
+        }
+    }
+}
+
+#[test]
+fn progressive_mesh_refines_back_to_the_original_exactly() {
+    for mesh in [bunny(), dragon()] {
+        let o = SimplifyOptions {
+            target_triangles: Some(mesh.triangles.len() / 20),
+            ..SimplifyOptions::default()
+        };
+        let mut pm = simplify(&mesh, &o).unwrap();
+        let coarse = pm.mesh();
+        assert!(pm.level() > 0);
+        // Split by split back to the input…
+        while pm.refine() {}
+        assert_eq!(pm.level(), 0);
+        let back = pm.mesh();
+        assert_eq!(back.positions, mesh.positions);
+        assert_eq!(back.triangles, mesh.triangles);
+        // …and any level reached again gives the same mesh.
+        pm.set_level(pm.collapses().len());
+        assert_eq!(pm.mesh(), coarse);
+        let mid = pm.collapses().len() / 2;
+        pm.set_level(mid);
+        let m1 = pm.mesh();
+        pm.set_level(0);
+        pm.set_level(mid);
+        assert_eq!(pm.mesh(), m1);
+        assert_eq!(pm.triangle_count(), pm.triangle_count_at(mid));
+    }
+}
+
+#[test]
+fn boundary_vertices_stay_on_the_boundary() {
+    // The welded teapot is open (rim, spout, lid: 64 boundary edges in 6 loops).
+    let mesh = load(data("teapot.obj"), &LoadOptions { weld: Some(1e-5) })
+        .unwrap()
+        .mesh;
+    let before = boundary_vertices(&mesh);
+    assert!(!before.is_empty());
+    let o = SimplifyOptions {
+        target_triangles: Some(mesh.triangles.len() / 4),
+        ..SimplifyOptions::default()
+    };
+    let pm = simplify(&mesh, &o).unwrap();
+    let out = pm.mesh();
+    let after = boundary_vertices(&out);
+    let used: HashSet<u32> = out.triangles.iter().flatten().copied().collect();
+    let kept: Vec<u32> = before
+        .iter()
+        .copied()
+        .filter(|v| used.contains(v))
+        .collect();
+    assert!(!kept.is_empty());
+    for v in &kept {
+        assert!(
+            after.contains(v),
+            "boundary vertex {v} moved into the interior"
+        );
+    }
+    // No interior vertex became a boundary one either: holes neither grew nor closed.
+    assert!(after.iter().all(|v| before.contains(v)));
+    let t0 = mesh.topology();
+    let t1 = out.topology();
+    println!("teapot at 25 %: {t1} (input {t0})");
+    assert_eq!(t1.boundary_loops, t0.boundary_loops);
+    assert_costs_monotone(&pm);
+}
+
+#[test]
+fn error_target_and_discrete_lods() {
+    let mesh = bunny();
+    let full = simplify(
+        &mesh,
+        &SimplifyOptions {
+            target_triangles: Some(mesh.triangles.len() / 10),
+            ..SimplifyOptions::default()
+        },
+    )
+    .unwrap();
+    let limit = full.collapses()[full.collapses().len() / 2].cost;
+    let pm = simplify(
+        &mesh,
+        &SimplifyOptions {
+            max_error: Some(limit),
+            ..SimplifyOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(pm.collapses().iter().all(|c| c.cost <= limit));
+    assert!(pm.triangle_count() < mesh.triangles.len());
+    let lods = lod_chain(&mesh, &[1.0, 0.5, 0.25, 0.1], &SimplifyOptions::default()).unwrap();
+    assert_eq!(lods[0].triangles, mesh.triangles);
+    for (l, f) in lods.iter().zip([1.0, 0.5, 0.25, 0.1]) {
+        assert!(l.triangles.len() <= (f * mesh.triangles.len() as f64).round() as usize);
+    }
+    assert!(lods
+        .windows(2)
+        .all(|w| w[1].triangles.len() < w[0].triangles.len()));
+}
+
+#[test]
+fn quadric_is_the_sum_of_squared_plane_distances() {
+    // 8.3 with three planes x = 1, y = 2, z = 3: the minimiser is their intersection.
+    let mut q = Quadric::plane(DVec3::X, -1.0, 1.0);
+    let qs = [
+        Quadric::plane(DVec3::Y, -2.0, 1.0),
+        Quadric::plane(DVec3::Z, -3.0, 1.0),
+    ];
+    let p = DVec3::new(0.5, 4.0, -1.0);
+    assert!((q.eval(p) - 0.25).abs() < 1e-12);
+    assert!((qs[0].eval(p) + qs[1].eval(p) - (4.0 + 16.0)).abs() < 1e-12);
+    // Two planes only (a line of minimisers): the least-squares minimiser nearest the guess.
+    let m = q.minimizer(DVec3::new(9.0, 9.0, 9.0));
+    assert!((m.x - 1.0).abs() < 1e-9);
+    q = Quadric::plane(DVec3::new(1.0, 1.0, 0.0).normalize(), 0.0, 2.0);
+    let m = q.minimizer(DVec3::new(1.0, 0.0, 5.0));
+    assert!(q.eval(m) < 1e-12 && (m.z - 5.0).abs() < 1e-9);
+}
+
+// ---------------------------------------------------------------------------------------------
+// T5 terrain
+
+fn dem() -> Heightfield {
+    // ≈ 75 m east–west, 92 m north–south per cell (tests/data/README.md).
+    Heightfield::from_png(data("jacksboro_dem.png"), Vec2::new(75.0, 92.0)).unwrap()
+}
+
+/// Every edge is used by two leaves or lies on the covered rectangle's border, and no mesh
+/// vertex lies inside any edge (no T-junctions).
+fn assert_crack_free(lod: &TerrainLod) {
+    let (lo, hi) = lod.covered;
+    let vertex_at: HashSet<IVec2> = lod.grid.iter().copied().collect();
+    let mut uses: HashMap<(IVec2, IVec2), u32> = HashMap::new();
+    for leaf in &lod.leaves {
+        for k in 0..3 {
+            let (a, b) = (leaf.corners[k], leaf.corners[(k + 1) % 3]);
+            let key = if (a.x, a.y) < (b.x, b.y) {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            *uses.entry(key).or_default() += 1;
+            let d = b - a;
+            let steps = d.x.abs().max(d.y.abs());
+            let step = d / steps;
+            for s in 1..steps {
+                let p = a + step * s;
+                assert!(!vertex_at.contains(&p), "T-junction at {p} on edge {a}–{b}");
+            }
+        }
+    }
+    for (&(a, b), &n) in &uses {
+        let on_border = (a.x == b.x && (a.x == lo.x || a.x == hi.x))
+            || (a.y == b.y && (a.y == lo.y || a.y == hi.y));
+        if on_border {
+            assert_eq!(n, 1, "border edge {a}–{b}");
+        } else {
+            assert_eq!(n, 2, "interior edge {a}–{b} used {n} times");
+        }
+    }
+}
+
+fn check_terrain(tree: &Bintree, lod: &TerrainLod, threshold: f32) {
+    assert_crack_free(lod);
+    for (leaf, tri) in lod.leaves.iter().zip(&lod.mesh.triangles) {
+        let dev = tree.field().max_deviation(leaf.corners);
+        assert!(
+            dev <= leaf.error + 1e-3,
+            "deviation {dev} above bound {}",
+            leaf.error
+        );
+        assert!(leaf.projected <= threshold || leaf.finest);
+        let [a, b, c] = tri.map(|i| lod.mesh.positions[i as usize]);
+        assert!((b - a).cross(c - a).y > 0.0, "leaf faces down");
+    }
+}
+
+#[test]
+fn terrain_from_the_dem_is_crack_free_and_view_dependent() {
+    let field = dem();
+    assert_eq!((field.width, field.height), (403, 344));
+    let (lo, hi) = field
+        .heights
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(a, b), &h| (a.min(h), b.max(h)));
+    assert_eq!((lo, hi), (236.0, 1076.0));
+    let tree = Bintree::new(field, 16).unwrap();
+    let camera = TerrainCamera {
+        position: Vec3::new(2000.0, 1500.0, 2000.0),
+        fov_y: 60f32.to_radians(),
+        viewport_height: 720.0,
+    };
+    let mut counts = Vec::new();
+    for threshold in [8.0f32, 2.0] {
+        let lod = tree.refine(&camera, threshold).unwrap();
+        check_terrain(&tree, &lod, threshold);
+        counts.push(lod.mesh.triangles.len());
+        // Finer near the camera: the leaves within 5 km are smaller on average than those
+        // beyond 15 km.
+        let area = |near: bool| {
+            let sel: Vec<f32> = lod
+                .leaves
+                .iter()
+                .zip(&lod.mesh.triangles)
+                .filter_map(|(leaf, t)| {
+                    let c = t
+                        .iter()
+                        .map(|&i| lod.mesh.positions[i as usize])
+                        .sum::<Vec3>()
+                        / 3.0;
+                    let d = c.distance(camera.position);
+                    let a = leaf.corners;
+                    let cells = ((a[1] - a[0]).perp_dot(a[2] - a[0])).abs() as f32 / 2.0;
+                    ((near && d < 5000.0) || (!near && d > 15000.0)).then_some(cells)
+                })
+                .collect();
+            sel.iter().sum::<f32>() / sel.len().max(1) as f32
+        };
+        let (near, far) = (area(true), area(false));
+        println!(
+            "terrain {threshold} px: {} triangles, {} vertices, covered {:?}; mean leaf area \
+             {near:.2} cells near, {far:.2} far",
+            lod.mesh.triangles.len(),
+            lod.mesh.positions.len(),
+            lod.covered
+        );
+        assert!(near < far);
+    }
+    assert!(counts[1] > counts[0]);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+
+    #[test]
+    fn random_terrains_are_crack_free(
+        heights in prop::collection::vec(0.0f32..50.0, 33 * 41),
+        cam in (-100.0f32..400.0, 10.0f32..200.0, -100.0f32..400.0),
+        threshold in 0.5f32..20.0,
+        patch in prop::sample::select(vec![2usize, 4, 8, 16, 32]),
+    ) {
+        let field = Heightfield { width: 33, height: 41, heights, cell: Vec2::new(10.0, 10.0) };
+        let tree = Bintree::new(field, patch).unwrap();
+        let camera = TerrainCamera {
+            position: Vec3::new(cam.0, cam.1, cam.2),
+            fov_y: 1.0,
+            viewport_height: 600.0,
+        };
+        let lod = tree.refine(&camera, threshold).unwrap();
+        check_terrain(&tree, &lod, threshold);
+    }
+}
