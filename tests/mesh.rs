@@ -3,6 +3,9 @@
 //! progressive round trip, and bintree terrain. Figures against meshoptimizer are printed
 //! (`cargo test --test mesh -- --nocapture`); the assertions hold the invariants.
 
+// In a test a panic is the failure report; the unwraps stand for "this input is valid".
+#![allow(clippy::unwrap_used)]
+
 use std::collections::{HashMap, HashSet};
 use std::io::Write;
 use std::path::PathBuf;
@@ -296,6 +299,9 @@ fn malformed_ply_files_give_precise_errors() {
     ));
 }
 
+/// File name, contents, the expected error, and what its message must show.
+type ObjCase = (&'static str, &'static str, fn(&Error) -> bool, &'static str);
+
 #[test]
 fn malformed_obj_files_give_precise_errors() {
     let dir = tempfile::tempdir().unwrap();
@@ -305,7 +311,7 @@ fn malformed_obj_files_give_precise_errors() {
     assert_eq!(l.mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]);
     assert_eq!(l.report.polygons_fanned, 1);
 
-    let cases: [(&str, &str, fn(&Error) -> bool, &str); 5] = [
+    let cases: [ObjCase; 5] = [
         (
             "index.obj",
             "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 7\n",

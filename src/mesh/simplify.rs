@@ -166,10 +166,10 @@ impl Quadric {
         }
         let r = -DVec3::from(self.b) - m * near;
         let mut x = near;
-        for k in 0..3 {
-            if values[k].abs() > 1e-10 * max {
+        for (k, &value) in values.iter().enumerate() {
+            if value.abs() > 1e-10 * max {
                 let u = vectors.col(k);
-                x += u * (u.dot(r) / values[k]);
+                x += u * (u.dot(r) / value);
             }
         }
         x
@@ -196,15 +196,15 @@ fn symmetric_eigen(m: DMat3) -> ([f64; 3], DMat3) {
             let c = 1.0 / (t * t + 1.0).sqrt();
             let s = t * c;
             // Rotate rows/columns p and q (the matrix is kept symmetric in full).
-            for k in 0..3 {
-                let (akp, akq) = (a[k][p], a[k][q]);
-                a[k][p] = c * akp - s * akq;
-                a[k][q] = s * akp + c * akq;
+            for row in a.iter_mut() {
+                let (akp, akq) = (row[p], row[q]);
+                row[p] = c * akp - s * akq;
+                row[q] = s * akp + c * akq;
             }
+            let (rp, rq) = (a[p], a[q]);
             for k in 0..3 {
-                let (apk, aqk) = (a[p][k], a[q][k]);
-                a[p][k] = c * apk - s * aqk;
-                a[q][k] = s * apk + c * aqk;
+                a[p][k] = c * rp[k] - s * rq[k];
+                a[q][k] = s * rp[k] + c * rq[k];
             }
             for row in v.iter_mut() {
                 let (vp, vq) = (row[p], row[q]);
@@ -614,7 +614,7 @@ pub fn simplify(mesh: &TriMesh, options: &SimplifyOptions) -> Result<Progressive
         }
     }
     if let Some(e) = options.max_error {
-        if !(e >= 0.0) {
+        if e.is_nan() || e < 0.0 {
             return Err(Error::InvalidParameter {
                 name: "max_error",
                 value: e.to_string(),

@@ -358,10 +358,12 @@ impl Bintree {
                 expected: "a finite number of pixels > 0",
             });
         }
-        if !(camera.fov_y > 0.0 && camera.fov_y < std::f32::consts::PI)
-            || !(camera.viewport_height > 0.0)
-            || !camera.position.is_finite()
-        {
+        let valid = camera.fov_y > 0.0
+            && camera.fov_y < std::f32::consts::PI
+            && camera.viewport_height > 0.0
+            && camera.viewport_height.is_finite()
+            && camera.position.is_finite();
+        if !valid {
             return Err(Error::InvalidParameter {
                 name: "camera",
                 value: format!("{camera:?}"),

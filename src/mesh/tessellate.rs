@@ -206,7 +206,7 @@ pub fn tessellate(
     let diag = (hi - lo).length();
     let n = newell_normal(outer);
     // Twice the area against the squared size: below this the ring has no usable area.
-    if !(n.length() > 1e-9 * diag * diag) {
+    if n.length().is_nan() || n.length() <= 1e-9 * diag * diag {
         return Err(TessError::Degenerate {
             reason: "the outer ring has zero area (collinear or coincident vertices)".into(),
         });
