@@ -429,3 +429,33 @@ pub(crate) fn oriented_adjacency(triangles: &[[u32; 3]]) -> Vec<[u32; 3]> {
     }
     adj
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn canonical_form_keeps_winding() {
+        assert_eq!(canonical_triangle([5, 2, 9]), [2, 9, 5]);
+        assert_eq!(canonical_triangle([9, 5, 2]), [2, 9, 5]);
+        assert_ne!(canonical_triangle([2, 5, 9]), canonical_triangle([2, 9, 5]));
+    }
+
+    #[test]
+    fn adjacency_links_only_consistent_manifold_edges() {
+        // Quad split in two, plus a third triangle on the diagonal (non-manifold) in a second
+        // mesh, plus a flipped neighbour in a third.
+        let good = [[0, 1, 2], [0, 2, 3]];
+        let adj = oriented_adjacency(&good);
+        assert_eq!(adj[0][2], 1);
+        assert_eq!(adj[1][0], 0);
+        let fin = [[0, 1, 2], [0, 2, 3], [2, 0, 4]];
+        assert!(oriented_adjacency(&fin)
+            .iter()
+            .all(|a| a.iter().all(|&n| n == u32::MAX)));
+        let flipped = [[0, 1, 2], [2, 0, 3]];
+        assert!(oriented_adjacency(&flipped)
+            .iter()
+            .all(|a| a.iter().all(|&n| n == u32::MAX)));
+    }
+}

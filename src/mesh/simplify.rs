@@ -384,6 +384,23 @@ impl Ord for Entry {
     }
 }
 
+/// The neighbours of a vertex with the number of alive triangles on each edge to them.
+struct EdgeUses(Vec<(u32, u32)>);
+
+impl EdgeUses {
+    fn get(&self, w: u32) -> Option<u32> {
+        self.0.iter().find(|e| e.0 == w).map(|e| e.1)
+    }
+
+    fn any_boundary(&self) -> bool {
+        self.0.iter().any(|e| e.1 == 1)
+    }
+
+    fn neighbours(&self) -> impl Iterator<Item = u32> + '_ {
+        self.0.iter().map(|e| e.0)
+    }
+}
+
 /// Rounds of re-queuing before the simplifier gives up on the target.
 const MAX_ROUNDS: u32 = 64;
 
@@ -404,23 +421,27 @@ struct State<'a> {
 
 impl State<'_> {
     /// Neighbours of `v` and, per neighbour, how many alive triangles hold the edge.
-    fn edge_uses(&self, v: u32) -> HashMap<u32, u32> {
-        let mut m = HashMap::new();
+    fn edge_uses(&self, v: u32) -> EdgeUses {
+        // A vertex has a handful of neighbours: a linear list beats hashing here.
+        let mut m: Vec<(u32, u32)> = Vec::with_capacity(12);
         for &t in &self.incident[v as usize] {
             let tri = self.tris[t as usize];
             let mut seen = [u32::MAX; 3];
             for (k, &w) in tri.iter().enumerate() {
                 if w != v && !seen.contains(&w) {
                     seen[k] = w;
-                    *m.entry(w).or_insert(0) += 1;
+                    match m.iter_mut().find(|e| e.0 == w) {
+                        Some(e) => e.1 += 1,
+                        None => m.push((w, 1)),
+                    }
                 }
             }
         }
-        m
+        EdgeUses(m)
     }
 
     fn is_boundary(&self, v: u32) -> bool {
-        self.edge_uses(v).values().any(|&c| c == 1)
+        self.edge_uses(v).any_boundary()
     }
 
     fn evaluate(&self, u: u32, v: u32) -> Option<Entry> {
@@ -467,7 +488,7 @@ impl State<'_> {
     fn allowed(&mut self, keep: u32, remove: u32, pos: DVec3) -> bool {
         let nk = self.edge_uses(keep);
         let nr = self.edge_uses(remove);
-        let Some(&shared) = nk.get(&remove) else {
+        let Some(shared) = nk.get(remove) else {
             return false;
         };
         if shared > 2 {
@@ -488,23 +509,23 @@ impl State<'_> {
             }
         }
         let common = nk
-            .keys()
-            .filter(|w| **w != remove && nr.contains_key(w))
+            .neighbours()
+            .filter(|&w| w != remove && nr.get(w).is_some())
             .count();
         if common != opposite.len() || opposite.len() != shared as usize {
             self.rejected_topology += 1;
             return false;
         }
         let boundary_edge = shared == 1;
-        let bk = nk.values().any(|&c| c == 1);
-        let br = nr.values().any(|&c| c == 1);
+        let bk = nk.any_boundary();
+        let br = nr.any_boundary();
         if bk && br && !boundary_edge {
             self.rejected_topology += 1;
             return false;
         }
         // Two degree-3 interior vertices on one edge are a tetrahedron: collapsing it would
         // leave two coincident triangles.
-        if !bk && !br && nk.len() <= 3 && nr.len() <= 3 {
+        if !bk && !br && nk.0.len() <= 3 && nr.0.len() <= 3 {
             self.rejected_topology += 1;
             return false;
         }
@@ -773,7 +794,7 @@ pub fn simplify(mesh: &TriMesh, options: &SimplifyOptions) -> Result<Progressive
             touched.sort_unstable();
             touched.dedup();
             for v in touched {
-                let neighbours: Vec<u32> = st.edge_uses(v).into_keys().collect();
+                let neighbours: Vec<u32> = st.edge_uses(v).neighbours().collect();
                 for w in neighbours {
                     if let Some(x) = st.evaluate(v, w) {
                         heap.push(x);
@@ -1000,4 +1021,51 @@ pub fn one_sided_distance(from: &TriMesh, to: &TriMesh) -> f64 {
 /// midpoints of both (an estimate from below of the exact one).
 pub fn hausdorff_distance(a: &TriMesh, b: &TriMesh) -> f64 {
     one_sided_distance(a, b).max(one_sided_distance(b, a))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eigen_decomposition_reconstructs_the_matrix() {
+        let m = DMat3::from_cols(
+            DVec3::new(4.0, 1.0, -2.0),
+            DVec3::new(1.0, 3.0, 0.5),
+            DVec3::new(-2.0, 0.5, 5.0),
+        );
+        let (values, v) = symmetric_eigen(m);
+        let d = DMat3::from_diagonal(DVec3::from(values));
+        let back = v * d * v.transpose();
+        for (a, b) in back.to_cols_array().iter().zip(m.to_cols_array()) {
+            assert!((a - b).abs() < 1e-9, "{back} vs {m}");
+        }
+        // Orthonormal eigenvectors.
+        let id = v.transpose() * v;
+        assert!((id - DMat3::IDENTITY)
+            .to_cols_array()
+            .iter()
+            .all(|x| x.abs() < 1e-9));
+    }
+
+    #[test]
+    fn minimizer_of_a_full_rank_quadric_solves_the_normal_equations() {
+        let mut q = Quadric::plane(DVec3::new(1.0, 0.0, 0.0), -1.0, 1.0);
+        q.add(&Quadric::plane(
+            DVec3::new(0.0, 1.0, 1.0).normalize(),
+            -2.0,
+            3.0,
+        ));
+        q.add(&Quadric::plane(
+            DVec3::new(0.0, 1.0, -1.0).normalize(),
+            0.5,
+            2.0,
+        ));
+        let x = q.minimizer(DVec3::ZERO);
+        // Each plane passes through the minimiser (three independent planes meet in a point).
+        assert!(q.eval(x) < 1e-12, "{}", q.eval(x));
+        for d in [DVec3::X, DVec3::Y, DVec3::Z] {
+            assert!(q.eval(x + d * 1e-3) > q.eval(x));
+        }
+    }
 }

@@ -473,3 +473,36 @@ fn split(nodes: &mut Vec<Node>, t: u32, work: &mut Vec<u32>) {
         nodes[b0 as usize].right_nb = t1;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn children_keep_the_winding_and_halve_the_area() {
+        let n = Node {
+            apex: IVec2::new(0, 0),
+            left: IVec2::new(0, 4),
+            right: IVec2::new(4, 0),
+            root: 0,
+            heap: 1,
+            child: NONE,
+            left_nb: NONE,
+            right_nb: NONE,
+            base_nb: NONE,
+        };
+        let area = |n: &Node| (n.left - n.apex).perp_dot(n.right - n.apex);
+        let (c0, c1) = children(&n);
+        assert_eq!(area(&c0) * 2, area(&n));
+        assert_eq!(area(&c1) * 2, area(&n));
+        assert_eq!(c0.apex, IVec2::new(2, 2));
+        assert!(can_split(&n) && can_split(&c0));
+        let leaf = Node {
+            apex: IVec2::new(0, 0),
+            left: IVec2::new(0, 1),
+            right: IVec2::new(1, 0),
+            ..n
+        };
+        assert!(!can_split(&leaf));
+    }
+}
