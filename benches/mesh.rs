@@ -195,7 +195,7 @@ fn quality(name: &str, mesh: &TriMesh) {
         let h_mo = hausdorff_distance(mesh, &mo_mesh) / diag;
         println!(
             "{name:12} simplify {:>4.0} %: ours {} triangles, Hausdorff {h_ours:.5}, QEM {:.3e}, \
-             {:.1} ms; meshopt {} triangles, Hausdorff {h_mo:.5}, its error {mo_err:.3e}, {:.1} ms; \
+             {:.1} ms; meshopt {} triangles, Hausdorff {h_mo:.5}, its relative error {mo_err:.3e}, {:.1} ms; \
              Hausdorff ratio {:.2}, time ratio {:.2}",
             fraction * 100.0,
             ours_mesh.triangles.len(),

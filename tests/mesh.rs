@@ -1081,7 +1081,7 @@ fn simplify_bunny_to_half_and_tenth_against_meshoptimizer() {
             let hm = hausdorff_distance(&mesh, &mo) / diag;
             println!(
                 "bunny {:>3.0} % ({placement:?}): ours {} triangles, max QEM cost {:.3e}, \
-                 Hausdorff {h:.5} of the diagonal, {} rounds; meshopt {} triangles, its error \
+                 Hausdorff {h:.5} of the diagonal, {} rounds; meshopt {} triangles, its absolute error \
                  {:.3e}, Hausdorff {hm:.5}; ratio ours/meshopt {:.2}",
                 fraction * 100.0,
                 ours.triangles.len(),
@@ -1094,6 +1094,41 @@ fn simplify_bunny_to_half_and_tenth_against_meshoptimizer() {
             // The text's goal is appearance: stay within a few per cent of the model's size.
             assert!(h < 0.05, "Hausdorff {h}");
         }
+    }
+}
+
+#[test]
+fn simplify_dragon_reaches_its_targets() {
+    // The dragon's repeated triangles make 803 non-manifold edges; balanced ones collapse.
+    let mesh = dragon();
+    let (lo, hi) = mesh.bounds().unwrap();
+    let diag = f64::from((hi - lo).length());
+    for fraction in [0.5f64, 0.1] {
+        let target = (fraction * mesh.triangles.len() as f64) as usize;
+        let pm = simplify(
+            &mesh,
+            &SimplifyOptions {
+                target_triangles: Some(target),
+                ..SimplifyOptions::default()
+            },
+        )
+        .unwrap();
+        assert_costs_monotone(&pm);
+        let ours = pm.mesh();
+        assert!(ours.triangles.len() <= target && ours.triangles.len() + 4 >= target);
+        let h = hausdorff_distance(&mesh, &ours) / diag;
+        let (mo, mo_err) = meshopt_simplify(&mesh, target);
+        let hm = hausdorff_distance(&mesh, &mo) / diag;
+        println!(
+            "dragon res4 {:>3.0} %: ours {} triangles, max QEM cost {:.3e}, Hausdorff {h:.5}; \
+             meshopt {} triangles, its absolute error {mo_err:.3e}, Hausdorff {hm:.5}; ratio {:.2}",
+            fraction * 100.0,
+            ours.triangles.len(),
+            pm.error_at(pm.level()),
+            mo.triangles.len(),
+            h / hm
+        );
+        assert!(h < 0.05, "Hausdorff {h}");
     }
 }
 

@@ -19,7 +19,11 @@
 //!   normálvektorának az iránya megfordul-e"): a surrounding triangle whose normal would turn by
 //!   more than allowed, or that would lose its area; and, to keep a manifold input manifold, an
 //!   edge failing the link condition, an interior edge joining two boundary vertices (it would
-//!   pinch), and any vertex on a non-manifold edge (locked: it stays, others may merge into it).
+//!   pinch), and any vertex on a fin or T-joint (an edge of more than two triangles traversed
+//!   more often one way than the other) is locked: it stays, others may merge into it. An edge
+//!   of four triangles traversed twice each way (a closed surface touching itself, as where the
+//!   Stanford dragon's holes were patched with repeated triangles) may collapse, taking all of
+//!   its triangles with it.
 //! * Order: a priority queue of edges by cost; after a collapse only the edges at the merged
 //!   vertex are evaluated again (as Garland–Heckbert do). With optimal placement that makes the
 //!   cost sequence non-decreasing: the new edges' costs are at least the minimum of the merged
@@ -491,7 +495,9 @@ impl State<'_> {
         let Some(shared) = nk.get(remove) else {
             return false;
         };
-        if shared > 2 {
+        // More than two triangles on the edge: only a balanced multi-edge (see `simplify`)
+        // gets here, and all its triangles go with the collapse.
+        if shared > 4 {
             self.rejected_topology += 1;
             return false;
         }
@@ -512,7 +518,7 @@ impl State<'_> {
             .neighbours()
             .filter(|&w| w != remove && nr.get(w).is_some())
             .count();
-        if common != opposite.len() || opposite.len() != shared as usize {
+        if common != opposite.len() {
             self.rejected_topology += 1;
             return false;
         }
@@ -726,8 +732,22 @@ pub fn simplify(mesh: &TriMesh, options: &SimplifyOptions) -> Result<Progressive
                 }
             }
             _ => {
-                locked[a as usize] = true;
-                locked[b as usize] = true;
+                // A fin or T-joint (the edge traversed more often one way than the other) has
+                // no consistent surface to simplify: its vertices stay. An edge traversed
+                // equally often both ways is a closed surface touching itself, as where the
+                // dragon's holes were patched with repeated triangles of both windings; it is
+                // treated as interior.
+                let forward = faces
+                    .iter()
+                    .filter(|&&t| {
+                        let tri = mesh.triangles[t as usize];
+                        (0..3).any(|k| tri[k] == a && tri[(k + 1) % 3] == b)
+                    })
+                    .count();
+                if 2 * forward != faces.len() {
+                    locked[a as usize] = true;
+                    locked[b as usize] = true;
+                }
             }
         }
     }
