@@ -3,8 +3,9 @@
 //!
 //! Layers, bottom up: [`gpu`] (Vulkan objects), [`math`], [`geometry`] (CPU primitives),
 //! [`render`] (GL techniques on `gpu`), [`scene`] (the file format and built-in scenes).
-//! [`collision`] (chapter 7's ray queries, BSP trees and swept shapes) is CPU-only and uses
-//! nothing but glam.
+//! [`collision`] (chapter 7's ray queries, BSP trees and swept shapes) and [`mesh`] (the CPU
+//! polygon techniques of ch. 8.5: loading, tessellation, strips, vertex caches,
+//! simplification, terrain LOD) are CPU-only.
 #![warn(missing_docs)]
 #![warn(unsafe_op_in_unsafe_fn)]
 
@@ -14,6 +15,7 @@ pub mod error;
 pub mod geometry;
 pub mod gpu;
 pub mod math;
+pub mod mesh;
 pub mod png;
 pub mod render;
 pub mod scene;
