@@ -20,6 +20,19 @@ pub enum Error {
     /// From collision detection.
     #[error(transparent)]
     Collision(#[from] crate::collision::Error),
+    /// A malformed input file other than a scene (a ray list, a mesh).
+    #[error("{}{}: {message}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
+    Input {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line, when known.
+        line: Option<usize>,
+        /// What was expected.
+        message: String,
+    },
+    /// From the mesh loaders and polygon techniques.
+    #[error(transparent)]
+    Mesh(#[from] crate::mesh::Error),
     /// Writing an output file.
     #[error("{}: {message}", path.display())]
     Output {

@@ -40,6 +40,33 @@ enum Command {
         #[arg(long, value_parser = parse_size)]
         size: Option<(u32, u32)>,
     },
+    /// Cast rays at a mesh: one ray per line of RAYS.csv (`ox,oy,oz,dx,dy,dz`), one result per
+    /// line on stdout (`index,hit,t,triangle,u,v`; triangles numbered as in the file).
+    Ray {
+        /// The mesh (OBJ, PLY, PLY.gz).
+        mesh: PathBuf,
+        /// The rays.
+        #[arg(long)]
+        rays: PathBuf,
+        /// Acceleration: none (brute force), aabsp (kd-tree), bsp (polygon-aligned BSP).
+        #[arg(long, value_enum, default_value = "aabsp")]
+        accel: Accel,
+    },
+    /// Sweep a shape from one point to another against a closed mesh (HitCheckBSP, listing
+    /// 7.1) and print whether and where it first touches.
+    Sweep {
+        /// The closed mesh (OBJ, PLY, PLY.gz).
+        mesh: PathBuf,
+        /// point, sphere:R or cylinder:R,H (vertical, bottom centred on the path).
+        #[arg(long, value_parser = parse_shape)]
+        shape: ashlar::collision::Shape,
+        /// Start x,y,z.
+        #[arg(long, value_parser = parse_point)]
+        from: glam::Vec3,
+        /// End x,y,z.
+        #[arg(long, value_parser = parse_point)]
+        to: glam::Vec3,
+    },
     /// Run every data path (immediate, vertex arrays, VBOs, display lists) over the same
     /// scene and report frame, recording, submit and GPU times (see README "Benchmarks").
     Bench {
@@ -330,6 +357,171 @@ fn demo(device: &Option<String>, out: &Path) -> ashlar::Result<()> {
     Ok(())
 }
 
+/// Ray acceleration structures.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum Accel {
+    /// Every triangle.
+    None,
+    /// Axis-aligned BSP (kd-tree).
+    Aabsp,
+    /// Polygon-aligned BSP.
+    Bsp,
+}
+
+fn parse_point(text: &str) -> Result<glam::Vec3, String> {
+    let values: Result<Vec<f32>, _> = text.split(',').map(|v| v.trim().parse::<f32>()).collect();
+    match values {
+        Ok(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => {
+            Ok(glam::Vec3::new(v[0], v[1], v[2]))
+        }
+        _ => Err(format!(
+            "expected x,y,z (three finite numbers), got {text:?}"
+        )),
+    }
+}
+
+fn parse_shape(text: &str) -> Result<ashlar::collision::Shape, String> {
+    use ashlar::collision::Shape;
+    let numbers = |s: &str| -> Result<Vec<f32>, String> {
+        s.split(',')
+            .map(|v| v.trim().parse::<f32>().map_err(|e| format!("{v:?}: {e}")))
+            .collect()
+    };
+    let shape = match text.split_once(':') {
+        None if text == "point" => Shape::Point,
+        Some(("sphere", r)) => match numbers(r)?.as_slice() {
+            [radius] => Shape::Sphere { radius: *radius },
+            _ => return Err(format!("expected sphere:R, got {text:?}")),
+        },
+        Some(("cylinder", rh)) => match numbers(rh)?.as_slice() {
+            [radius, height] => Shape::Cylinder {
+                radius: *radius,
+                height: *height,
+            },
+            _ => return Err(format!("expected cylinder:R,H, got {text:?}")),
+        },
+        _ => {
+            return Err(format!(
+                "expected point, sphere:R or cylinder:R,H, got {text:?}"
+            ))
+        }
+    };
+    Ok(shape)
+}
+
+fn load_triangles(path: &Path) -> ashlar::Result<ashlar::collision::TriangleMesh> {
+    let loaded = ashlar::mesh::load(path, &ashlar::mesh::LoadOptions::default())?;
+    ashlar::collision::TriangleMesh::new(loaded.mesh.positions, loaded.mesh.triangles).map_err(
+        |e| ashlar::Error::Input {
+            path: path.to_owned(),
+            line: None,
+            message: e.to_string(),
+        },
+    )
+}
+
+/// Every triangle, as `--accel none` asks.
+struct BruteForce<'m>(&'m ashlar::collision::TriangleMesh);
+
+impl ashlar::collision::RayCast for BruteForce<'_> {
+    fn nearest_hit(&self, ray: &ashlar::collision::Ray) -> Option<ashlar::collision::Hit> {
+        self.0.nearest_hit_brute_force(ray)
+    }
+
+    fn bounds(&self) -> Option<ashlar::collision::Aabb> {
+        ashlar::collision::RayCast::bounds(self.0)
+    }
+}
+
+fn ray(mesh: &Path, rays: &Path, accel: Accel) -> ashlar::Result<()> {
+    use ashlar::collision::{BspOptions, KdOptions, KdTree, Ray, RayCast, TriangleBsp};
+    use std::io::Write;
+    let mesh_data = load_triangles(mesh)?;
+    let text = std::fs::read_to_string(rays).map_err(|e| ashlar::Error::Input {
+        path: rays.to_owned(),
+        line: None,
+        message: format!("cannot read: {e}"),
+    })?;
+    let mut parsed = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let bad = |message: String| ashlar::Error::Input {
+            path: rays.to_owned(),
+            line: Some(i + 1),
+            message,
+        };
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let values: Result<Vec<f32>, _> =
+            line.split(',').map(|v| v.trim().parse::<f32>()).collect();
+        let values = values.map_err(|e| bad(format!("expected numbers ox,oy,oz,dx,dy,dz: {e}")))?;
+        let [ox, oy, oz, dx, dy, dz] = values[..] else {
+            return Err(bad(format!(
+                "expected 6 comma-separated numbers ox,oy,oz,dx,dy,dz, got {}",
+                values.len()
+            )));
+        };
+        let ray = Ray::new(glam::Vec3::new(ox, oy, oz), glam::Vec3::new(dx, dy, dz))
+            .map_err(|e| bad(e.to_string()))?;
+        parsed.push(ray);
+    }
+    let caster: Box<dyn RayCast + '_> = match accel {
+        Accel::None => Box::new(BruteForce(&mesh_data)),
+        Accel::Aabsp => Box::new(KdTree::build(&mesh_data, KdOptions::default())),
+        Accel::Bsp => Box::new(TriangleBsp::build(&mesh_data, &BspOptions::default())?),
+    };
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let write_error = |e: std::io::Error| ashlar::Error::Output {
+        path: "<stdout>".into(),
+        message: e.to_string(),
+    };
+    writeln!(out, "index,hit,t,triangle,u,v").map_err(write_error)?;
+    for (index, ray) in parsed.iter().enumerate() {
+        match caster.nearest_hit(ray) {
+            Some(h) => writeln!(out, "{index},1,{},{},{},{}", h.t, h.triangle, h.u, h.v),
+            None => writeln!(out, "{index},0,,,,"),
+        }
+        .map_err(write_error)?;
+    }
+    out.flush().map_err(write_error)
+}
+
+fn sweep(
+    mesh: &Path,
+    shape: &ashlar::collision::Shape,
+    from: glam::Vec3,
+    to: glam::Vec3,
+) -> ashlar::Result<()> {
+    use ashlar::collision::{PolygonMesh, SolidBsp, SolidBspOptions};
+    let triangles = load_triangles(mesh)?;
+    let solid = PolygonMesh::from_triangles(&triangles)
+        .and_then(|p| SolidBsp::build(&p, &SolidBspOptions::default()))
+        .map_err(|e| ashlar::Error::Input {
+            path: mesh.to_owned(),
+            line: None,
+            message: e.to_string(),
+        })?;
+    match solid.sweep(shape, from, to)? {
+        None => println!("no contact"),
+        Some(hit) => {
+            let p = hit.point;
+            match hit.normal {
+                Some(n) => println!(
+                    "contact at t = {} (point {}, {}, {}), plane normal {}, {}, {}",
+                    hit.t, p.x, p.y, p.z, n.x, n.y, n.z
+                ),
+                None => println!(
+                    "already touching at the start (point {}, {}, {})",
+                    p.x, p.y, p.z
+                ),
+            }
+        }
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
@@ -341,6 +533,13 @@ fn main() -> ExitCode {
             size,
         } => render(&cli.device, scene, output, *size),
         Command::Demo { out } => demo(&cli.device, out),
+        Command::Ray { mesh, rays, accel } => ray(mesh, rays, *accel),
+        Command::Sweep {
+            mesh,
+            shape,
+            from,
+            to,
+        } => sweep(mesh, shape, *from, *to),
         Command::Bench {
             quick,
             objects,

@@ -127,3 +127,117 @@ fn an_unknown_device_selector_names_the_available_devices() {
         "{stderr}"
     );
 }
+
+/// A closed cube [-1, 1]³ as OBJ, counter-clockwise outside.
+fn cube_obj(dir: &std::path::Path) -> std::path::PathBuf {
+    let path = dir.join("cube.obj");
+    let mut text = String::new();
+    for z in [-1, 1] {
+        for y in [-1, 1] {
+            for x in [-1, 1] {
+                text.push_str(&format!("v {x} {y} {z}\n"));
+            }
+        }
+    }
+    // Vertex (x, y, z) is 1 + (x > 0) + 2 (y > 0) + 4 (z > 0).
+    for face in [
+        "1 3 4 2", "5 6 8 7", "1 2 6 5", "3 7 8 4", "1 5 7 3", "2 4 8 6",
+    ] {
+        text.push_str(&format!("f {face}\n"));
+    }
+    std::fs::write(&path, text).expect("write cube");
+    path
+}
+
+#[test]
+fn ray_lists_one_line_per_ray_and_every_accelerator_agrees() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let cube = cube_obj(dir.path());
+    let rays = dir.path().join("rays.csv");
+    std::fs::write(
+        &rays,
+        "# comment\n0,0,5,0,0,-1\n0.5,0.25,-4,0,0,1\n3,3,3,1,0,0\n",
+    )
+    .expect("rays");
+    let mut outputs = Vec::new();
+    for accel in ["none", "aabsp", "bsp"] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+            .args(["ray"])
+            .arg(&cube)
+            .arg("--rays")
+            .arg(&rays)
+            .args(["--accel", accel])
+            .output()
+            .expect("run ashlar");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        outputs.push(String::from_utf8_lossy(&out.stdout).into_owned());
+    }
+    assert!(outputs.iter().all(|o| *o == outputs[0]), "{outputs:?}");
+    let lines: Vec<&str> = outputs[0].lines().collect();
+    assert_eq!(lines[0], "index,hit,t,triangle,u,v");
+    assert_eq!(lines.len(), 4);
+    // The first ray meets the top face z = 1 after 4 units, the second the bottom after 3.
+    let t = |line: &str| line.split(',').nth(2).and_then(|v| v.parse::<f32>().ok());
+    assert!(lines[1].starts_with("0,1,") && (t(lines[1]).unwrap_or(0.0) - 4.0).abs() < 1e-5);
+    assert!(lines[2].starts_with("1,1,") && (t(lines[2]).unwrap_or(0.0) - 3.0).abs() < 1e-5);
+    assert_eq!(lines[3], "2,0,,,,");
+
+    std::fs::write(&rays, "0,0,5,0,0\n").expect("rays");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+        .arg("ray")
+        .arg(&cube)
+        .arg("--rays")
+        .arg(&rays)
+        .output()
+        .expect("run ashlar");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("rays.csv:1") && err.contains("got 5"),
+        "{err}"
+    );
+}
+
+#[test]
+fn sweep_reports_the_first_contact_of_a_sphere() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let cube = cube_obj(dir.path());
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+        .arg("sweep")
+        .arg(&cube)
+        .args(["--shape", "sphere:0.5", "--from", "0,0,5", "--to", "0,0,-5"])
+        .output()
+        .expect("run ashlar");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The sphere touches the top face when its centre is at z = 1.5: t = 3.5 / 10.
+    let t: f32 = text
+        .split("t = ")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(f32::NAN);
+    assert!((t - 0.35).abs() < 1e-4, "{text}");
+    let miss = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+        .arg("sweep")
+        .arg(&cube)
+        .args(["--shape", "point", "--from", "3,0,5", "--to", "3,0,-5"])
+        .output()
+        .expect("run ashlar");
+    assert_eq!(String::from_utf8_lossy(&miss.stdout).trim(), "no contact");
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+        .arg("sweep")
+        .arg(&cube)
+        .args(["--shape", "blob:1", "--from", "0,0,0", "--to", "1,1,1"])
+        .output()
+        .expect("run ashlar");
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("sphere:R"));
+}

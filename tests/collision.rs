@@ -1556,3 +1556,79 @@ fn car_and_road_errors() {
         [None; 4]
     );
 }
+
+// ---------------------------------------------------------------------------------------------
+// Ray queries through the polygon BSP (`ashlar ray --accel bsp`)
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+
+    /// The BSP's front-to-back ray traversal finds the brute-force nearest hit.
+    #[test]
+    fn triangle_bsp_nearest_hit_equals_brute_force(tris in soup(), rays in rays()) {
+        let mesh = mesh_of(&tris);
+        let tree = ashlar::collision::TriangleBsp::build(&mesh, &BspOptions::default())
+            .expect("valid test input");
+        for ray in rays.iter().filter_map(|&(o, d)| Ray::new(o, d).ok()) {
+            let (got, want) = (tree.nearest_hit(&ray), mesh.nearest_hit_brute_force(&ray));
+            match (got, want) {
+                (None, None) => {}
+                (Some(g), Some(w)) => prop_assert!(close(g.t, w.t), "{ray:?}: t {} vs {}", g.t, w.t),
+                _ => prop_assert!(false, "{ray:?}: bsp {got:?}, brute force {want:?}"),
+            }
+        }
+    }
+}
+
+/// The real meshes, read by the project's loaders from tests/data: every accelerator's
+/// nearest hit equals brute force (distance within 1e-5 relative).
+#[test]
+fn accelerated_rays_on_the_bunny_and_the_dragon_equal_brute_force() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    for file in ["bunny.obj", "dragon_vrip_res4.ply.gz"] {
+        let loaded = ashlar::mesh::load(dir.join(file), &ashlar::mesh::LoadOptions::default())
+            .expect("tests/data mesh loads");
+        let mesh =
+            TriangleMesh::new(loaded.mesh.positions, loaded.mesh.triangles).expect("valid mesh");
+        let b = mesh.bounds().expect("non-empty");
+        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f32 / (1u64 << 53) as f32
+        };
+        let rays: Vec<Ray> = (0..120)
+            .map(|_| {
+                let pick = |t: Vec3, lo: Vec3, hi: Vec3| lo + (hi - lo) * t;
+                let o = pick(
+                    Vec3::new(next(), next(), next()),
+                    b.min - b.extent(),
+                    b.max + b.extent(),
+                );
+                let target = pick(Vec3::new(next(), next(), next()), b.min, b.max);
+                Ray::new(o, target - o).expect("valid test input")
+            })
+            .collect();
+        let kd = KdTree::build(&mesh, KdOptions::default());
+        let bsp =
+            ashlar::collision::TriangleBsp::build(&mesh, &BspOptions::default()).expect("bsp");
+        let mut hits = 0;
+        for ray in &rays {
+            let want = mesh.nearest_hit_brute_force(ray);
+            hits += usize::from(want.is_some());
+            for (name, got) in [("kd", kd.nearest_hit(ray)), ("bsp", bsp.nearest_hit(ray))] {
+                assert_eq!(got.is_some(), want.is_some(), "{file} {name}: {ray:?}");
+                if let (Some(g), Some(w)) = (got, want) {
+                    assert!(
+                        (g.t - w.t).abs() <= 1e-5 * w.t.abs().max(1e-3),
+                        "{file} {name}: {} vs {}",
+                        g.t,
+                        w.t
+                    );
+                }
+            }
+        }
+        assert!(hits > 20, "{file}: {hits} of {} rays hit", rays.len());
+    }
+}

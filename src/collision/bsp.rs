@@ -433,3 +433,89 @@ impl PolygonBsp {
         Ok(order)
     }
 }
+
+/// A polygon-aligned BSP tree over a triangle mesh answering nearest-hit ray queries
+/// (`ashlar ray --accel bsp`): the ray visits the nodes in the order it crosses their planes,
+/// each visited node's triangles are tested exactly (Möller–Trumbore on the source triangle,
+/// so hits equal brute force), and subtrees beyond the best hit so far are skipped.
+pub struct TriangleBsp<'m> {
+    mesh: &'m super::ray::TriangleMesh,
+    bsp: PolygonBsp,
+}
+
+impl<'m> TriangleBsp<'m> {
+    /// Builds the tree over the mesh's triangles (polygon ids are triangle ids).
+    pub fn build(mesh: &'m super::ray::TriangleMesh, options: &BspOptions) -> Result<Self> {
+        let polygons = PolygonMesh::from_triangles(mesh)?;
+        Ok(Self {
+            mesh,
+            bsp: PolygonBsp::build(&polygons, options)?,
+        })
+    }
+
+    /// The tree.
+    pub fn tree(&self) -> &PolygonBsp {
+        &self.bsp
+    }
+}
+
+impl super::ray::RayCast for TriangleBsp<'_> {
+    fn nearest_hit(&self, ray: &super::ray::Ray) -> Option<super::ray::Hit> {
+        let origin = ray.origin().as_dvec3();
+        let direction = ray.direction().as_dvec3();
+        let t_max = f64::from(ray.max_distance());
+        // Pieces may reach the tree's on-plane tolerance across their node's plane (they are
+        // only cut where an edge crosses strictly), so every plane test allows that distance;
+        // along the ray it is distance / |n·d|. Extra visits cost time, not correctness.
+        let eps = self.bsp.eps.max(1e-9) * 4.0;
+        let mut best: Option<super::ray::Hit> = None;
+        let mut stack = vec![(0u32, 0.0f64, t_max)];
+        while let Some((node, t0, t1)) = stack.pop() {
+            if best.is_some_and(|b| t0 > f64::from(b.t)) {
+                continue;
+            }
+            let RawNode::Split {
+                plane,
+                first,
+                count,
+                front,
+                back,
+            } = self.bsp.nodes[node as usize]
+            else {
+                continue;
+            };
+            for piece in &self.bsp.pieces[first..first + count] {
+                if let Some(hit) = self.mesh.intersect_triangle(ray, piece.source) {
+                    best = super::ray::nearer(best, hit);
+                }
+            }
+            let d0 = plane.dist(origin);
+            let dd = plane.n.dot(direction);
+            let at_start = d0 + dd * t0;
+            let (near, far) = if at_start >= 0.0 {
+                (front, back)
+            } else {
+                (back, front)
+            };
+            if at_start.abs() <= eps || dd.abs() * (t1 - t0) <= 2.0 * eps {
+                // Starting on the plane, or running along it: both sides, whole interval.
+                stack.push((far, t0, t1));
+                stack.push((near, t0, t1));
+                continue;
+            }
+            let t_plane = -d0 / dd;
+            let t_slack = eps / dd.abs();
+            if t_plane >= t0 - t_slack && t_plane <= t1 + t_slack {
+                stack.push((far, (t_plane - t_slack).max(t0), t1));
+                stack.push((near, t0, (t_plane + t_slack).min(t1)));
+            } else {
+                stack.push((near, t0, t1));
+            }
+        }
+        best
+    }
+
+    fn bounds(&self) -> Option<super::ray::Aabb> {
+        super::ray::RayCast::bounds(self.mesh)
+    }
+}

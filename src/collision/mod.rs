@@ -21,7 +21,7 @@ pub mod ray;
 pub mod road;
 pub mod sweep;
 
-pub use bsp::{BspOptions, BspPiece, BspStats, PolygonBsp};
+pub use bsp::{BspOptions, BspPiece, BspStats, PolygonBsp, TriangleBsp};
 pub use kdtree::{AxisRule, KdOptions, KdStats, KdTree, SplitRule, Straddlers};
 pub use polygon::PolygonMesh;
 pub use ray::{
