@@ -164,6 +164,11 @@ pub fn all() -> Vec<Builtin> {
             toml: gallery(),
         },
         Builtin {
+            name: "car_on_road",
+            description: "section 7.1: a car placed on a hilly road by four wheel rays (side view)",
+            toml: car_on_road(),
+        },
+        Builtin {
             name: "cylinder_smooth",
             description: "fig. 4.6: the cylinder mantle with smooth shading (colour gradients)",
             toml: cylinder_scene_with(
@@ -474,6 +479,60 @@ fn gallery() -> String {
          # normals as colours (top), as lines (bottom). No lighting yet.\n\
          [output]\nwidth = 700\nheight = 400\nclear_color = [0.1, 0.1, 0.12, 1]\n\n\
          [camera]\nprojection = {{ ortho = {{ left = 0, right = 7, bottom = 0, top = 4, near = -10, far = 10 }} }}\n\n\
+         [state]\ndepth_test = true\n\n{objects}"
+    )
+}
+
+/// Section 7.1's example: a hilly road mesh and a car placed at five points along it by casting
+/// its four wheel rays at the road (`collision::place_car`), seen from the side.
+fn car_on_road() -> String {
+    use crate::collision::{place_car, Car, HillyRoad, KdOptions, KdTree};
+    let road = HillyRoad {
+        segments_along: 120,
+        segments_across: 2,
+        ..HillyRoad::default()
+    };
+    let car = Car {
+        wheelbase: 4.0,
+        track: 2.0,
+    };
+    let mut objects = String::new();
+    let mut comment = String::new();
+    match road.mesh() {
+        Ok(mesh) => {
+            let vertices: Vec<String> = mesh
+                .triangles()
+                .iter()
+                .flat_map(|t| t.iter().map(|&i| mesh.positions()[i as usize]))
+                .map(|p| format!("[{}, {}, {}]", p.x, p.y, p.z))
+                .collect();
+            objects.push_str(&format!(
+                "[[object]]\nprimitive = \"triangles\"\nvertices = [{}]\ncolors = [[0.45, 0.45, 0.5]]\n\n",
+                vertices.join(", ")
+            ));
+            let tree = KdTree::build(&mesh, KdOptions::default());
+            for x in [12.0f32, 31.0, 50.0, 69.0, 88.0] {
+                match place_car(&tree, &car, x, 0.0, 0.0) {
+                    Ok(pose) => {
+                        let (p, q) = (pose.position, pose.rotation);
+                        // The body: a box above the wheel contacts, tilted with the car.
+                        objects.push_str(&format!(
+                            "[[object]]\nshape = {{ glut_solid_cube = {{ size = 1 }} }}\ncolor = [0.9, 0.2, 0.1]\n\
+                             transform = [{{ translate = [{}, {}, {}] }}, {{ quat = [{}, {}, {}, {}] }}, {{ translate = [0, 0, 0.8] }}, {{ scale = [5.2, 2, 1.2] }}]\n\n",
+                            p.x, p.y, p.z, q.x, q.y, q.z, q.w
+                        ));
+                    }
+                    Err(e) => comment.push_str(&format!("# car at x = {x} not placed: {e}\n")),
+                }
+            }
+        }
+        Err(e) => comment.push_str(&format!("# road not built: {e}\n")),
+    }
+    format!(
+        "# Section 7.1: the car-on-road example, four wheel rays against the road mesh.\n{comment}\
+         [output]\nwidth = 800\nheight = 240\nclear_color = [0.75, 0.85, 1, 1]\n\n\
+         [camera]\nlook_at = {{ eye = [50, -60, 3], center = [50, 0, 3], up = [0, 0, 1] }}\n\
+         projection = {{ ortho = {{ left = -50, right = 50, bottom = -12, top = 18, near = 1, far = 200 }} }}\n\n\
          [state]\ndepth_test = true\n\n{objects}"
     )
 }
