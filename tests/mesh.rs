@@ -1361,6 +1361,53 @@ fn terrain_from_the_dem_is_crack_free_and_view_dependent() {
     assert!(counts[1] > counts[0]);
 }
 
+#[test]
+fn bad_heightfields_and_parameters_are_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let rgb = dir.path().join("rgb.png");
+    image::RgbImage::new(4, 4).save(&rgb).unwrap();
+    let e = Heightfield::from_png(&rgb, Vec2::ONE).unwrap_err();
+    assert!(
+        matches!(e, Error::Heightfield { .. }) && e.to_string().contains("rgb.png"),
+        "{e}"
+    );
+    let missing = dir.path().join("missing.png");
+    let e = Heightfield::from_png(&missing, Vec2::ONE).unwrap_err();
+    assert!(e.to_string().contains("missing.png"), "{e}");
+    let field = Heightfield {
+        width: 9,
+        height: 9,
+        heights: vec![0.0; 80],
+        cell: Vec2::ONE,
+    };
+    assert!(Bintree::new(field.clone(), 4).is_err());
+    let field = Heightfield {
+        heights: vec![0.0; 81],
+        ..field
+    };
+    for patch in [0, 3, 16] {
+        assert!(Bintree::new(field.clone(), patch).is_err(), "patch {patch}");
+    }
+    let tree = Bintree::new(field, 8).unwrap();
+    let camera = TerrainCamera {
+        position: Vec3::ONE,
+        fov_y: 1.0,
+        viewport_height: 100.0,
+    };
+    assert!(tree.refine(&camera, 0.0).is_err());
+    assert!(tree
+        .refine(
+            &TerrainCamera {
+                fov_y: 4.0,
+                ..camera
+            },
+            1.0
+        )
+        .is_err());
+    // A flat field needs no split: the two roots of its single patch.
+    assert_eq!(tree.refine(&camera, 1.0).unwrap().mesh.triangles.len(), 2);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
 

@@ -211,9 +211,9 @@ fn vertex_triangles(triangles: &[[u32; 3]], vertex_count: usize) -> (Vec<usize>,
     (start, list)
 }
 
-/// Forsyth's linear-speed vertex cache optimisation: returns the triangles in the new order.
-/// Vertex indices must be below `vertex_count` (indices are not checked beyond that the
-/// largest used index fits).
+/// Forsyth's linear-speed vertex cache optimisation: returns the same triangles (each with its
+/// winding) in the new order. Scores model an LRU cache of [`FORSYTH_CACHE_SIZE`] entries; the
+/// order also serves other sizes and FIFO caches well (see the tests' figures).
 pub fn forsyth_order(triangles: &[[u32; 3]]) -> Vec<[u32; 3]> {
     let vertex_count = triangles
         .iter()

@@ -404,11 +404,17 @@ fn open_maybe_gz(path: &Path) -> Result<Box<dyn BufRead>> {
 
 fn load_ply_mesh(path: &Path) -> Result<(TriMesh, usize, usize)> {
     let source = open_maybe_gz(path)?;
-    read_ply(path, source)
+    read_ply_mesh(path, source)
 }
 
-/// Reads a PLY stream (already decompressed); `path` only names it in errors.
-pub fn read_ply(path: &Path, source: impl Read) -> Result<(TriMesh, usize, usize)> {
+/// Reads a PLY stream (already decompressed, e.g. from memory); `path` only names it in
+/// errors.
+pub fn read_ply(path: &Path, source: impl Read, options: &LoadOptions) -> Result<Loaded> {
+    let (mesh, fanned, faces) = read_ply_mesh(path, source)?;
+    finish(mesh, fanned, faces, options)
+}
+
+fn read_ply_mesh(path: &Path, source: impl Read) -> Result<(TriMesh, usize, usize)> {
     let ply_err = |source| Error::Ply {
         path: path.to_path_buf(),
         source,

@@ -163,6 +163,13 @@ impl Quadric {
     /// (eigen-directions with eigenvalues below `1e-10` of the largest are left at `near`).
     pub fn minimizer(&self, near: DVec3) -> DVec3 {
         let m = self.matrix();
+        // Well-conditioned systems (curved regions, most of a mesh) are solved directly; the
+        // eigendecomposition is for the near-singular ones (flat or straight regions).
+        let scale = (self.a[0] + self.a[3] + self.a[5]) / 3.0;
+        let det = m.determinant();
+        if scale > 0.0 && det.abs() > 1e-6 * scale * scale * scale {
+            return m.inverse() * -DVec3::from(self.b);
+        }
         let (values, vectors) = symmetric_eigen(m);
         let max = values.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
         if max <= 0.0 {
@@ -185,9 +192,10 @@ impl Quadric {
 fn symmetric_eigen(m: DMat3) -> ([f64; 3], DMat3) {
     let mut a = m.to_cols_array_2d();
     let mut v = DMat3::IDENTITY.to_cols_array_2d();
+    let diag = m.x_axis.x.abs() + m.y_axis.y.abs() + m.z_axis.z.abs();
     for _ in 0..32 {
         let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
-        if off < 1e-300 {
+        if off <= 1e-15 * diag || off < 1e-300 {
             break;
         }
         for (p, q) in [(0usize, 1usize), (0, 2), (1, 2)] {

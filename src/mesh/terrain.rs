@@ -234,6 +234,37 @@ impl Bintree {
                 expected: "a power of two from 2 to 16384",
             });
         }
+        if field.heights.len() != field.width * field.height
+            || field.width < 2
+            || field.height < 2
+            || field.width > i32::MAX as usize / 2
+            || field.height > i32::MAX as usize / 2
+        {
+            return Err(Error::InvalidParameter {
+                name: "heightfield",
+                value: format!(
+                    "{}×{} with {} heights",
+                    field.width,
+                    field.height,
+                    field.heights.len()
+                ),
+                expected: "at least 2×2 samples and width × height heights",
+            });
+        }
+        if let Some(i) = field.heights.iter().position(|h| !h.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "heightfield",
+                value: format!("height {} at sample {i}", field.heights[i]),
+                expected: "finite heights",
+            });
+        }
+        if !(field.cell.x > 0.0 && field.cell.y > 0.0 && field.cell.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "heightfield cell",
+                value: format!("{}", field.cell),
+                expected: "a finite spacing > 0 along x and z",
+            });
+        }
         let p = patch as i32;
         let (cw, ch) = (field.width as i32 - 1, field.height as i32 - 1);
         let patches = IVec2::new(cw / p, ch / p);
