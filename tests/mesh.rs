@@ -873,6 +873,54 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+
+    /// Triangle soups over few vertices: repeated indices, duplicates in both windings,
+    /// non-manifold edges. Every algorithm copes and keeps its invariants.
+    #[test]
+    fn random_triangle_soups_keep_the_invariants(
+        coords in prop::collection::vec((-5i32..5, -5i32..5, -5i32..5), 12),
+        tris in prop::collection::vec((0u32..12, 0u32..12, 0u32..12), 1..60),
+    ) {
+        let positions: Vec<Vec3> =
+            coords.iter().map(|&(x, y, z)| Vec3::new(x as f32, y as f32, z as f32)).collect();
+        let triangles: Vec<[u32; 3]> = tris.iter().map(|&(a, b, c)| [a, b, c]).collect();
+        let mesh = TriMesh::new(positions, triangles).unwrap();
+        let _ = mesh.topology();
+        let s = stripify(&mesh.triangles, &StripOptions::default());
+        prop_assert!(check_strips(&mesh.triangles, &s.restart_indices(), Some(RESTART)).is_ok());
+        prop_assert!(check_strips(&mesh.triangles, &s.degenerate_joined(), None).is_ok());
+        let f = forsyth_order(&mesh.triangles);
+        prop_assert_eq!(canonical_triangle_set(&f), canonical_triangle_set(&mesh.triangles));
+        let u = apply_order(&mesh.triangles, &universal_order(&mesh.triangles));
+        prop_assert_eq!(canonical_triangle_set(&u), canonical_triangle_set(&mesh.triangles));
+        for placement in [Placement::Optimal, Placement::HalfEdge] {
+            let mut pm = simplify(&mesh, &SimplifyOptions { placement, ..SimplifyOptions::default() }).unwrap();
+            pm.set_level(0);
+            prop_assert_eq!(&pm.mesh(), &mesh);
+        }
+    }
+
+    /// Cut or corrupted files give errors, never panics.
+    #[test]
+    fn damaged_files_never_panic(cut in 0.0f64..1.0, flip in 0usize..4000, byte in any::<u8>()) {
+        let dir = tempfile::tempdir().unwrap();
+        let obj = std::fs::read(data("teapot.obj")).unwrap();
+        let ply = small_ply_ascii("").into_bytes();
+        for (name, bytes) in [("t.obj", obj), ("t.ply", ply)] {
+            let n = (cut * bytes.len() as f64) as usize;
+            let p = write(&dir, name, &bytes[..n]);
+            let _ = load(&p, &LoadOptions::default());
+            let mut b = bytes.clone();
+            let i = flip % b.len();
+            b[i] = byte;
+            let p = write(&dir, name, &b);
+            let _ = load(&p, &LoadOptions { weld: Some(1e-4) });
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // T3 vertex caches
 

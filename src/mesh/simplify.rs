@@ -25,12 +25,15 @@
 //!   Stanford dragon's holes were patched with repeated triangles) may collapse, taking all of
 //!   its triangles with it.
 //! * Order: a priority queue of edges by cost; after a collapse only the edges at the merged
-//!   vertex are evaluated again (as Garland–Heckbert do). With optimal placement that makes the
-//!   cost sequence non-decreasing: the new edges' costs are at least the minimum of the merged
-//!   quadric, which was the cost just paid. When the queue runs dry before the target, every
+//!   vertex (as Garland–Heckbert do) and at the corners opposite the collapsed edge (whose
+//!   boundary status may have changed) are evaluated again. With optimal placement the new
+//!   edges' costs are at least the minimum of the merged quadric, which was the cost just paid
+//!   (quadrics are positive semi-definite), and the other edges keep their costs, so the cost
+//!   sequence does not decrease. When the queue runs dry before the target, every
 //!   remaining edge is queued again (a new *round*, see [`Collapse::round`]). An edge that
 //!   was refused and later became possible, cheaper than the last collapse, waits for the next
-//!   round, so costs never decrease within a round.
+//!   round, so costs never decrease within a round (with half-edge placement, where a new
+//!   edge can cost less than the collapse that made it, the same rule defers it).
 //! * Progressive mesh (8.5.3: "Az él összevonása művelet visszafordítható"; H. Hoppe,
 //!   "Progressive Meshes", SIGGRAPH 1996): each collapse records what it changed, so
 //!   [`ProgressiveMesh::set_level`] moves between any two levels by collapses and vertex splits,
