@@ -64,6 +64,43 @@ fn bunny_obj_has_the_documented_counts() {
     assert_eq!(l.report.polygons_fanned, 0);
     assert_eq!(l.report.topology.non_manifold_edges, 0);
     println!("bunny: {}", l.report.topology);
+    // The file's own numbering: the triangles are the `f` lines, 1-based made 0-based.
+    let text = std::fs::read_to_string(data("bunny.obj")).unwrap();
+    let faces: Vec<[u32; 3]> = text
+        .lines()
+        .filter(|l| l.starts_with("f "))
+        .map(|l| {
+            let v: Vec<u32> = l[2..]
+                .split_whitespace()
+                .map(|w| w.parse::<u32>().unwrap() - 1)
+                .collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    assert_eq!(l.mesh.triangles, faces);
+    let first = text.lines().find(|l| l.starts_with("v ")).unwrap();
+    let xyz: Vec<f32> = first[2..]
+        .split_whitespace()
+        .map(|w| w.parse().unwrap())
+        .collect();
+    assert_eq!(l.mesh.positions[0], Vec3::new(xyz[0], xyz[1], xyz[2]));
+}
+
+#[test]
+fn obj_objects_negative_references_and_unused_vertices_keep_file_numbering() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "v 9 9 9\no first\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 2//1 3//1 4//1\n\
+                o second\nv 5 0 0\nv 6 0 0\nv 5 1 0\nf -3 -2 -1\nf 3 6 7\n";
+    let p = write(&dir, "objects.obj", text.as_bytes());
+    let l = load(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(l.mesh.positions.len(), 7);
+    assert_eq!(l.mesh.positions[0], Vec3::splat(9.0));
+    assert_eq!(l.mesh.triangles, vec![[1, 2, 3], [4, 5, 6], [2, 5, 6]]);
+    assert_eq!(l.report.topology.unreferenced_vertices, 1);
+    // Normals for the vertices that have one, zero for the others.
+    let n = l.mesh.normals.unwrap();
+    assert_eq!(n[1], Vec3::Z);
+    assert_eq!(n[0], Vec3::ZERO);
 }
 
 #[test]

@@ -3,8 +3,10 @@
 //! * OBJ through `tobj`. `tobj` says what kind of error it met but not where, so every file is
 //!   first scanned line by line by [`scan_obj`], which names the line, the statement and what
 //!   was expected (a malformed number, a face with fewer than three vertices, an index outside
-//!   the file's vertices, a NaN coordinate). Vertex numbering is `tobj`'s: per object, in order
-//!   of first use by a face, objects concatenated; `v` lines no face uses are dropped.
+//!   the file's vertices, a NaN coordinate). The mesh keeps the file's vertex numbering (all
+//!   `v` lines, used or not): `tobj` numbers vertices per object in order of first use, and its
+//!   output is mapped back through the face corners, which also checks that both parsers read
+//!   the same positions.
 //! * PLY (ASCII, binary little- or big-endian) through `ply-rs-bw`, a maintained fork of
 //!   `ply-rs`; gzip (recognised by its magic bytes, whatever the extension) through `flate2`.
 //!   The `vertex` element needs float properties `x`, `y`, `z` (`nx`, `ny`, `nz` are read as
@@ -135,7 +137,7 @@ fn fan(face: &[u32], out: &mut Vec<[u32; 3]>) -> bool {
 fn load_obj_mesh(path: &Path) -> Result<(TriMesh, usize, usize)> {
     let text = std::fs::read(path).map_err(|e| io_error(path, e))?;
     let text = String::from_utf8_lossy(&text);
-    scan_obj(path, &text)?;
+    let scan = scan_obj(path, &text)?;
     let options = tobj::LoadOptions {
         single_index: false,
         triangulate: false,
@@ -150,66 +152,92 @@ fn load_obj_mesh(path: &Path) -> Result<(TriMesh, usize, usize)> {
         path: path.to_path_buf(),
         source,
     })?;
-    let mut mesh = TriMesh::default();
-    let mut normals: Vec<Option<Vec3>> = Vec::new();
+    // tobj numbers vertices per object in order of first use; the file's numbering is what
+    // users and the other tools see. Both keep the faces and their corners in file order, so
+    // the k-th corner of tobj's output is the k-th vertex reference of the scan: that maps
+    // tobj's vertices back to the file's, and checks that both read the same positions.
+    let corners: Vec<u32> = scan.faces.iter().flatten().copied().collect();
+    let mismatch = |corner: usize| Error::ObjMismatch {
+        path: path.to_path_buf(),
+        corner,
+    };
+    let mut normals: Vec<Option<Vec3>> = vec![None; scan.positions.len()];
     let mut normals_consistent = true;
-    let mut fanned = 0;
-    let mut faces = 0;
+    let mut any_normal = false;
+    let mut k = 0usize;
     for model in &models {
         let m = &model.mesh;
-        let base = mesh.positions.len() as u32;
-        mesh.positions.extend(
-            m.positions
-                .chunks_exact(3)
-                .map(|p| Vec3::new(p[0], p[1], p[2])),
-        );
-        normals.resize(mesh.positions.len(), None);
-        let arities: Vec<u32> = if m.face_arities.is_empty() {
-            vec![3; m.indices.len() / 3]
-        } else {
-            m.face_arities.clone()
-        };
-        let mut start = 0usize;
-        for &arity in &arities {
-            let end = start + arity as usize;
-            let Some(face) = m.indices.get(start..end) else {
-                break;
-            };
-            let face: Vec<u32> = face.iter().map(|&i| base + i).collect();
-            faces += 1;
-            if face.len() > 3 {
-                fanned += 1;
+        for (c, &i) in m.indices.iter().enumerate() {
+            let file_vertex = *corners.get(k).ok_or_else(|| mismatch(k))? as usize;
+            let i = i as usize;
+            let p = m
+                .positions
+                .get(3 * i..3 * i + 3)
+                .ok_or_else(|| mismatch(k))?;
+            let q = scan.positions[file_vertex];
+            if [p[0], p[1], p[2]].map(f32::to_bits) != q.to_array().map(f32::to_bits) {
+                return Err(mismatch(k));
             }
-            fan(&face, &mut mesh.triangles);
-            if let Some(ni) = m.normal_indices.get(start..end) {
-                for (&v, &n) in face.iter().zip(ni) {
-                    let n = n as usize;
-                    if let Some(c) = m.normals.get(3 * n..3 * n + 3) {
-                        let nv = Vec3::new(c[0], c[1], c[2]);
-                        match normals[v as usize] {
-                            None => normals[v as usize] = Some(nv),
-                            // A position with two normals is a crease the positions-only
-                            // mesh cannot hold: drop the normals rather than pick one.
-                            Some(old) if old != nv => normals_consistent = false,
-                            Some(_) => {}
-                        }
+            if let Some(&n) = m.normal_indices.get(c) {
+                let n = n as usize;
+                if let Some(v) = m.normals.get(3 * n..3 * n + 3) {
+                    any_normal = true;
+                    let nv = Vec3::new(v[0], v[1], v[2]);
+                    match normals[file_vertex] {
+                        None => normals[file_vertex] = Some(nv),
+                        // A position with two normals is a crease the positions-only mesh
+                        // cannot hold: drop the normals rather than pick one.
+                        Some(old) if old != nv => normals_consistent = false,
+                        Some(_) => {}
                     }
                 }
             }
-            start = end;
+            k += 1;
         }
     }
-    if normals_consistent && !normals.is_empty() && normals.iter().all(Option::is_some) {
-        mesh.normals = Some(normals.into_iter().flatten().collect());
+    if k != corners.len() {
+        return Err(mismatch(k));
+    }
+    let mut mesh = TriMesh {
+        positions: scan.positions,
+        triangles: Vec::new(),
+        normals: None,
+    };
+    let mut fanned = 0;
+    for face in &scan.faces {
+        if face.len() > 3 {
+            fanned += 1;
+        }
+        fan(face, &mut mesh.triangles);
+    }
+    // Unreferenced vertices have no normal; they get zero so the list stays per vertex.
+    if any_normal && normals_consistent {
+        mesh.normals = Some(
+            normals
+                .into_iter()
+                .map(|n| n.unwrap_or(Vec3::ZERO))
+                .collect(),
+        );
     }
     mesh.validate()?;
-    Ok((mesh, fanned, faces))
+    Ok((mesh, fanned, scan.faces.len()))
+}
+
+/// What [`scan_obj`] read: the file's vertices and faces in its own numbering (0-based).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ObjScan {
+    /// Positions of the `v` statements, in file order.
+    pub positions: Vec<Vec3>,
+    /// Faces as 0-based vertex numbers, negative references resolved.
+    pub faces: Vec<Vec<u32>>,
 }
 
 /// Checks an OBJ text statement by statement, for the errors `tobj` would report without a
 /// line: numbers that do not parse or are not finite, faces with fewer than three vertices,
-/// vertex references of zero or outside the file's vertices.
-pub fn scan_obj(path: &Path, text: &str) -> Result<()> {
+/// vertex references of zero or outside the file's vertices. Returns the vertices and faces
+/// in the file's numbering.
+pub fn scan_obj(path: &Path, text: &str) -> Result<ObjScan> {
+    let mut scan = ObjScan::default();
     let vertex_total = text
         .lines()
         .filter(|l| l.split_whitespace().next() == Some("v"))
@@ -236,8 +264,12 @@ pub fn scan_obj(path: &Path, text: &str) -> Result<()> {
                     _ => (1, "`vt u [v [w]]` with one to three numbers"),
                 };
                 let mut count = 0;
+                let mut xyz = [0.0f32; 3];
                 for (k, w) in words.enumerate() {
                     let value: f32 = w.parse().map_err(|_| syntax(line, raw, expected))?;
+                    if k < 3 {
+                        xyz[k] = value;
+                    }
                     if keyword == "v" && k < 3 && !value.is_finite() {
                         return Err(Error::NonFinite {
                             path: path.to_path_buf(),
@@ -253,6 +285,7 @@ pub fn scan_obj(path: &Path, text: &str) -> Result<()> {
                 }
                 if keyword == "v" {
                     vertices_so_far += 1;
+                    scan.positions.push(Vec3::from(xyz));
                 }
             }
             "f" => {
@@ -264,6 +297,7 @@ pub fn scan_obj(path: &Path, text: &str) -> Result<()> {
                         count: refs.len(),
                     });
                 }
+                let mut face = Vec::with_capacity(refs.len());
                 for r in refs {
                     let first = r.split('/').next().unwrap_or("");
                     let index: i64 = first.parse().map_err(|_| {
@@ -288,12 +322,18 @@ pub fn scan_obj(path: &Path, text: &str) -> Result<()> {
                             vertex_count: vertex_total,
                         });
                     }
+                    face.push(if index > 0 {
+                        (index - 1) as u32
+                    } else {
+                        (vertices_so_far as i64 + index) as u32
+                    });
                 }
+                scan.faces.push(face);
             }
             _ => {}
         }
     }
-    Ok(())
+    Ok(scan)
 }
 
 // ---------------------------------------------------------------------------------------------

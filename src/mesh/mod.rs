@@ -108,6 +108,14 @@ pub enum Error {
         #[source]
         source: tobj::LoadError,
     },
+    /// `tobj` and the line scan read the file differently (a bug, not a file problem).
+    #[error("{}: OBJ readers disagree at face corner {corner}", path.display())]
+    ObjMismatch {
+        /// The file.
+        path: PathBuf,
+        /// 0-based index of the first corner that differs.
+        corner: usize,
+    },
     /// The PLY header or payload does not parse (truncated payload, bad number, bad header).
     #[error("{}: PLY parse error: {source}", path.display())]
     Ply {
