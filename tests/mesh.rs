@@ -64,6 +64,43 @@ fn bunny_obj_has_the_documented_counts() {
     assert_eq!(l.report.polygons_fanned, 0);
     assert_eq!(l.report.topology.non_manifold_edges, 0);
     println!("bunny: {}", l.report.topology);
+    // The file's own numbering: the triangles are the `f` lines, 1-based made 0-based.
+    let text = std::fs::read_to_string(data("bunny.obj")).unwrap();
+    let faces: Vec<[u32; 3]> = text
+        .lines()
+        .filter(|l| l.starts_with("f "))
+        .map(|l| {
+            let v: Vec<u32> = l[2..]
+                .split_whitespace()
+                .map(|w| w.parse::<u32>().unwrap() - 1)
+                .collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    assert_eq!(l.mesh.triangles, faces);
+    let first = text.lines().find(|l| l.starts_with("v ")).unwrap();
+    let xyz: Vec<f32> = first[2..]
+        .split_whitespace()
+        .map(|w| w.parse().unwrap())
+        .collect();
+    assert_eq!(l.mesh.positions[0], Vec3::new(xyz[0], xyz[1], xyz[2]));
+}
+
+#[test]
+fn obj_objects_negative_references_and_unused_vertices_keep_file_numbering() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "v 9 9 9\no first\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 2//1 3//1 4//1\n\
+                o second\nv 5 0 0\nv 6 0 0\nv 5 1 0\nf -3 -2 -1\nf 3 6 7\n";
+    let p = write(&dir, "objects.obj", text.as_bytes());
+    let l = load(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(l.mesh.positions.len(), 7);
+    assert_eq!(l.mesh.positions[0], Vec3::splat(9.0));
+    assert_eq!(l.mesh.triangles, vec![[1, 2, 3], [4, 5, 6], [2, 5, 6]]);
+    assert_eq!(l.report.topology.unreferenced_vertices, 1);
+    // Normals for the vertices that have one, zero for the others.
+    let n = l.mesh.normals.unwrap();
+    assert_eq!(n[1], Vec3::Z);
+    assert_eq!(n[0], Vec3::ZERO);
 }
 
 #[test]
@@ -873,6 +910,54 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+
+    /// Triangle soups over few vertices: repeated indices, duplicates in both windings,
+    /// non-manifold edges. Every algorithm copes and keeps its invariants.
+    #[test]
+    fn random_triangle_soups_keep_the_invariants(
+        coords in prop::collection::vec((-5i32..5, -5i32..5, -5i32..5), 12),
+        tris in prop::collection::vec((0u32..12, 0u32..12, 0u32..12), 1..60),
+    ) {
+        let positions: Vec<Vec3> =
+            coords.iter().map(|&(x, y, z)| Vec3::new(x as f32, y as f32, z as f32)).collect();
+        let triangles: Vec<[u32; 3]> = tris.iter().map(|&(a, b, c)| [a, b, c]).collect();
+        let mesh = TriMesh::new(positions, triangles).unwrap();
+        let _ = mesh.topology();
+        let s = stripify(&mesh.triangles, &StripOptions::default());
+        prop_assert!(check_strips(&mesh.triangles, &s.restart_indices(), Some(RESTART)).is_ok());
+        prop_assert!(check_strips(&mesh.triangles, &s.degenerate_joined(), None).is_ok());
+        let f = forsyth_order(&mesh.triangles);
+        prop_assert_eq!(canonical_triangle_set(&f), canonical_triangle_set(&mesh.triangles));
+        let u = apply_order(&mesh.triangles, &universal_order(&mesh.triangles));
+        prop_assert_eq!(canonical_triangle_set(&u), canonical_triangle_set(&mesh.triangles));
+        for placement in [Placement::Optimal, Placement::HalfEdge] {
+            let mut pm = simplify(&mesh, &SimplifyOptions { placement, ..SimplifyOptions::default() }).unwrap();
+            pm.set_level(0);
+            prop_assert_eq!(&pm.mesh(), &mesh);
+        }
+    }
+
+    /// Cut or corrupted files give errors, never panics.
+    #[test]
+    fn damaged_files_never_panic(cut in 0.0f64..1.0, flip in 0usize..4000, byte in any::<u8>()) {
+        let dir = tempfile::tempdir().unwrap();
+        let obj = std::fs::read(data("teapot.obj")).unwrap();
+        let ply = small_ply_ascii("").into_bytes();
+        for (name, bytes) in [("t.obj", obj), ("t.ply", ply)] {
+            let n = (cut * bytes.len() as f64) as usize;
+            let p = write(&dir, name, &bytes[..n]);
+            let _ = load(&p, &LoadOptions::default());
+            let mut b = bytes.clone();
+            let i = flip % b.len();
+            b[i] = byte;
+            let p = write(&dir, name, &b);
+            let _ = load(&p, &LoadOptions { weld: Some(1e-4) });
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // T3 vertex caches
 
@@ -1359,6 +1444,53 @@ fn terrain_from_the_dem_is_crack_free_and_view_dependent() {
         assert!(near < far);
     }
     assert!(counts[1] > counts[0]);
+}
+
+#[test]
+fn bad_heightfields_and_parameters_are_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let rgb = dir.path().join("rgb.png");
+    image::RgbImage::new(4, 4).save(&rgb).unwrap();
+    let e = Heightfield::from_png(&rgb, Vec2::ONE).unwrap_err();
+    assert!(
+        matches!(e, Error::Heightfield { .. }) && e.to_string().contains("rgb.png"),
+        "{e}"
+    );
+    let missing = dir.path().join("missing.png");
+    let e = Heightfield::from_png(&missing, Vec2::ONE).unwrap_err();
+    assert!(e.to_string().contains("missing.png"), "{e}");
+    let field = Heightfield {
+        width: 9,
+        height: 9,
+        heights: vec![0.0; 80],
+        cell: Vec2::ONE,
+    };
+    assert!(Bintree::new(field.clone(), 4).is_err());
+    let field = Heightfield {
+        heights: vec![0.0; 81],
+        ..field
+    };
+    for patch in [0, 3, 16] {
+        assert!(Bintree::new(field.clone(), patch).is_err(), "patch {patch}");
+    }
+    let tree = Bintree::new(field, 8).unwrap();
+    let camera = TerrainCamera {
+        position: Vec3::ONE,
+        fov_y: 1.0,
+        viewport_height: 100.0,
+    };
+    assert!(tree.refine(&camera, 0.0).is_err());
+    assert!(tree
+        .refine(
+            &TerrainCamera {
+                fov_y: 4.0,
+                ..camera
+            },
+            1.0
+        )
+        .is_err());
+    // A flat field needs no split: the two roots of its single patch.
+    assert_eq!(tree.refine(&camera, 1.0).unwrap().mesh.triangles.len(), 2);
 }
 
 proptest! {

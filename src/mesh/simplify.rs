@@ -25,12 +25,15 @@
 //!   Stanford dragon's holes were patched with repeated triangles) may collapse, taking all of
 //!   its triangles with it.
 //! * Order: a priority queue of edges by cost; after a collapse only the edges at the merged
-//!   vertex are evaluated again (as Garland–Heckbert do). With optimal placement that makes the
-//!   cost sequence non-decreasing: the new edges' costs are at least the minimum of the merged
-//!   quadric, which was the cost just paid. When the queue runs dry before the target, every
+//!   vertex (as Garland–Heckbert do) and at the corners opposite the collapsed edge (whose
+//!   boundary status may have changed) are evaluated again. With optimal placement the new
+//!   edges' costs are at least the minimum of the merged quadric, which was the cost just paid
+//!   (quadrics are positive semi-definite), and the other edges keep their costs, so the cost
+//!   sequence does not decrease. When the queue runs dry before the target, every
 //!   remaining edge is queued again (a new *round*, see [`Collapse::round`]). An edge that
 //!   was refused and later became possible, cheaper than the last collapse, waits for the next
-//!   round, so costs never decrease within a round.
+//!   round, so costs never decrease within a round (with half-edge placement, where a new
+//!   edge can cost less than the collapse that made it, the same rule defers it).
 //! * Progressive mesh (8.5.3: "Az él összevonása művelet visszafordítható"; H. Hoppe,
 //!   "Progressive Meshes", SIGGRAPH 1996): each collapse records what it changed, so
 //!   [`ProgressiveMesh::set_level`] moves between any two levels by collapses and vertex splits,
@@ -163,6 +166,13 @@ impl Quadric {
     /// (eigen-directions with eigenvalues below `1e-10` of the largest are left at `near`).
     pub fn minimizer(&self, near: DVec3) -> DVec3 {
         let m = self.matrix();
+        // Well-conditioned systems (curved regions, most of a mesh) are solved directly; the
+        // eigendecomposition is for the near-singular ones (flat or straight regions).
+        let scale = (self.a[0] + self.a[3] + self.a[5]) / 3.0;
+        let det = m.determinant();
+        if scale > 0.0 && det.abs() > 1e-6 * scale * scale * scale {
+            return m.inverse() * -DVec3::from(self.b);
+        }
         let (values, vectors) = symmetric_eigen(m);
         let max = values.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
         if max <= 0.0 {
@@ -185,9 +195,10 @@ impl Quadric {
 fn symmetric_eigen(m: DMat3) -> ([f64; 3], DMat3) {
     let mut a = m.to_cols_array_2d();
     let mut v = DMat3::IDENTITY.to_cols_array_2d();
+    let diag = m.x_axis.x.abs() + m.y_axis.y.abs() + m.z_axis.z.abs();
     for _ in 0..32 {
         let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
-        if off < 1e-300 {
+        if off <= 1e-15 * diag || off < 1e-300 {
             break;
         }
         for (p, q) in [(0usize, 1usize), (0, 2), (1, 2)] {
