@@ -1632,3 +1632,83 @@ fn accelerated_rays_on_the_bunny_and_the_dragon_equal_brute_force() {
         assert!(hits > 20, "{file}: {hits} of {} rays hit", rays.len());
     }
 }
+
+/// Swept shapes against the closed Stanford bunny (tests/data, read by the project's loader):
+/// a point's verdict and impact point equal the segment's first ray hit; a sphere never
+/// touches later than its centre point does, and touches whenever the centre does.
+#[test]
+fn sweeps_against_the_bunny_agree_with_ray_casting() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bunny.obj");
+    let loaded =
+        ashlar::mesh::load(&path, &ashlar::mesh::LoadOptions::default()).expect("bunny loads");
+    let mesh = TriangleMesh::new(loaded.mesh.positions, loaded.mesh.triangles).expect("valid");
+    let polygons = PolygonMesh::from_triangles(&mesh).expect("polygons");
+    let solid =
+        SolidBsp::build(&polygons, &SolidBspOptions::default()).expect("the bunny is closed");
+    let b = mesh.bounds().expect("non-empty");
+    let mut rng = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 11) as f32 / (1u64 << 53) as f32
+    };
+    let (mut contacts, mut checked) = (0, 0);
+    for _ in 0..80 {
+        let pick = |t: Vec3, lo: Vec3, hi: Vec3| lo + (hi - lo) * t;
+        let from = pick(
+            Vec3::new(next(), next(), next()),
+            b.min - b.extent() * 0.5,
+            b.max + b.extent() * 0.5,
+        );
+        let to = pick(
+            Vec3::new(next(), next(), next()),
+            b.min - b.extent() * 0.5,
+            b.max + b.extent() * 0.5,
+        );
+        // Segments starting inside the solid are answered "already touching": skip those for
+        // the ray comparison, which only sees surfaces.
+        let point = solid.sweep(&Shape::Point, from, to).expect("valid sweep");
+        if point.is_some_and(|h| h.normal.is_none()) {
+            continue;
+        }
+        checked += 1;
+        let ray = Ray::segment(from, to).expect("non-degenerate segment");
+        let hit = mesh.nearest_hit_brute_force(&ray);
+        assert_eq!(
+            point.is_some(),
+            hit.is_some(),
+            "{from} -> {to}: sweep {point:?}, ray {hit:?}"
+        );
+        if let (Some(p), Some(h)) = (point, hit) {
+            contacts += 1;
+            let scale = b.extent().length();
+            assert!(
+                p.point.distance(h.point) <= 1e-4 * scale,
+                "{from} -> {to}: {} vs {}",
+                p.point,
+                h.point
+            );
+            let sphere = solid
+                .sweep(
+                    &Shape::Sphere {
+                        radius: 0.01 * scale,
+                    },
+                    from,
+                    to,
+                )
+                .expect("valid sweep")
+                .expect("a sphere touches when its centre does");
+            assert!(
+                sphere.t <= p.t + 1e-6,
+                "sphere at t = {} after its centre at {}",
+                sphere.t,
+                p.t
+            );
+        }
+    }
+    assert!(
+        contacts > 10 && checked > 40,
+        "{contacts} contacts in {checked} segments"
+    );
+}
