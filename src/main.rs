@@ -67,6 +67,35 @@ enum Command {
         #[arg(long, value_parser = parse_point)]
         to: glam::Vec3,
     },
+    /// Polygon techniques on a mesh file (OBJ, PLY, PLY.gz).
+    Mesh {
+        #[command(subcommand)]
+        action: MeshAction,
+    },
+    /// Render the view-dependent LOD terrain of a heightfield PNG and print its triangle count.
+    Terrain {
+        /// 16- or 8-bit greyscale PNG of heights.
+        dem: PathBuf,
+        /// Camera position x,y,z in world units (x, z across the grid, y up); it looks at the
+        /// grid's centre.
+        #[arg(long, value_parser = parse_point)]
+        camera: glam::Vec3,
+        /// Grid spacing in the heights' units (e.g. 80 for the Jacksboro DEM: metres).
+        #[arg(long, default_value_t = 1.0)]
+        cell: f32,
+        /// Screen-space error threshold in pixels.
+        #[arg(long, default_value_t = 4.0)]
+        threshold: f32,
+        /// Vertical field of view in degrees.
+        #[arg(long, default_value_t = 60.0)]
+        fov: f32,
+        /// Output size WIDTHxHEIGHT.
+        #[arg(long, value_parser = parse_size, default_value = "640x480")]
+        size: (u32, u32),
+        /// Output PNG.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
     /// Run every data path (immediate, vertex arrays, VBOs, display lists) over the same
     /// scene and report frame, recording, submit and GPU times (see README "Benchmarks").
     Bench {
@@ -357,6 +386,268 @@ fn demo(device: &Option<String>, out: &Path) -> ashlar::Result<()> {
     Ok(())
 }
 
+/// `ashlar mesh` subcommands.
+#[derive(Subcommand, Debug)]
+enum MeshAction {
+    /// Counts, topology, and ACMR/ATVR (FIFO 8, 16, 32) in file order and after reordering.
+    Stats {
+        /// The mesh.
+        file: PathBuf,
+    },
+    /// Triangle strips (SGI stripifier with swaps); `-o x.txt` writes one strip per line as
+    /// 0-based vertex indices of the input.
+    Strip {
+        /// The mesh.
+        file: PathBuf,
+        /// Strip list output.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// Reorder triangles for the vertex cache (Forsyth); vertex numbering is kept, only the
+    /// triangle order changes. `-o x.obj|x.ply`.
+    Optimize {
+        /// The mesh.
+        file: PathBuf,
+        /// Output mesh.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// Quadric-error simplification to a fraction of the triangles; the vertex list is kept
+    /// (removed vertices stay, unused). `-o x.obj|x.ply`.
+    Simplify {
+        /// The mesh.
+        file: PathBuf,
+        /// Fraction of the triangles to keep, in (0, 1].
+        #[arg(long, default_value_t = 0.5)]
+        ratio: f64,
+        /// Output mesh.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+}
+
+fn acmr_line(triangles: &[[u32; 3]]) -> String {
+    use ashlar::mesh::cache::{simulate, CachePolicy};
+    let indices: Vec<u32> = triangles.iter().flatten().copied().collect();
+    [8, 16, 32]
+        .iter()
+        .map(|&size| {
+            let s = simulate(&indices, size, CachePolicy::Fifo);
+            format!("FIFO {size}: ACMR {:.3} ATVR {:.3}", s.acmr(), s.atvr())
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn mesh_command(action: &MeshAction) -> ashlar::Result<()> {
+    use ashlar::mesh::{cache, load, save, simplify, strip, LoadOptions};
+    let file = match action {
+        MeshAction::Stats { file }
+        | MeshAction::Strip { file, .. }
+        | MeshAction::Optimize { file, .. }
+        | MeshAction::Simplify { file, .. } => file,
+    };
+    let loaded = load(file, &LoadOptions::default())?;
+    let mesh = loaded.mesh;
+    match action {
+        MeshAction::Stats { .. } => {
+            println!(
+                "{}: {} vertices, {} triangles",
+                file.display(),
+                mesh.positions.len(),
+                mesh.triangles.len()
+            );
+            println!("topology: {}", mesh.topology());
+            println!("file order:   {}", acmr_line(&mesh.triangles));
+            println!(
+                "Forsyth order: {}",
+                acmr_line(&cache::forsyth_order(&mesh.triangles))
+            );
+        }
+        MeshAction::Strip { output, .. } => {
+            let strips = strip::stripify(&mesh.triangles, &strip::StripOptions::default());
+            let lengths = strips.lengths();
+            let indices: usize = strips.strips.iter().map(Vec::len).sum();
+            println!(
+                "{} strips, {indices} indices ({} with primitive restart), mean {:.1} triangles per strip, longest {}",
+                strips.strips.len(),
+                strips.restart_indices().len(),
+                lengths.iter().sum::<usize>() as f64 / lengths.len().max(1) as f64,
+                lengths.iter().max().unwrap_or(&0)
+            );
+            if let Some(out) = output {
+                let text: String = strips
+                    .strips
+                    .iter()
+                    .map(|s| {
+                        s.iter()
+                            .map(|i| i.to_string())
+                            .collect::<Vec<_>>()
+                            .join(" ")
+                            + "\n"
+                    })
+                    .collect();
+                ashlar::png::write_atomic(out, text.as_bytes())?;
+            }
+        }
+        MeshAction::Optimize { output, .. } => {
+            let ordered = cache::forsyth_order(&mesh.triangles);
+            println!("before: {}", acmr_line(&mesh.triangles));
+            println!("after:  {}", acmr_line(&ordered));
+            if let Some(out) = output {
+                let result = ashlar::mesh::TriMesh {
+                    triangles: ordered,
+                    ..mesh
+                };
+                save::save(&result, out)?;
+            }
+        }
+        MeshAction::Simplify { ratio, output, .. } => {
+            if !(*ratio > 0.0 && *ratio <= 1.0) {
+                return Err(ashlar::Error::Input {
+                    path: file.clone(),
+                    line: None,
+                    message: format!("--ratio must be in (0, 1], got {ratio}"),
+                });
+            }
+            let target = ((mesh.triangles.len() as f64 * ratio).round() as usize).max(1);
+            let mut progressive = simplify::simplify(
+                &mesh,
+                &simplify::SimplifyOptions {
+                    target_triangles: Some(target),
+                    ..Default::default()
+                },
+            )?;
+            let level = progressive.level_for_triangles(target);
+            progressive.set_level(level);
+            let result = progressive.mesh();
+            let diagonal = mesh
+                .bounds()
+                .map_or(1.0, |(lo, hi)| f64::from((hi - lo).length()));
+            println!(
+                "{} -> {} triangles ({} collapses), largest quadric error {:.3e}, Hausdorff distance {:.3e} ({:.3} % of the diagonal)",
+                mesh.triangles.len(),
+                result.triangles.len(),
+                level,
+                progressive.error_at(level),
+                simplify::hausdorff_distance(&mesh, &result),
+                simplify::hausdorff_distance(&mesh, &result) / diagonal * 100.0
+            );
+            if let Some(out) = output {
+                save::save(&result, out)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// How `ashlar terrain` looks at the heightfield.
+struct TerrainView {
+    camera: glam::Vec3,
+    cell: f32,
+    threshold: f32,
+    fov: f32,
+    size: (u32, u32),
+}
+
+fn terrain(
+    device: &Option<String>,
+    dem: &Path,
+    view: TerrainView,
+    output: &Path,
+) -> ashlar::Result<()> {
+    use ashlar::mesh::terrain::{Bintree, Heightfield, TerrainCamera};
+    let TerrainView {
+        camera,
+        cell,
+        threshold,
+        fov,
+        size,
+    } = view;
+    if !(cell.is_finite()
+        && cell > 0.0
+        && threshold.is_finite()
+        && threshold > 0.0
+        && fov > 0.0
+        && fov < 180.0)
+    {
+        return Err(ashlar::Error::Input {
+            path: dem.to_owned(),
+            line: None,
+            message: format!("expected --cell > 0, --threshold > 0 and 0 < --fov < 180, got {cell}, {threshold}, {fov}"),
+        });
+    }
+    let field = Heightfield::from_png(dem, glam::Vec2::splat(cell))?;
+    let (width, depth) = (field.width as f32 * cell, field.height as f32 * cell);
+    let tree = Bintree::new(field, 16)?;
+    let lod = tree.refine(
+        &TerrainCamera {
+            position: camera,
+            fov_y: fov.to_radians(),
+            viewport_height: size.1 as f32,
+        },
+        threshold,
+    )?;
+    println!(
+        "{} triangles, {} vertices",
+        lod.mesh.triangles.len(),
+        lod.mesh.positions.len()
+    );
+    let (lo, hi) = lod
+        .mesh
+        .bounds()
+        .unwrap_or((glam::Vec3::ZERO, glam::Vec3::ONE));
+    let span = (hi.y - lo.y).max(1e-6);
+    let vertices: Vec<ashlar::gpu::ColorVertex> = lod
+        .mesh
+        .positions
+        .iter()
+        .map(|p| {
+            let h = (p.y - lo.y) / span;
+            ashlar::gpu::ColorVertex::new(
+                p.to_array(),
+                [0.2 + 0.6 * h, 0.5 + 0.3 * h, 0.2 + 0.5 * h, 1.0],
+            )
+        })
+        .collect();
+    let indices: Vec<u32> = lod.mesh.triangles.iter().flatten().copied().collect();
+    let mut renderer = ashlar::render::Renderer::new(&ashlar::render::RendererOptions {
+        device: device.clone(),
+        ..Default::default()
+    })?;
+    let target = renderer.create_target(size.0, size.1)?;
+    let center = glam::Vec3::new(width / 2.0, (lo.y + hi.y) / 2.0, depth / 2.0);
+    let state = ashlar::render::RasterState {
+        depth_test: true,
+        polygon_mode: ashlar::render::FacePolygonModes::both(ashlar::gpu::state::PolygonMode::Fill),
+        ..Default::default()
+    };
+    {
+        let mut pass = renderer.begin_pass(
+            &target,
+            &ashlar::render::Clear {
+                color: Some([0.6, 0.75, 0.95, 1.0]),
+                ..Default::default()
+            },
+        )?;
+        let far = (camera - center).length() + width.max(depth) * 2.0;
+        pass.draw_elements(
+            &ashlar::render::Draw {
+                primitive: ashlar::geometry::Primitive::Triangles,
+                vertices: &vertices,
+                edge_flags: None,
+                modelview: ashlar::math::look_at(camera, center, glam::Vec3::Y),
+                projection: ashlar::math::perspective(fov, size.0 as f32 / size.1 as f32, 1.0, far),
+                state: &state,
+            },
+            ashlar::render::Elements::U32(&indices),
+        )?;
+        pass.end()?;
+    }
+    let image = renderer.read_color(&target)?;
+    ashlar::png::save_atomic(&image, output)
+}
+
 /// Ray acceleration structures.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 enum Accel {
@@ -534,6 +825,27 @@ fn main() -> ExitCode {
         } => render(&cli.device, scene, output, *size),
         Command::Demo { out } => demo(&cli.device, out),
         Command::Ray { mesh, rays, accel } => ray(mesh, rays, *accel),
+        Command::Mesh { action } => mesh_command(action),
+        Command::Terrain {
+            dem,
+            camera,
+            cell,
+            threshold,
+            fov,
+            size,
+            output,
+        } => terrain(
+            &cli.device,
+            dem,
+            TerrainView {
+                camera: *camera,
+                cell: *cell,
+                threshold: *threshold,
+                fov: *fov,
+                size: *size,
+            },
+            output,
+        ),
         Command::Sweep {
             mesh,
             shape,

@@ -4,9 +4,22 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 
-/// Writes `image` as PNG to `path` atomically: into a temporary file in the same directory,
-/// then renamed over `path`. If anything fails, an existing `path` is left untouched.
+/// Writes `image` as a PNG through a temporary file in the same directory and a rename, so an
+/// existing file at `path` is replaced only by a complete new one and kept on any failure.
 pub fn save_atomic(image: &image::RgbaImage, path: &Path) -> Result<()> {
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    image
+        .write_to(&mut bytes, image::ImageFormat::Png)
+        .map_err(|e| Error::Output {
+            path: path.to_path_buf(),
+            message: format!("cannot encode PNG: {e}"),
+        })?;
+    write_atomic(path, bytes.get_ref())
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename:
+/// readers never see a partial file, and a failure leaves an existing file as it was.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let fail = |message: String| Error::Output {
         path: path.to_path_buf(),
         message,
@@ -24,15 +37,12 @@ pub fn save_atomic(image: &image::RgbaImage, path: &Path) -> Result<()> {
         .to_string_lossy()
         .into_owned();
     let temp = dir.join(format!(".{file_name}.{}.tmp", std::process::id()));
-    let written = image
-        .save_with_format(&temp, image::ImageFormat::Png)
-        .map_err(|e| fail(format!("cannot write PNG: {e}")));
-    if let Err(error) = written {
+    if let Err(e) = std::fs::write(&temp, bytes) {
         let _ = std::fs::remove_file(&temp);
-        return Err(error);
+        return Err(fail(format!("cannot write: {e}")));
     }
     std::fs::rename(&temp, path).map_err(|e| {
         let _ = std::fs::remove_file(&temp);
-        fail(format!("cannot move the finished PNG into place: {e}"))
+        fail(format!("cannot move the finished file into place: {e}"))
     })
 }

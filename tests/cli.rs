@@ -241,3 +241,90 @@ fn sweep_reports_the_first_contact_of_a_sphere() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("sphere:R"));
 }
+
+#[test]
+fn mesh_commands_write_what_they_print() {
+    use ashlar::mesh::{load, strip, LoadOptions};
+    let dir = tempfile::tempdir().expect("temp dir");
+    let bunny = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bunny.obj");
+    let original = load(&bunny, &LoadOptions::default()).expect("bunny").mesh;
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+            .arg("mesh")
+            .args(args)
+            .output()
+            .expect("run ashlar");
+        (
+            out.status.success(),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let b = bunny.to_str().expect("utf-8 path");
+    let (ok, stats, _) = run(&["stats", b]);
+    assert!(
+        ok && stats.contains("1839 vertices, 3674 triangles") && stats.contains("ACMR"),
+        "{stats}"
+    );
+
+    let optimized = dir.path().join("opt.obj");
+    let (ok, text, err) = run(&["optimize", b, "-o", optimized.to_str().expect("utf-8")]);
+    assert!(ok, "{err}");
+    assert!(text.contains("after:"), "{text}");
+    let reordered = load(&optimized, &LoadOptions::default())
+        .expect("written OBJ loads")
+        .mesh;
+    assert_eq!(
+        reordered.positions, original.positions,
+        "vertex numbering kept"
+    );
+    assert_eq!(
+        ashlar::mesh::indexed::canonical_triangle_set(&reordered.triangles),
+        ashlar::mesh::indexed::canonical_triangle_set(&original.triangles)
+    );
+
+    let strips_file = dir.path().join("strips.txt");
+    let (ok, _, err) = run(&["strip", b, "-o", strips_file.to_str().expect("utf-8")]);
+    assert!(ok, "{err}");
+    let text = std::fs::read_to_string(&strips_file).expect("strips");
+    let mut triangles = Vec::new();
+    for line in text.lines() {
+        let s: Vec<u32> = line
+            .split_whitespace()
+            .map(|v| v.parse().expect("index"))
+            .collect();
+        triangles.extend(strip::expand_strip(&s, None));
+    }
+    assert_eq!(
+        ashlar::mesh::indexed::canonical_triangle_set(&triangles),
+        ashlar::mesh::indexed::canonical_triangle_set(&original.triangles)
+    );
+
+    let simplified = dir.path().join("half.ply");
+    let (ok, text, err) = run(&[
+        "simplify",
+        b,
+        "--ratio",
+        "0.5",
+        "-o",
+        simplified.to_str().expect("utf-8"),
+    ]);
+    assert!(ok && text.contains("Hausdorff"), "{text}{err}");
+    let half = load(&simplified, &LoadOptions::default())
+        .expect("written PLY loads")
+        .mesh;
+    assert!(
+        half.triangles.len() <= original.triangles.len() / 2 + 2,
+        "{}",
+        half.triangles.len()
+    );
+    let (ok, _, err) = run(&["simplify", b, "--ratio", "1.5"]);
+    assert!(!ok && err.contains("--ratio"), "{err}");
+    let (ok, _, err) = run(&[
+        "optimize",
+        b,
+        "-o",
+        dir.path().join("x.stl").to_str().expect("utf-8"),
+    ]);
+    assert!(!ok && err.contains(".obj or .ply"), "{err}");
+}

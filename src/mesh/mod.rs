@@ -20,6 +20,7 @@
 pub mod cache;
 pub mod indexed;
 pub mod load;
+pub mod save;
 pub mod simplify;
 pub mod strip;
 pub mod terrain;
