@@ -1585,9 +1585,18 @@ proptest! {
 #[test]
 fn accelerated_rays_on_the_bunny_and_the_dragon_equal_brute_force() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
-    for file in ["bunny.obj", "dragon_vrip_res4.ply.gz"] {
-        let loaded = ashlar::mesh::load(dir.join(file), &ashlar::mesh::LoadOptions::default())
-            .expect("tests/data mesh loads");
+    // The 47 k-face dragon is too large to copy into tests/data; used when present.
+    let res3 = std::path::Path::new("../shared/data/dragon_vrip_res3.ply.gz");
+    let mut files = vec![dir.join("bunny.obj"), dir.join("dragon_vrip_res4.ply.gz")];
+    if res3.exists() {
+        files.push(res3.to_path_buf());
+    } else {
+        println!("skipped: {} not present", res3.display());
+    }
+    for path in files {
+        let file = path.display().to_string();
+        let loaded =
+            ashlar::mesh::load(&path, &ashlar::mesh::LoadOptions::default()).expect("mesh loads");
         let mesh =
             TriangleMesh::new(loaded.mesh.positions, loaded.mesh.triangles).expect("valid mesh");
         let b = mesh.bounds().expect("non-empty");
