@@ -382,49 +382,30 @@ fn kd_depth_cap_holds_for_requests_beyond_it() {
     }
 }
 
-/// A test-only OBJ reader (vertices and faces, fans for polygons): enough for the shared data.
-fn read_obj(path: &str) -> Option<TriangleMesh> {
-    let text = std::fs::read_to_string(path).ok()?;
-    let mut positions = Vec::new();
-    let mut triangles = Vec::new();
-    for line in text.lines() {
-        let mut words = line.split_whitespace();
-        match words.next() {
-            Some("v") => {
-                let c: Vec<f32> = words.take(3).filter_map(|w| w.parse().ok()).collect();
-                positions.push(Vec3::new(c[0], c[1], c[2]));
-            }
-            Some("f") => {
-                let idx: Vec<u32> = words
-                    .filter_map(|w| w.split('/').next()?.parse::<i64>().ok())
-                    .map(|i| if i < 0 { positions.len() as i64 + i } else { i - 1 } as u32)
-                    .collect();
-                for k in 1..idx.len().saturating_sub(1) {
-                    triangles.push([idx[0], idx[k], idx[k + 1]]);
-                }
-            }
-            _ => {}
-        }
-    }
-    TriangleMesh::new(positions, triangles).ok()
+/// A mesh of tests/data (or any path), read by the project's loaders.
+fn load_mesh(path: &std::path::Path) -> TriangleMesh {
+    let loaded =
+        ashlar::mesh::load(path, &ashlar::mesh::LoadOptions::default()).expect("mesh loads");
+    TriangleMesh::new(loaded.mesh.positions, loaded.mesh.triangles).expect("valid mesh")
 }
 
-#[test]
-fn kd_tree_on_the_stanford_bunny_if_present() {
-    let path = "/work/shared/data/bunny.obj";
-    let Some(mesh) = read_obj(path) else {
-        println!("skipped: {path} not found or not readable");
-        return;
-    };
-    let b = mesh.bounds().expect("valid test input");
-    let mut rng = 0x1234_5678_9abc_def0u64;
+fn test_data(file: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(file)
+}
+
+/// `n` reproducible rays from around the box `b` (up to one extent outside it) towards points
+/// inside it.
+fn rays_at(b: Aabb, seed: u64, n: usize) -> Vec<Ray> {
+    let mut rng = seed;
     let mut next = || {
         rng ^= rng << 13;
         rng ^= rng >> 7;
         rng ^= rng << 17;
         (rng >> 11) as f32 / (1u64 << 53) as f32
     };
-    let rays: Vec<Ray> = (0..150)
+    (0..n)
         .map(|_| {
             let pick = |t: Vec3, lo: Vec3, hi: Vec3| lo + (hi - lo) * t;
             let o = pick(
@@ -435,7 +416,17 @@ fn kd_tree_on_the_stanford_bunny_if_present() {
             let target = pick(Vec3::new(next(), next(), next()), b.min, b.max);
             Ray::new(o, target - o).expect("valid test input")
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn kd_tree_straddler_policies_on_the_stanford_bunny() {
+    let mesh = load_mesh(&test_data("bunny.obj"));
+    let rays = rays_at(
+        mesh.bounds().expect("valid test input"),
+        0x1234_5678_9abc_def0,
+        150,
+    );
     let expected: Vec<_> = rays
         .iter()
         .map(|r| mesh.nearest_hit_brute_force(r))
@@ -1584,10 +1575,9 @@ proptest! {
 /// nearest hit equals brute force (distance within 1e-5 relative).
 #[test]
 fn accelerated_rays_on_the_bunny_and_the_dragon_equal_brute_force() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
     // The 47 k-face dragon is too large to copy into tests/data; used when present.
     let res3 = std::path::Path::new("../shared/data/dragon_vrip_res3.ply.gz");
-    let mut files = vec![dir.join("bunny.obj"), dir.join("dragon_vrip_res4.ply.gz")];
+    let mut files = vec![test_data("bunny.obj"), test_data("dragon_vrip_res4.ply.gz")];
     if res3.exists() {
         files.push(res3.to_path_buf());
     } else {
@@ -1595,30 +1585,12 @@ fn accelerated_rays_on_the_bunny_and_the_dragon_equal_brute_force() {
     }
     for path in files {
         let file = path.display().to_string();
-        let loaded =
-            ashlar::mesh::load(&path, &ashlar::mesh::LoadOptions::default()).expect("mesh loads");
-        let mesh =
-            TriangleMesh::new(loaded.mesh.positions, loaded.mesh.triangles).expect("valid mesh");
-        let b = mesh.bounds().expect("non-empty");
-        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            (rng >> 11) as f32 / (1u64 << 53) as f32
-        };
-        let rays: Vec<Ray> = (0..120)
-            .map(|_| {
-                let pick = |t: Vec3, lo: Vec3, hi: Vec3| lo + (hi - lo) * t;
-                let o = pick(
-                    Vec3::new(next(), next(), next()),
-                    b.min - b.extent(),
-                    b.max + b.extent(),
-                );
-                let target = pick(Vec3::new(next(), next(), next()), b.min, b.max);
-                Ray::new(o, target - o).expect("valid test input")
-            })
-            .collect();
+        let mesh = load_mesh(&path);
+        let rays = rays_at(
+            mesh.bounds().expect("non-empty"),
+            0x9e37_79b9_7f4a_7c15,
+            120,
+        );
         let kd = KdTree::build(&mesh, KdOptions::default());
         let bsp =
             ashlar::collision::TriangleBsp::build(&mesh, &BspOptions::default()).expect("bsp");
