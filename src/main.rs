@@ -579,7 +579,11 @@ fn terrain(
     }
     let field = Heightfield::from_png(dem, glam::Vec2::splat(cell))?;
     let (width, depth) = (field.width as f32 * cell, field.height as f32 * cell);
-    let tree = Bintree::new(field, 16)?;
+    let tree = Bintree::new(field, 16).map_err(|e| ashlar::Error::Input {
+        path: dem.to_owned(),
+        line: None,
+        message: e.to_string(),
+    })?;
     let lod = tree.refine(
         &TerrainCamera {
             position: camera,
