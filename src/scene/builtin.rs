@@ -22,31 +22,22 @@ impl Builtin {
     }
 }
 
-/// Listing 4.1's vertices: a quad strip around the z axis, radius 50, z from −50 to 50,
-/// colours alternating between red and green per step, computed with the listing's own
-/// single-precision loop (`GL_PI` = 3.1415f, step π/8, `angle < 2π`).
+/// Listing 4.1's quad strip (`geometry::textbook::listing_4_1_mantle_draws`: radius 50, z
+/// from −50 to 50, colours alternating red and green, the listing's own `GL_PI = 3.1415f`
+/// loop) as a scene object.
 fn cylinder_mantle_object() -> String {
-    // The listing's own constant, not π: its loop bound decides how many quads there are.
-    #[allow(clippy::approx_constant)]
-    let gl_pi = 3.1415f32;
-    let mut vertices = Vec::new();
-    let mut colors = Vec::new();
-    let mut angle = 0.0f32;
-    let mut pivot = 1;
-    while angle < 2.0 * gl_pi {
-        let x = 50.0 * angle.sin();
-        let y = 50.0 * angle.cos();
-        let color = if pivot % 2 == 0 {
-            "[0, 1, 0]"
-        } else {
-            "[1, 0, 0]"
-        };
-        pivot += 1;
-        vertices.push(format!("[{x}, {y}, -50]"));
-        vertices.push(format!("[{x}, {y}, 50]"));
-        colors.push(color);
-        colors.push(color);
-        angle += gl_pi / 8.0;
+    let draws = match crate::geometry::textbook::listing_4_1_mantle_draws() {
+        Ok(draws) => draws,
+        // Cannot happen for the listing's constants; the scene then fails to parse, naming it.
+        Err(e) => return format!("# listing 4.1 not generated: {e}\n"),
+    };
+    let (mut vertices, mut colors) = (Vec::new(), Vec::new());
+    for v in draws.iter().flat_map(|d| &d.vertices) {
+        vertices.push(format!(
+            "[{}, {}, {}]",
+            v.position.x, v.position.y, v.position.z
+        ));
+        colors.push(format!("[{}, {}, {}]", v.color.x, v.color.y, v.color.z));
     }
     format!(
         "[[object]]\nprimitive = \"quad_strip\"\ntransform = [{{ rotate = [-85, 1, 0, 0] }}]\nvertices = [\n  {}\n]\ncolors = [\n  {}\n]\n",
