@@ -524,14 +524,15 @@ fn mesh_command(action: &MeshAction) -> ashlar::Result<()> {
             let diagonal = mesh
                 .bounds()
                 .map_or(1.0, |(lo, hi)| f64::from((hi - lo).length()));
+            let hausdorff = simplify::hausdorff_distance(&mesh, &result);
             println!(
                 "{} -> {} triangles ({} collapses), largest quadric error {:.3e}, Hausdorff distance {:.3e} ({:.3} % of the diagonal)",
                 mesh.triangles.len(),
                 result.triangles.len(),
                 level,
                 progressive.error_at(level),
-                simplify::hausdorff_distance(&mesh, &result),
-                simplify::hausdorff_distance(&mesh, &result) / diagonal * 100.0
+                hausdorff,
+                hausdorff / diagonal * 100.0
             );
             if let Some(out) = output {
                 save::save(&result, out)?;

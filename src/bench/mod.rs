@@ -355,13 +355,8 @@ pub fn run(renderer: &mut Renderer, options: &BenchOptions) -> crate::Result<Rep
         options.objects.first(),
         variants.first(),
     ) {
-        renderer.set_command_recycle(variant.recycle)?;
-        renderer.set_frames_in_flight(variant.frames_in_flight);
+        let mut recorder = apply_variant(renderer, variant)?;
         let placements = scene::grid(objects, options.width, options.height);
-        let mut recorder = match variant.threads {
-            0 => None,
-            t => Some(ParallelRecorder::new(renderer.device(), t)?),
-        };
         run_cell(
             renderer,
             &CellSetup {
@@ -378,8 +373,7 @@ pub fn run(renderer: &mut Renderer, options: &BenchOptions) -> crate::Result<Rep
         )?;
     }
     for variant in &variants {
-        renderer.set_command_recycle(variant.recycle)?;
-        renderer.set_frames_in_flight(variant.frames_in_flight);
+        let mut recorder = apply_variant(renderer, variant)?;
         // One timestamp pool per frame in flight: a pool is reset only after its frame
         // finished.
         let timestamps = if renderer.device().features().timestamps {
@@ -388,10 +382,6 @@ pub fn run(renderer: &mut Renderer, options: &BenchOptions) -> crate::Result<Rep
                 .collect::<Result<Vec<_>, _>>()?
         } else {
             Vec::new()
-        };
-        let mut recorder = match variant.threads {
-            0 => None,
-            t => Some(ParallelRecorder::new(renderer.device(), t)?),
         };
         for &objects in &options.objects {
             let placements = scene::grid(objects, options.width, options.height);
@@ -469,6 +459,19 @@ pub fn run(renderer: &mut Renderer, options: &BenchOptions) -> crate::Result<Rep
         triangles_per_object: options.triangles_per_object(),
         options: options.clone(),
         cells,
+    })
+}
+
+/// Sets the renderer up for `variant`; the recorder its thread-recorded cells use, if any.
+fn apply_variant(
+    renderer: &mut Renderer,
+    variant: &Variant,
+) -> crate::Result<Option<ParallelRecorder>> {
+    renderer.set_command_recycle(variant.recycle)?;
+    renderer.set_frames_in_flight(variant.frames_in_flight);
+    Ok(match variant.threads {
+        0 => None,
+        t => Some(ParallelRecorder::new(renderer.device(), t)?),
     })
 }
 

@@ -684,24 +684,10 @@ fn shape_draws(
                 format!("expected [r, g, b], [r, g, b, a] or \"normal\", got {k:?}"),
             ))
         }
-        Some(ColorSpec::Rgba(c)) => {
-            let rgba = match c.as_slice() {
-                [r, g, b] => [*r, *g, *b, 1.0],
-                [r, g, b, a] => [*r, *g, *b, *a],
-                other => {
-                    return Err(ctx.error(
-                        span.clone(),
-                        format!("{key}.color"),
-                        format!(
-                            "expected [r, g, b] or [r, g, b, a], got {} components",
-                            other.len()
-                        ),
-                    ))
-                }
-            };
-            unit_interval(ctx, span.clone(), &format!("{key}.color"), &rgba)?;
-            (Some(rgba), false)
-        }
+        Some(ColorSpec::Rgba(c)) => (
+            Some(color(ctx, span.clone(), &format!("{key}.color"), c)?),
+            false,
+        ),
     };
     let model_color = glam::Vec4::from(fixed.unwrap_or([0.0, 0.2, 1.0, 1.0]));
     let generated: Result<Vec<g::Draw>, g::Error> = match shape.get_ref() {
@@ -861,6 +847,31 @@ fn shape_draws(
         .collect())
 }
 
+/// An `[r, g, b]` or `[r, g, b, a]` colour with every component in [0, 1].
+fn color(
+    ctx: &Ctx<'_>,
+    span: Option<Range<usize>>,
+    key: &str,
+    components: &[f32],
+) -> Result<[f32; 4], Error> {
+    let rgba = match *components {
+        [r, g, b] => [r, g, b, 1.0],
+        [r, g, b, a] => [r, g, b, a],
+        _ => {
+            return Err(ctx.error(
+                span,
+                key,
+                format!(
+                    "expected [r, g, b] or [r, g, b, a], got {} components",
+                    components.len()
+                ),
+            ))
+        }
+    };
+    unit_interval(ctx, span, key, &rgba)?;
+    Ok(rgba)
+}
+
 /// The vertices of `primitive` + `vertices` + `colors`.
 fn listed_vertices(
     ctx: &Ctx<'_>,
@@ -902,23 +913,7 @@ fn listed_vertices(
         }
         colors = Vec::with_capacity(list.len());
         for (i, c) in list.iter().enumerate() {
-            let ckey = format!("{key}.colors[{i}]");
-            let rgba = match c.as_slice() {
-                [r, g, b] => [*r, *g, *b, 1.0],
-                [r, g, b, a] => [*r, *g, *b, *a],
-                other => {
-                    return Err(ctx.error(
-                        cspan,
-                        ckey,
-                        format!(
-                            "expected [r, g, b] or [r, g, b, a], got {} components",
-                            other.len()
-                        ),
-                    ))
-                }
-            };
-            unit_interval(ctx, cspan.clone(), &ckey, &rgba)?;
-            colors.push(rgba);
+            colors.push(color(ctx, cspan.clone(), &format!("{key}.colors[{i}]"), c)?);
         }
     }
     Ok(positions
