@@ -1,6 +1,8 @@
 // Vertex-colour fragment shader, with GL's polygon stipple and smooth points. Included by
-// color.frag, color_flat.frag (FLAT) and polygon_modes.frag (POLYGON_MODES: the geometry
-// shader says which kind of primitive each fragment belongs to).
+// color.frag, color_flat.frag (FLAT), polygon_modes.frag (POLYGON_MODES: the geometry
+// shader says which kind of primitive each fragment belongs to), color*_clip.frag
+// (CLIP_VARYING: user clip planes tested per fragment) and color*_peel.frag (PEEL: one layer
+// of depth peeling).
 #include "common.glsl"
 #include "fragment_ops.glsl"
 
@@ -8,6 +10,15 @@
 layout(location = 0) flat in vec4 v_color;
 #else
 layout(location = 0) in vec4 v_color;
+#endif
+#ifdef CLIP_VARYING
+layout(location = 1) in vec2 v_clip;
+#endif
+#ifdef PEEL
+// The technique-input set (gpu::pipeline::TECHNIQUE_SET): window-space depth of the layer
+// peeled before this one (0 before the first) and of the opaque surfaces.
+layout(set = 0, binding = 0) uniform sampler2D previous_layer_depth;
+layout(set = 0, binding = 1) uniform sampler2D opaque_depth;
 #endif
 #ifdef POLYGON_MODES
 // MODE_FILL, MODE_LINE or MODE_POINT: what the polygon-mode shader emitted.
@@ -20,6 +31,21 @@ layout(location = 0) out vec4 out_color;
 
 void main() {
     vec4 color = v_color;
+#ifdef CLIP_VARYING
+    // GL keeps the points where the distance is >= 0.
+    if (v_clip.x < 0.0 || v_clip.y < 0.0) {
+        discard;
+    }
+#endif
+#ifdef PEEL
+    // Keep only fragments behind the previous layer and in front of the opaque surfaces; the
+    // pass's own depth test (LESS) then leaves the nearest of them: the next layer.
+    ivec2 texel = ivec2(gl_FragCoord.xy);
+    float z = gl_FragCoord.z;
+    if (z <= texelFetch(previous_layer_depth, texel, 0).r || z >= texelFetch(opaque_depth, texel, 0).r) {
+        discard;
+    }
+#endif
 #ifdef POLYGON_MODES
     bool fill = v_kind == MODE_FILL;
     bool point = v_kind == MODE_POINT;

@@ -1,5 +1,6 @@
 // Push constants shared by every stage of the vertex-colour programs.
-// Mirrors `render::PushConstants` byte for byte (96 bytes, under the 128 every device offers).
+// Mirrors `gpu::shader::PushConstants` byte for byte: 128 bytes, the minimum every device
+// offers.
 layout(push_constant) uniform PushConstants {
     // GL modelview-projection followed by the GL → Vulkan clip-space conversion.
     mat4 mvp;
@@ -12,6 +13,9 @@ layout(push_constant) uniform PushConstants {
     uint face_modes;
     // Line stipple of the stipple shader path: bits 0-15 the pattern, 16-24 the factor.
     uint line_stipple;
+    // User clip planes (GL: glClipPlane) in object coordinates: a vertex is kept where
+    // dot(plane, position) >= 0. A disabled plane is (0, 0, 0, 1).
+    vec4 clip_planes[2];
 } pc;
 
 const uint MODE_FILL = 0u;

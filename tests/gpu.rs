@@ -501,6 +501,7 @@ fn targets_of_other_formats_render_and_read_back() {
             height: 16,
             color_format: vk::Format::R16G16B16A16_SFLOAT,
             depth_stencil: None,
+            sampled: false,
         };
         let target = r.create_target_with(desc).expect("half-float target");
         let tri = [
@@ -559,6 +560,7 @@ fn targets_of_other_formats_render_and_read_back() {
             height: 4,
             color_format: vk::Format::B8G8R8A8_UNORM,
             depth_stencil: Some(None),
+            sampled: false,
         };
         let target = r.create_target_with(desc).expect("BGRA target");
         let image = render(
@@ -579,6 +581,7 @@ fn targets_of_other_formats_render_and_read_back() {
             height: 4,
             color_format: vk::Format::D32_SFLOAT,
             depth_stencil: None,
+            sampled: false,
         };
         let err = r
             .create_target_with(desc)

@@ -69,6 +69,9 @@ pub struct Features {
     pub independent_blend: bool,
     /// `samplerAnisotropy`.
     pub sampler_anisotropy: bool,
+    /// `shaderClipDistance`: user clip planes (GL: glClipPlane) clipped by the rasterizer;
+    /// without it they are tested per fragment.
+    pub shader_clip_distance: bool,
     /// `VK_EXT_provoking_vertex` with `provokingVertexLast`: GL's last-vertex flat shading.
     pub provoking_vertex_last: bool,
     /// `VK_EXT_index_type_uint8` with `indexTypeUint8`.
@@ -93,7 +96,7 @@ pub struct Features {
 
 impl Features {
     /// Vulkan names of the features that can be switched off, with their fields.
-    const NAMES: [&'static str; 18] = [
+    const NAMES: [&'static str; 19] = [
         "wideLines",
         "largePoints",
         "fillModeNonSolid",
@@ -104,6 +107,7 @@ impl Features {
         "depthClamp",
         "independentBlend",
         "samplerAnisotropy",
+        "shaderClipDistance",
         "provokingVertexLast",
         "indexTypeUint8",
         "stippledRectangularLines",
@@ -126,6 +130,7 @@ impl Features {
             "depthClamp" => &mut self.depth_clamp,
             "independentBlend" => &mut self.independent_blend,
             "samplerAnisotropy" => &mut self.sampler_anisotropy,
+            "shaderClipDistance" => &mut self.shader_clip_distance,
             "provokingVertexLast" => &mut self.provoking_vertex_last,
             "indexTypeUint8" => &mut self.index_type_uint8,
             "stippledRectangularLines" => &mut self.stippled_rectangular_lines,
@@ -344,6 +349,7 @@ fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Resul
         depth_clamp: core.depth_clamp == vk::TRUE,
         independent_blend: core.independent_blend == vk::TRUE,
         sampler_anisotropy: core.sampler_anisotropy == vk::TRUE,
+        shader_clip_distance: core.shader_clip_distance == vk::TRUE,
         provoking_vertex_last: has_provoking && provoking.provoking_vertex_last == vk::TRUE,
         index_type_uint8: has_uint8 && uint8.index_type_uint8 == vk::TRUE,
         stippled_rectangular_lines: has_lines && lines.stippled_rectangular_lines == vk::TRUE,

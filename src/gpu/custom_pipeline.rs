@@ -1,16 +1,19 @@
 //! Graphics pipelines outside the GL-state cache: a technique's own shaders, vertex layout
-//! and descriptor sets (e.g. vertex blending's readback pass). Fixed state: no depth, stencil
-//! or blending, one colour attachment, dynamic viewport and scissor.
+//! and descriptor sets (e.g. vertex blending's readback pass, depth peeling's composites).
+//! Fixed state: no depth or stencil test, one colour attachment with optional blending,
+//! dynamic viewport and scissor.
 
 use std::ffi::CStr;
 use std::sync::Arc;
 
 use ash::vk;
 
+use super::conv;
 use super::descriptor::DescriptorSetLayout;
 use super::device::Device;
 use super::error::{Error, Result, VkResultExt};
 use super::shader::ShaderModule;
+use super::state::BlendState;
 
 /// What a [`CustomPipeline`] is made of.
 pub struct CustomPipelineDesc<'a> {
@@ -32,6 +35,8 @@ pub struct CustomPipelineDesc<'a> {
     pub push_constant_bytes: u32,
     /// A render pass compatible with the ones it will be used in.
     pub render_pass: vk::RenderPass,
+    /// Blending into the colour attachment (`None`: written as is).
+    pub blend: Option<BlendState>,
 }
 
 /// A pipeline and its layout, destroyed in `Drop`; keeps its descriptor set layouts alive.
@@ -108,10 +113,21 @@ impl CustomPipeline {
         let multisample = vk::PipelineMultisampleStateCreateInfo::default()
             .rasterization_samples(vk::SampleCountFlags::TYPE_1);
         let depth_stencil = vk::PipelineDepthStencilStateCreateInfo::default();
-        let attachment = vk::PipelineColorBlendAttachmentState::default()
+        let mut attachment = vk::PipelineColorBlendAttachmentState::default()
             .color_write_mask(vk::ColorComponentFlags::RGBA);
+        if let Some(blend) = desc.blend {
+            attachment = attachment
+                .blend_enable(true)
+                .src_color_blend_factor(conv::map_blend_factor(blend.src_color))
+                .dst_color_blend_factor(conv::map_blend_factor(blend.dst_color))
+                .color_blend_op(conv::map_blend_equation(blend.equation_color))
+                .src_alpha_blend_factor(conv::map_blend_factor(blend.src_alpha))
+                .dst_alpha_blend_factor(conv::map_blend_factor(blend.dst_alpha))
+                .alpha_blend_op(conv::map_blend_equation(blend.equation_alpha));
+        }
         let blend = vk::PipelineColorBlendStateCreateInfo::default()
-            .attachments(std::slice::from_ref(&attachment));
+            .attachments(std::slice::from_ref(&attachment))
+            .blend_constants(desc.blend.map_or([0.0; 4], |b| b.constant()));
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
         let info = vk::GraphicsPipelineCreateInfo::default()

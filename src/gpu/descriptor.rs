@@ -11,6 +11,8 @@ use ash::vk;
 use super::buffer::Buffer;
 use super::device::Device;
 use super::error::{Error, Result, VkResultExt};
+use super::image::Image;
+use super::sampler::Sampler;
 
 /// One binding of a set layout.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -149,6 +151,36 @@ impl DescriptorPool {
             .buffer_info(std::slice::from_ref(&info));
         // SAFETY: the set is not in use by pending work (callers write before recording) and
         // the buffer was created with the usage `kind` needs.
+        unsafe {
+            self.device
+                .handle()
+                .update_descriptor_sets(std::slice::from_ref(&write), &[])
+        };
+    }
+}
+
+impl DescriptorPool {
+    /// Points combined-image-sampler binding `binding` of `set` (allocated from this pool) at
+    /// `image` read through `sampler`, in SHADER_READ_ONLY_OPTIMAL when the set is used.
+    pub fn write_sampled_image(
+        &self,
+        set: vk::DescriptorSet,
+        binding: u32,
+        sampler: &Sampler,
+        image: &Image,
+    ) {
+        let info = vk::DescriptorImageInfo {
+            sampler: sampler.raw(),
+            image_view: image.view(),
+            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        };
+        let write = vk::WriteDescriptorSet::default()
+            .dst_set(set)
+            .dst_binding(binding)
+            .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+            .image_info(std::slice::from_ref(&info));
+        // SAFETY: the set is not in use by pending work (callers write before recording); the
+        // image was created with SAMPLED usage and its view covers one aspect.
         unsafe {
             self.device
                 .handle()

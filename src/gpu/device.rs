@@ -51,7 +51,8 @@ impl Device {
             .pipeline_statistics_query(features.pipeline_statistics_query)
             .depth_clamp(features.depth_clamp)
             .independent_blend(features.independent_blend)
-            .sampler_anisotropy(features.sampler_anisotropy);
+            .sampler_anisotropy(features.sampler_anisotropy)
+            .shader_clip_distance(features.shader_clip_distance);
         let mut extensions: Vec<*const std::ffi::c_char> = Vec::new();
         let mut provoking =
             vk::PhysicalDeviceProvokingVertexFeaturesEXT::default().provoking_vertex_last(true);

@@ -14,6 +14,7 @@ pub mod instance;
 pub mod pipeline;
 pub mod query;
 pub mod render_pass;
+pub mod sampler;
 pub mod shader;
 pub mod state;
 pub mod transfer;
@@ -29,7 +30,9 @@ pub use error::{Error, Result};
 pub use image::{Image, ImageDesc};
 pub use instance::{Instance, Validation, ValidationLog};
 pub use pipeline::{
-    CacheStats, DynamicState, LineRasterization, PipelineCache, PipelineDesc, Program,
+    CacheStats, ClipMode, DynamicState, LineRasterization, PipelineCache, PipelineDesc, Program,
+    TECHNIQUE_SET,
 };
 pub use render_pass::{Framebuffer, Load, RenderPass, RenderPassDesc};
+pub use sampler::Sampler;
 pub use vertex::{ColorVertex, StippleVertex};

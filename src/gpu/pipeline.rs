@@ -15,6 +15,7 @@ use std::sync::{Arc, PoisonError, RwLock};
 use ash::vk;
 
 use super::conv;
+use super::descriptor::{Binding, DescriptorSetLayout};
 use super::device::Device;
 use super::error::{Error, Result, VkResultExt};
 use super::render_pass::{RenderPass, RenderPassDesc};
@@ -25,13 +26,34 @@ use super::state::{
 };
 use super::vertex::{ColorVertex, StippleVertex};
 
+/// How a program applies user clip planes (GL: glClipPlane).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ClipMode {
+    /// No clip planes.
+    #[default]
+    Off,
+    /// `gl_ClipDistance`: the rasterizer clips each primitive (`shaderClipDistance`).
+    Rasterizer,
+    /// The distances are interpolated and the fragment shader discards fragments outside:
+    /// the same pixels (distances are exact per fragment) on devices without
+    /// `shaderClipDistance`.
+    Fragment,
+}
+
 /// The shaders of a pipeline and the vertex layout they read.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Program {
-    /// Per-vertex colour, interpolated (GL_SMOOTH).
-    Color,
-    /// Per-vertex colour of the provoking vertex (GL_FLAT).
-    ColorFlat,
+    /// Per-vertex colour: interpolated (GL_SMOOTH) or the provoking vertex's (GL_FLAT).
+    Color {
+        /// GL_FLAT.
+        flat: bool,
+        /// User clip planes.
+        clip: ClipMode,
+        /// One layer of depth peeling: fragments at or in front of the previous layer's depth,
+        /// or at or behind the opaque depth, are discarded (both read from
+        /// [`TECHNIQUE_SET`]).
+        peel: bool,
+    },
     /// Per-vertex colour with the modelview-projection read per instance from vertex binding
     /// 1 (four vec4 columns): draws recorded once into secondary command buffers.
     ColorInstanced {
@@ -49,92 +71,85 @@ pub enum Program {
     ColorStipple,
 }
 
+/// The descriptor set every pipeline of the cache may read (set 0): the technique inputs.
+/// Binding 0 and 1 are combined image samplers read by the fragment stage (depth peeling:
+/// the previous layer's depth and the opaque depth). Pipelines that do not read it need
+/// nothing bound.
+pub const TECHNIQUE_SET: u32 = 0;
+
+type Stage = (vk::ShaderStageFlags, &'static str, &'static [u8]);
+
+fn stage(kind: vk::ShaderStageFlags, name: &'static str) -> Result<Stage> {
+    spirv::ALL
+        .iter()
+        .find(|(file, _)| *file == name)
+        .map(|&(_, bytes)| (kind, name, bytes))
+        .ok_or_else(|| Error::Usage(format!("shader {name} was not compiled into this build")))
+}
+
 impl Program {
-    fn stages(self) -> &'static [(vk::ShaderStageFlags, &'static str, &'static [u8])] {
-        const COLOR: &[(vk::ShaderStageFlags, &str, &[u8])] = &[
-            (
-                vk::ShaderStageFlags::VERTEX,
-                "color.vert",
-                spirv::COLOR_VERT,
-            ),
-            (
-                vk::ShaderStageFlags::FRAGMENT,
-                "color.frag",
-                spirv::COLOR_FRAG,
-            ),
-        ];
-        const COLOR_FLAT: &[(vk::ShaderStageFlags, &str, &[u8])] = &[
-            (
-                vk::ShaderStageFlags::VERTEX,
-                "color_flat.vert",
-                spirv::COLOR_FLAT_VERT,
-            ),
-            (
-                vk::ShaderStageFlags::FRAGMENT,
-                "color_flat.frag",
-                spirv::COLOR_FLAT_FRAG,
-            ),
-        ];
-        const COLOR_INSTANCED: &[(vk::ShaderStageFlags, &str, &[u8])] = &[
-            (
-                vk::ShaderStageFlags::VERTEX,
-                "color_instanced.vert",
-                spirv::COLOR_INSTANCED_VERT,
-            ),
-            (
-                vk::ShaderStageFlags::FRAGMENT,
-                "color.frag",
-                spirv::COLOR_FRAG,
-            ),
-        ];
-        const COLOR_INSTANCED_FLAT: &[(vk::ShaderStageFlags, &str, &[u8])] = &[
-            (
-                vk::ShaderStageFlags::VERTEX,
-                "color_instanced_flat.vert",
-                spirv::COLOR_INSTANCED_FLAT_VERT,
-            ),
-            (
-                vk::ShaderStageFlags::FRAGMENT,
-                "color_flat.frag",
-                spirv::COLOR_FLAT_FRAG,
-            ),
-        ];
-        const POLYGON_MODES: &[(vk::ShaderStageFlags, &str, &[u8])] = &[
-            (
-                vk::ShaderStageFlags::VERTEX,
-                "polygon_modes.vert",
-                spirv::POLYGON_MODES_VERT,
-            ),
-            (
-                vk::ShaderStageFlags::GEOMETRY,
-                "polygon_modes.geom",
-                spirv::POLYGON_MODES_GEOM,
-            ),
-            (
-                vk::ShaderStageFlags::FRAGMENT,
-                "polygon_modes.frag",
-                spirv::POLYGON_MODES_FRAG,
-            ),
-        ];
-        const COLOR_STIPPLE: &[(vk::ShaderStageFlags, &str, &[u8])] = &[
-            (
-                vk::ShaderStageFlags::VERTEX,
-                "color_stipple.vert",
-                spirv::COLOR_STIPPLE_VERT,
-            ),
-            (
-                vk::ShaderStageFlags::FRAGMENT,
-                "color_stipple.frag",
-                spirv::COLOR_STIPPLE_FRAG,
-            ),
-        ];
+    /// The plain vertex-colour program.
+    pub fn color(flat: bool) -> Self {
+        Self::Color {
+            flat,
+            clip: ClipMode::Off,
+            peel: false,
+        }
+    }
+
+    fn stages(self) -> Result<Vec<Stage>> {
+        const VERTEX: vk::ShaderStageFlags = vk::ShaderStageFlags::VERTEX;
+        const FRAGMENT: vk::ShaderStageFlags = vk::ShaderStageFlags::FRAGMENT;
+        Ok(match self {
+            Self::Color { flat, clip, peel } => {
+                let vertex = match (flat, clip) {
+                    (false, ClipMode::Off) => "color.vert",
+                    (true, ClipMode::Off) => "color_flat.vert",
+                    (false, ClipMode::Rasterizer) => "color_clip.vert",
+                    (true, ClipMode::Rasterizer) => "color_flat_clip.vert",
+                    (false, ClipMode::Fragment) => "color_clip_varying.vert",
+                    (true, ClipMode::Fragment) => "color_flat_clip_varying.vert",
+                };
+                let fragment =
+                    match (flat, clip == ClipMode::Fragment, peel) {
+                        (_, true, true) => return Err(Error::Usage(
+                            "clip planes tested per fragment cannot be combined with depth peeling"
+                                .into(),
+                        )),
+                        (false, false, false) => "color.frag",
+                        (true, false, false) => "color_flat.frag",
+                        (false, true, false) => "color_clip.frag",
+                        (true, true, false) => "color_flat_clip.frag",
+                        (false, false, true) => "color_peel.frag",
+                        (true, false, true) => "color_flat_peel.frag",
+                    };
+                vec![stage(VERTEX, vertex)?, stage(FRAGMENT, fragment)?]
+            }
+            Self::ColorInstanced { flat: false } => vec![
+                stage(VERTEX, "color_instanced.vert")?,
+                stage(FRAGMENT, "color.frag")?,
+            ],
+            Self::ColorInstanced { flat: true } => vec![
+                stage(VERTEX, "color_instanced_flat.vert")?,
+                stage(FRAGMENT, "color_flat.frag")?,
+            ],
+            Self::PolygonModes { .. } => vec![
+                stage(VERTEX, "polygon_modes.vert")?,
+                stage(vk::ShaderStageFlags::GEOMETRY, "polygon_modes.geom")?,
+                stage(FRAGMENT, "polygon_modes.frag")?,
+            ],
+            Self::ColorStipple => vec![
+                stage(VERTEX, "color_stipple.vert")?,
+                stage(FRAGMENT, "color_stipple.frag")?,
+            ],
+        })
+    }
+
+    /// User clip planes of the program.
+    pub fn clip(self) -> ClipMode {
         match self {
-            Self::ColorStipple => COLOR_STIPPLE,
-            Self::Color => COLOR,
-            Self::ColorFlat => COLOR_FLAT,
-            Self::ColorInstanced { flat: false } => COLOR_INSTANCED,
-            Self::ColorInstanced { flat: true } => COLOR_INSTANCED_FLAT,
-            Self::PolygonModes { .. } => POLYGON_MODES,
+            Self::Color { clip, .. } => clip,
+            _ => ClipMode::Off,
         }
     }
 
@@ -306,6 +321,7 @@ pub struct CacheStats {
 pub struct PipelineCache {
     device: Arc<Device>,
     layout: vk::PipelineLayout,
+    technique_set: Arc<DescriptorSetLayout>,
     inner: RwLock<CacheInner>,
     hits: AtomicU64,
     created: AtomicU64,
@@ -324,8 +340,18 @@ struct CacheInner {
 const ENTRY: &CStr = c"main";
 
 impl PipelineCache {
-    /// Creates the shared pipeline layout (push constants only).
+    /// Creates the shared pipeline layout: the push constants and the technique-input set.
     pub fn new(device: &Arc<Device>) -> Result<Self> {
+        let sampled = |binding| Binding {
+            binding,
+            kind: vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            stages: vk::ShaderStageFlags::FRAGMENT,
+        };
+        let technique_set = Arc::new(DescriptorSetLayout::new(
+            device,
+            "technique inputs",
+            &[sampled(0), sampled(1)],
+        )?);
         let mut stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
         if device.features().geometry_shader {
             stages |= vk::ShaderStageFlags::GEOMETRY;
@@ -335,10 +361,12 @@ impl PipelineCache {
             offset: 0,
             size: std::mem::size_of::<PushConstants>() as u32,
         };
+        let set_layouts = [technique_set.raw()];
         let info = vk::PipelineLayoutCreateInfo::default()
+            .set_layouts(&set_layouts)
             .push_constant_ranges(std::slice::from_ref(&range));
         let vkd = device.handle();
-        // SAFETY: the range fits the 128 bytes every device supports.
+        // SAFETY: the range fits the 128 bytes every device supports; the set layout is alive.
         let layout =
             unsafe { vkd.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")?;
         // SAFETY: an empty pipeline cache, owned by `Self`.
@@ -358,6 +386,7 @@ impl PipelineCache {
         Ok(Self {
             device: Arc::clone(device),
             layout,
+            technique_set,
             inner: RwLock::new(CacheInner {
                 device: Arc::clone(device),
                 layout,
@@ -374,6 +403,11 @@ impl PipelineCache {
     /// The layout every pipeline of this cache uses.
     pub fn layout(&self) -> vk::PipelineLayout {
         self.layout
+    }
+
+    /// The layout of set [`TECHNIQUE_SET`], for techniques that allocate sets of it.
+    pub fn technique_set_layout(&self) -> &Arc<DescriptorSetLayout> {
+        &self.technique_set
     }
 
     /// Push-constant stages of the layout.
@@ -448,6 +482,12 @@ impl PipelineCache {
             return Err(self.device.unsupported(
                 "fillModeNonSolid",
                 format!("polygon mode {:?}", desc.polygon_mode).to_lowercase(),
+            ));
+        }
+        if desc.program.clip() == ClipMode::Rasterizer && !features.shader_clip_distance {
+            return Err(self.device.unsupported(
+                "shaderClipDistance",
+                "clip planes clipped by the rasterizer",
             ));
         }
         if desc.program.uses_geometry_shader() && !features.geometry_shader {
@@ -582,7 +622,7 @@ impl CacheInner {
             .map_entries(&fragment_entries)
             .data(bytemuck::cast_slice(&fragment_spec));
         let mut stages = Vec::new();
-        for &(stage, name, bytes) in desc.program.stages() {
+        for (stage, name, bytes) in desc.program.stages()? {
             let module = self.module(name, bytes)?;
             let mut info = vk::PipelineShaderStageCreateInfo::default()
                 .stage(stage)

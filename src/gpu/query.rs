@@ -1,5 +1,6 @@
-//! Query pools: GPU timestamps (vkCmdWriteTimestamp, scaled by timestampPeriod) and pipeline
-//! statistics (SPEC D6).
+//! Query pools: GPU timestamps (vkCmdWriteTimestamp, scaled by timestampPeriod), pipeline
+//! statistics (SPEC D6) and occlusion queries (samples that passed, for depth peeling's end
+//! test).
 
 use std::sync::Arc;
 
@@ -44,6 +45,10 @@ pub enum QueryKind {
     Timestamp,
     /// The [`STATISTICS`] counters.
     PipelineStatistics,
+    /// Samples passing the depth and stencil tests (GL: GL_SAMPLES_PASSED). Counts may be
+    /// any non-zero value where samples passed unless queried precisely; Ashlar only tests
+    /// them against zero.
+    Occlusion,
 }
 
 /// Counters of one pipeline-statistics query.
@@ -102,6 +107,8 @@ impl QueryPool {
                     .query_type(vk::QueryType::PIPELINE_STATISTICS)
                     .pipeline_statistics(flags);
             }
+            // Occlusion queries (without the precise flag) are core Vulkan.
+            QueryKind::Occlusion => info = info.query_type(vk::QueryType::OCCLUSION),
         }
         // SAFETY: valid create info; the feature the type needs was checked.
         let raw =
@@ -238,6 +245,21 @@ impl QueryPool {
             .results::<1>(first, count)?
             .into_iter()
             .map(|[t]| t as f64 * period)
+            .collect())
+    }
+
+    /// Samples passed of occlusion queries `first..first + count` (0 exactly when no sample
+    /// passed). Call after the submission that wrote them completed.
+    pub fn samples_passed(&self, first: u32, count: u32) -> Result<Vec<u64>> {
+        if self.kind != QueryKind::Occlusion {
+            return Err(Error::Usage(
+                "samples_passed needs an occlusion pool".into(),
+            ));
+        }
+        Ok(self
+            .results::<1>(first, count)?
+            .into_iter()
+            .map(|[n]| n)
             .collect())
     }
 

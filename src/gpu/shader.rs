@@ -67,9 +67,15 @@ pub struct PushConstants {
     /// Line stipple for `shaders/color_stipple.frag` ([`super::state::LineStipple::packed`]),
     /// 0 otherwise.
     pub line_stipple: u32,
+    /// User clip planes in object coordinates ([`NO_CLIP_PLANE`] when disabled).
+    pub clip_planes: [[f32; 4]; 2],
 }
 
-const _: () = assert!(std::mem::size_of::<PushConstants>() == 96);
+/// A clip plane that keeps every vertex of finite w = 1 (distance 1).
+pub const NO_CLIP_PLANE: [f32; 4] = [0.0, 0.0, 0.0, 1.0];
+
+// 128 bytes is the maxPushConstantsSize every Vulkan device offers.
+const _: () = assert!(std::mem::size_of::<PushConstants>() == 128);
 
 /// Mode codes of `shaders/common.glsl` (MODE_*).
 pub mod face_mode {

@@ -200,6 +200,15 @@ pub enum Error {
         /// The length required.
         expected: usize,
     },
+
+    /// A configuration with no meaningful result (e.g. a light in the shadow's plane).
+    #[error("{what}: {why}")]
+    Degenerate {
+        /// Which input.
+        what: &'static str,
+        /// Why it has no result.
+        why: &'static str,
+    },
 }
 
 /// Result with the math layer's error.

@@ -12,6 +12,7 @@ pub mod decompose;
 pub mod error;
 pub mod euler;
 pub mod inverse;
+pub mod planar;
 pub mod projection;
 pub mod quaternion;
 pub mod skinning;
@@ -28,6 +29,9 @@ pub use euler::{EulerAngles, EULER_HPR, GIMBAL_LOCK_COS};
 pub use inverse::{
     check_rigid, cofactor, is_rigid, normal_matrix_adjoint, try_inverse, try_normal_matrix,
     try_rigid_inverse, Inverse, InverseStrategy, SINGULAR_THRESHOLD,
+};
+pub use planar::{
+    plane_in, shadow_clip_planes, try_normalize_plane, try_reflection_matrix, try_shadow_matrix,
 };
 pub use projection::{frustum, gl_to_vulkan_clip, look_at, ortho, perspective, viewport_to_vulkan};
 pub use quaternion::{

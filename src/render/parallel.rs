@@ -220,6 +220,11 @@ impl Pass<'_> {
         if draws.is_empty() {
             return Ok(());
         }
+        if self.context().peel {
+            return Err(Error::Usage(
+                "draws of a depth-peeling pass are recorded inline, not on threads".into(),
+            ));
+        }
         if !Arc::ptr_eq(&recorder.device, &self.renderer.device) {
             return Err(Error::Usage(
                 "the parallel recorder belongs to another device".into(),

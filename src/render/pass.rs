@@ -150,6 +150,8 @@ pub struct Pass<'r> {
     /// Pipeline-statistics queries begun and not yet ended (they may not span a switch of
     /// the render pass instance).
     open_statistics: u32,
+    /// Draws peel a depth layer ([`Pass::set_depth_peeling`]).
+    peel: bool,
 }
 
 /// VkDrawIndexedIndirectCommand, byte for byte, as a plain-old-data value to stream.
@@ -233,6 +235,17 @@ fn check_state(state: &RasterState) -> Result<()> {
             "a finite width greater than 0",
         ));
     }
+    for (i, plane) in state.clip_planes.iter().enumerate() {
+        if let Some(plane) = plane {
+            if !plane.iter().all(|c| c.is_finite()) || plane[..3].iter().all(|&c| c == 0.0) {
+                return Err(out_of_range(
+                    &format!("clip_planes[{i}]"),
+                    format!("{plane:?}"),
+                    "finite [a, b, c, d] with (a, b, c) not all 0",
+                ));
+            }
+        }
+    }
     for (name, rect) in [("scissor", state.scissor), ("viewport", state.viewport)] {
         if let Some([_, _, w, h]) = rect {
             if w < 0 || h < 0 {
@@ -247,12 +260,24 @@ fn check_state(state: &RasterState) -> Result<()> {
     Ok(())
 }
 
+/// The eye-space clip planes of `state` in the object coordinates of a draw under
+/// `modelview`: `plane · (M v) = (Mᵀ plane) · v`.
+fn object_clip_planes(state: &RasterState, modelview: Mat4) -> [[f32; 4]; 2] {
+    let transpose = modelview.transpose();
+    state.clip_planes.map(|plane| match plane {
+        Some(plane) => (transpose * glam::Vec4::from(plane)).to_array(),
+        None => crate::gpu::shader::NO_CLIP_PLANE,
+    })
+}
+
 /// What recording a draw reads: the renderer (device, pipeline cache, overrides) and the
 /// target. Shared borrows only, so threads recording secondaries can plan draws too.
 #[derive(Clone, Copy)]
 pub(crate) struct DrawContext<'a> {
     pub(crate) renderer: &'a Renderer,
     pub(crate) target: &'a Target,
+    /// Draws peel a depth layer ([`Pass::set_depth_peeling`]).
+    pub(crate) peel: bool,
 }
 
 /// How a buffer-object draw is recorded.
@@ -292,14 +317,39 @@ impl DrawContext<'_> {
             return Err(Error::Usage(why));
         }
         let features = *self.renderer.device.features();
-        Ok(raster::plan_with_edge_flags(
+        let Some(mut plan) = raster::plan_with_edge_flags(
             draw.primitive,
             hides_edges,
             draw.state,
             self.target.formats(),
             &features,
             self.renderer.overrides,
-        ))
+        ) else {
+            return Ok(None);
+        };
+        let special_path = match plan.path {
+            raster::GeometryPath::PolygonModes => Some("the polygon-mode geometry shader"),
+            raster::GeometryPath::StippledLines => Some("line stipple in the fragment shader"),
+            _ => None,
+        };
+        if let Some(path) = special_path {
+            if draw.state.clips() {
+                return Err(Error::Usage(format!(
+                    "clip planes on {:?} drawn through {path} are not supported",
+                    draw.primitive
+                )));
+            }
+            if self.peel {
+                return Err(Error::Usage(format!(
+                    "depth peeling of {:?} drawn through {path} is not supported",
+                    draw.primitive
+                )));
+            }
+        }
+        if let crate::gpu::Program::Color { peel, .. } = &mut plan.pipeline.program {
+            *peel = self.peel;
+        }
+        Ok(Some(plan))
     }
 
     /// Finishes a plan for `topology`: line rasterization, point-size checks, the pipeline
@@ -382,6 +432,7 @@ impl DrawContext<'_> {
                     (crate::gpu::Program::ColorStipple, Some(stipple)) => stipple.packed(),
                     _ => 0,
                 },
+                clip_planes: object_clip_planes(state, draw.modelview),
             },
         })
     }
@@ -654,6 +705,7 @@ impl<'r> Pass<'r> {
             bound: BoundState::default(),
             contents: vk::SubpassContents::INLINE,
             open_statistics: 0,
+            peel: false,
         }
     }
 
@@ -968,6 +1020,25 @@ impl<'r> Pass<'r> {
         self.renderer.commands.keep_alive(Arc::clone(pool))
     }
 
+    /// Begins occlusion query `index` of `pool` (reset beforehand, outside the pass): it
+    /// counts the samples of the following draws that pass the depth and stencil tests.
+    pub fn begin_occlusion(&mut self, pool: &Arc<QueryPool>, index: u32) -> Result<()> {
+        if pool.kind() != QueryKind::Occlusion {
+            return Err(Error::Usage(
+                "begin_occlusion needs an occlusion pool".into(),
+            ));
+        }
+        self.ensure_contents(vk::SubpassContents::INLINE)?;
+        pool.begin(self.cmd, index)?;
+        self.open_statistics += 1;
+        self.renderer.commands.keep_alive(Arc::clone(pool))
+    }
+
+    /// Ends occlusion query `index`.
+    pub fn end_occlusion(&mut self, pool: &Arc<QueryPool>, index: u32) -> Result<()> {
+        self.end_statistics(pool, index)
+    }
+
     /// Ends pipeline-statistics query `index`.
     pub fn end_statistics(&mut self, pool: &Arc<QueryPool>, index: u32) -> Result<()> {
         pool.end(self.cmd, index)?;
@@ -1005,6 +1076,7 @@ impl<'r> Pass<'r> {
         DrawContext {
             renderer: self.renderer,
             target: &self.target,
+            peel: self.peel,
         }
     }
 
@@ -1099,6 +1171,11 @@ impl<'r> Pass<'r> {
     pub(crate) fn ensure_contents(&mut self, contents: vk::SubpassContents) -> Result<()> {
         if self.contents == contents {
             return Ok(());
+        }
+        if self.peel {
+            return Err(Error::Usage(
+                "a depth-peeling pass records its draws inline; secondaries cannot peel".into(),
+            ));
         }
         if self.open_statistics > 0 {
             return Err(Error::Usage(
@@ -1302,6 +1379,32 @@ impl<'r> Pass<'r> {
         record(vkd, self.cmd);
         // The cache's pipelines must be bound again by the next GL draw.
         self.forget_bound_state();
+        Ok(())
+    }
+
+    /// Makes the following draws peel one depth layer (`Program::Color { peel }`): each
+    /// fragment is kept only behind the depth in binding 0 and in front of the depth in
+    /// binding 1 of `set`, a set of the cache's technique-input layout whose images stay
+    /// alive and sampled until the pass's submission completed (the caller keeps them with
+    /// [`Pass::keep_alive`]). `None` ends peeling.
+    pub(crate) fn set_depth_peeling(&mut self, set: Option<vk::DescriptorSet>) -> Result<()> {
+        self.ensure_contents(vk::SubpassContents::INLINE)?;
+        self.peel = set.is_some();
+        if let Some(set) = set {
+            let vkd = self.renderer.device.handle();
+            // SAFETY: the set matches set TECHNIQUE_SET of the cache's layout, is fully
+            // written, and its images are in SHADER_READ_ONLY_OPTIMAL (the caller's barrier).
+            unsafe {
+                vkd.cmd_bind_descriptor_sets(
+                    self.cmd,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    self.renderer.pipelines.layout(),
+                    crate::gpu::TECHNIQUE_SET,
+                    &[set],
+                    &[],
+                )
+            };
+        }
         Ok(())
     }
 

@@ -2,7 +2,7 @@
 //! pipeline state. Pure: no device, unit-tested.
 
 use crate::geometry::Primitive;
-use crate::gpu::pipeline::{PipelineDesc, Program};
+use crate::gpu::pipeline::{ClipMode, PipelineDesc, Program};
 use crate::gpu::render_pass::RenderPassDesc;
 use crate::gpu::shader::{face_mode, face_modes};
 use crate::gpu::state::{
@@ -69,6 +69,20 @@ pub struct RasterState {
     pub polygon_stipple: Option<PolygonStipple>,
     /// glEnable(GL_POINT_SMOOTH): points are discs instead of squares.
     pub point_smooth: bool,
+    /// glEnable(GL_CLIP_PLANEi) + glClipPlane, in eye coordinates (GL transforms the plane
+    /// by the inverse of the modelview current at glClipPlane; this is the result): a
+    /// point is kept where `plane · eye_position >= 0`. Two planes (see [`MAX_CLIP_PLANES`]).
+    pub clip_planes: [Option<[f32; 4]>; MAX_CLIP_PLANES],
+}
+
+/// GL_MAX_CLIP_PLANES here: what fits the 128-byte push-constant block beside the matrix.
+pub const MAX_CLIP_PLANES: usize = 2;
+
+impl RasterState {
+    /// Whether any user clip plane is enabled.
+    pub fn clips(&self) -> bool {
+        self.clip_planes.iter().any(Option::is_some)
+    }
 }
 
 impl Default for RasterState {
@@ -92,6 +106,7 @@ impl Default for RasterState {
             line_stipple: None,
             polygon_stipple: None,
             point_smooth: false,
+            clip_planes: [None; MAX_CLIP_PLANES],
         }
     }
 }
@@ -134,6 +149,8 @@ pub struct StatePatch {
     pub polygon_stipple: Option<Option<PolygonStipple>>,
     /// GL_POINT_SMOOTH.
     pub point_smooth: Option<bool>,
+    /// The user clip planes.
+    pub clip_planes: Option<[Option<[f32; 4]>; MAX_CLIP_PLANES]>,
 }
 
 impl StatePatch {
@@ -163,7 +180,8 @@ impl StatePatch {
             stencil,
             line_stipple,
             polygon_stipple,
-            point_smooth
+            point_smooth,
+            clip_planes
         );
     }
 }
@@ -205,6 +223,8 @@ pub struct PathOverrides {
     pub force_flat_expansion: bool,
     /// Stipple lines in the fragment shader even where the device stipples Bresenham lines.
     pub force_line_stipple_shader: bool,
+    /// Test user clip planes per fragment even where the rasterizer could clip.
+    pub force_fragment_clip: bool,
 }
 
 /// Why a draw of `primitive` under `state` cannot be drawn as GL would, if it cannot: states
@@ -269,13 +289,19 @@ pub fn plan_with_edge_flags(
 ) -> Option<DrawPlan> {
     let flat = state.shade_model == ShadeModel::Flat;
     let provoking_ext = features.provoking_vertex_last && !overrides.force_flat_expansion;
-    let base_program = if flat {
-        Program::ColorFlat
+    let clip = if !state.clips() {
+        ClipMode::Off
+    } else if features.shader_clip_distance && !overrides.force_fragment_clip {
+        ClipMode::Rasterizer
     } else {
-        Program::Color
+        ClipMode::Fragment
     };
     let mut pipeline = PipelineDesc::new(
-        base_program,
+        Program::Color {
+            flat,
+            clip,
+            peel: false,
+        },
         crate::gpu::state::Topology::TriangleList,
         targets,
     );

@@ -294,6 +294,23 @@ impl Renderer {
         Ok(Pass::new(self, target.clone(), cmd))
     }
 
+    /// Makes `image` (an attachment of a sampled target) readable by shaders: a barrier from
+    /// its current layout to SHADER_READ_ONLY_OPTIMAL, recorded outside a render pass. The next
+    /// pass rendering into it moves it back.
+    pub fn sample_image(&mut self, image: &crate::gpu::Image) -> Result<()> {
+        if !image.desc().usage.contains(vk::ImageUsageFlags::SAMPLED) {
+            return Err(Error::Usage(format!(
+                "{} was not created for sampling",
+                image.desc().name
+            )));
+        }
+        let cmd = self.commands.cmd()?;
+        if image.layout() != vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL {
+            image.transition(cmd, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+        }
+        Ok(())
+    }
+
     /// Creates a target of the given formats.
     pub fn create_target_with(&self, desc: TargetDesc) -> Result<Target> {
         Target::with_desc(&self.device, desc)

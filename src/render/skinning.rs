@@ -117,6 +117,7 @@ pub fn skin_positions(
         height: height as u32,
         color_format: vk::Format::R32G32B32A32_SFLOAT,
         depth_stencil: None,
+        sampled: false,
     })?;
 
     let vertex_bytes: &[u8] = bytemuck::cast_slice(vertices);
@@ -192,6 +193,7 @@ pub fn skin_positions(
             set_layouts: &[Arc::clone(&set_layout)],
             push_constant_bytes: 8,
             render_pass: render_pass.raw(),
+            blend: None,
         },
     )?);
 

@@ -27,6 +27,9 @@ pub struct TargetDesc {
     /// `Some(Some(format))` a given one, `None` no depth or stencil buffer (GL: a visual
     /// without GLUT_DEPTH; the depth test then always passes).
     pub depth_stencil: Option<Option<vk::Format>>,
+    /// Whether shaders may sample its attachments (techniques reading an earlier pass's
+    /// colour or depth, e.g. depth peeling); the formats must support sampling.
+    pub sampled: bool,
 }
 
 impl TargetDesc {
@@ -37,6 +40,7 @@ impl TargetDesc {
             height,
             color_format: COLOR_FORMAT,
             depth_stencil: Some(None),
+            sampled: false,
         }
     }
 }
@@ -86,7 +90,13 @@ impl Target {
             height,
             color_format,
             depth_stencil,
+            sampled,
         } = desc;
+        let sampling = if sampled {
+            vk::FormatFeatureFlags::SAMPLED_IMAGE
+        } else {
+            vk::FormatFeatureFlags::empty()
+        };
         let limits = &device.info().limits;
         let max_w = limits
             .max_framebuffer_width
@@ -117,7 +127,9 @@ impl Target {
         require_format(
             device,
             color_format,
-            vk::FormatFeatureFlags::COLOR_ATTACHMENT | vk::FormatFeatureFlags::TRANSFER_SRC,
+            vk::FormatFeatureFlags::COLOR_ATTACHMENT
+                | vk::FormatFeatureFlags::TRANSFER_SRC
+                | sampling,
             "a colour target",
         )?;
         let depth_format = depth_stencil.map(|f| f.unwrap_or(device.info().depth_stencil_vk));
@@ -129,19 +141,36 @@ impl Target {
                 device,
                 format,
                 vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT
-                    | vk::FormatFeatureFlags::TRANSFER_SRC,
+                    | vk::FormatFeatureFlags::TRANSFER_SRC
+                    | sampling,
                 "a depth/stencil target",
             )?;
+            if sampled && conv::format_aspect(format).contains(vk::ImageAspectFlags::STENCIL) {
+                return Err(Error::Usage(format!(
+                    "{format:?} has a stencil aspect; a sampled depth target needs a depth-only format"
+                )));
+            }
         }
-        let color = Image::new(
-            device,
-            ImageDesc::color_attachment("target colour", width, height, color_format),
-        )?;
+        let sampled_usage = if sampled {
+            vk::ImageUsageFlags::SAMPLED
+        } else {
+            vk::ImageUsageFlags::empty()
+        };
+        let mut color_desc =
+            ImageDesc::color_attachment("target colour", width, height, color_format);
+        color_desc.usage |= sampled_usage;
+        let color = Image::new(device, color_desc)?;
         let depth_stencil = match depth_format {
-            Some(format) => Some(Image::new(
-                device,
-                ImageDesc::depth_stencil_attachment("target depth/stencil", width, height, format),
-            )?),
+            Some(format) => {
+                let mut desc = ImageDesc::depth_stencil_attachment(
+                    "target depth/stencil",
+                    width,
+                    height,
+                    format,
+                );
+                desc.usage |= sampled_usage;
+                Some(Image::new(device, desc)?)
+            }
             None => None,
         };
         let formats = RenderPassDesc {

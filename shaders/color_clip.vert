@@ -1,0 +1,3 @@
+#version 450
+#define CLIP_DISTANCE
+#include "color.vert.glsl"

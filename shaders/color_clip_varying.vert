@@ -1,0 +1,3 @@
+#version 450
+#define CLIP_VARYING
+#include "color.vert.glsl"

@@ -1,0 +1,4 @@
+#version 450
+#define FLAT
+#define PEEL
+#include "color.frag.glsl"

@@ -1,0 +1,3 @@
+#version 450
+#define PEEL
+#include "color.frag.glsl"
