@@ -12,6 +12,7 @@ pub mod renderer;
 pub mod skinning;
 pub mod stream;
 pub mod target;
+pub mod technique;
 
 pub use assemble::Elements;
 pub use buffer_object::{BufferKind, BufferObject, UsageHint};
@@ -22,3 +23,4 @@ pub use pass::{BufferDraw, BufferSource, Draw, IndexSize, Pass, SubDraw};
 pub use raster::{FacePolygonModes, PathOverrides, RasterState, StatePatch};
 pub use renderer::{Clear, RenderStats, Renderer, RendererOptions};
 pub use target::{Target, TargetDesc};
+pub use technique::{render_frame, Frame, FrameReport, FrameResources, Object, Shape, Technique};

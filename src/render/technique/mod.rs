@@ -1,0 +1,309 @@
+//! The technique layer: multi-pass algorithms over a whole frame (textbook 5.4, 9.3.1,
+//! 9.4.1).
+//!
+//! A [`Frame`] is what every technique reads: objects (GL draws with a model matrix and GL
+//! state), the camera and the clear values. [`render_frame`] records it into a target:
+//!
+//! 1. The main pass begins on the target with the frame's clears.
+//! 2. Each technique of [`Stage::BeforeOpaque`] records its draws into it (planar mirrors,
+//!    projected shadows: they need the stencil buffer before anything else is drawn).
+//! 3. Every object no technique claimed is drawn as the scene says.
+//! 4. Each technique of [`Stage::AfterOpaque`] records its draws (sorted transparency).
+//! 5. The main pass ends; each technique's [`Technique::after_main_pass`] runs its own passes
+//!    into its own attachments and composites onto the target (depth peeling).
+//!
+//! A technique declares which objects it draws itself ([`Technique::claims`]; the first
+//! technique to claim an object owns it), records through the GL draw model
+//! ([`draw_object`] with an [`ObjectDraw`]: an extra world transform, a projection applied
+//! after the view (planar shadows), replaced state and colour), and keeps its attachments and
+//! pipelines in [`FrameResources`], which outlive one frame so repeated frames (benchmarks)
+//! reuse them. Stencil bits are shared out: [`MIRROR_STENCIL_BIT`],
+//! [`SHADOW_STENCIL_BIT`]; a technique replaces the stencil state of the objects it draws.
+
+pub mod mirror;
+pub mod peel;
+pub mod shadow;
+pub mod transparency;
+
+use std::borrow::Cow;
+
+use glam::{Mat4, Vec4};
+
+use super::pass::{Draw, Pass};
+use super::raster::RasterState;
+use super::renderer::{Clear, Renderer};
+use super::target::Target;
+use crate::geometry::Primitive;
+use crate::gpu::state::FrontFace;
+use crate::gpu::{ColorVertex, Result};
+
+pub use mirror::Reflection;
+pub use peel::{DepthPeeling, PeelResources};
+pub use shadow::PlanarShadow;
+pub use transparency::{is_transparent, sort_back_to_front, SortedTransparency, Transparency};
+
+/// The stencil bit planar mirrors mark their polygon with.
+pub const MIRROR_STENCIL_BIT: u32 = 1;
+/// The stencil bit projected shadows mark their receiver with.
+pub const SHADOW_STENCIL_BIT: u32 = 2;
+
+/// One GL draw of an object.
+#[derive(Clone, Copy, Debug)]
+pub struct Shape<'a> {
+    /// GL primitive.
+    pub primitive: Primitive,
+    /// Vertices with colours.
+    pub vertices: &'a [ColorVertex],
+    /// glEdgeFlag per vertex.
+    pub edge_flags: Option<&'a [bool]>,
+    /// glFrontFace the shape is drawn under, when it differs from the object's state.
+    pub front_face: Option<FrontFace>,
+}
+
+/// An object of a frame: its draws, modelling transform and GL state.
+#[derive(Clone, Debug)]
+pub struct Object<'a> {
+    /// Draws in order.
+    pub shapes: Vec<Shape<'a>>,
+    /// Object → world.
+    pub model: Mat4,
+    /// GL state of its draws.
+    pub state: RasterState,
+}
+
+/// What a frame is: objects in drawing order, seen through one camera.
+#[derive(Clone, Debug)]
+pub struct Frame<'a> {
+    /// Objects; techniques refer to them by index.
+    pub objects: Vec<Object<'a>>,
+    /// World → eye (gluLookAt).
+    pub view: Mat4,
+    /// GL_PROJECTION.
+    pub projection: Mat4,
+    /// What the main pass clears.
+    pub clear: Clear,
+}
+
+impl Frame<'_> {
+    /// The eye position in world coordinates.
+    pub fn eye(&self) -> glam::Vec3 {
+        self.view.inverse().transform_point3(glam::Vec3::ZERO)
+    }
+
+    /// A world-space plane in eye coordinates (what `RasterState::clip_planes` holds).
+    pub fn eye_plane(&self, world_plane: Vec4) -> [f32; 4] {
+        crate::math::plane_in(world_plane, self.view.inverse()).to_array()
+    }
+}
+
+/// Where in the frame a technique records.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// Inside the main pass, before the unclaimed objects.
+    BeforeOpaque,
+    /// Inside the main pass, after them.
+    AfterOpaque,
+}
+
+/// What a frame did, for tests and benchmarks.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct FrameReport {
+    /// Depth-peeling layers rendered (the last may have been empty: the early end).
+    pub peel_layers: u32,
+    /// Samples each peeled layer drew (from its occlusion query), when peeling waited for
+    /// them.
+    pub peel_samples: Vec<u64>,
+}
+
+/// Attachments and pipelines techniques keep between frames.
+#[derive(Default)]
+pub struct FrameResources {
+    /// Depth peeling's layers, accumulation target and composites.
+    pub peel: Option<PeelResources>,
+}
+
+/// A multi-pass technique. See the module documentation for the order of a frame.
+pub trait Technique {
+    /// Short name, for errors.
+    fn name(&self) -> &'static str;
+
+    /// Whether the technique draws object `index` itself (the plain pass then skips it).
+    fn claims(&self, frame: &Frame<'_>, index: usize) -> bool;
+
+    /// Where [`Technique::record`] runs.
+    fn stage(&self) -> Stage;
+
+    /// Records the technique's draws into the main pass.
+    fn record(&self, pass: &mut Pass<'_>, frame: &Frame<'_>, owned: &[usize]) -> Result<()>;
+
+    /// Runs after the main pass ended: the technique's own passes (extra attachments from
+    /// `resources`) and its composite onto `target`.
+    fn after_main_pass(
+        &self,
+        _renderer: &mut Renderer,
+        _target: &Target,
+        _frame: &Frame<'_>,
+        _owned: &[usize],
+        _resources: &mut FrameResources,
+        _report: &mut FrameReport,
+    ) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// How [`draw_object`] draws an object in a technique's pass.
+#[derive(Clone, Copy, Debug)]
+pub struct ObjectDraw {
+    /// Applied in world space after the object's model matrix (a mirror's reflection).
+    pub world: Mat4,
+    /// Applied in world space after everything else but, unlike `world`, after the eye-space
+    /// clip planes: folded into the projection (a planar shadow's projection, whose clip
+    /// planes must see the unprojected occluder).
+    pub post_clip: Option<Mat4>,
+    /// The state the object is drawn with.
+    pub state: RasterState,
+    /// Every vertex's colour replaced (a shadow's colour), or only alpha (a mirror's).
+    pub color: ColorOverride,
+    /// glFrontFace of every shape reversed (a reflection flips the winding on screen).
+    pub flip_winding: bool,
+}
+
+/// What happens to an object's vertex colours.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ColorOverride {
+    /// Kept.
+    Keep,
+    /// Replaced by one colour.
+    All([f32; 4]),
+    /// Alpha replaced.
+    Alpha(f32),
+}
+
+impl ObjectDraw {
+    /// The object as the scene says, under `state`.
+    pub fn plain(state: RasterState) -> Self {
+        Self {
+            world: Mat4::IDENTITY,
+            post_clip: None,
+            state,
+            color: ColorOverride::Keep,
+            flip_winding: false,
+        }
+    }
+}
+
+fn flipped(front_face: FrontFace) -> FrontFace {
+    match front_face {
+        FrontFace::Ccw => FrontFace::Cw,
+        FrontFace::Cw => FrontFace::Ccw,
+    }
+}
+
+/// Draws every shape of `object` in `pass` as `how` says.
+pub fn draw_object(
+    pass: &mut Pass<'_>,
+    frame: &Frame<'_>,
+    object: &Object<'_>,
+    how: &ObjectDraw,
+) -> Result<()> {
+    let modelview = frame.view * how.world * object.model;
+    // A projection after the view: P · V · S · V⁻¹ applied to eye coordinates V · x.
+    let projection = match how.post_clip {
+        Some(matrix) => frame.projection * frame.view * matrix * frame.view.inverse(),
+        None => frame.projection,
+    };
+    for shape in &object.shapes {
+        let mut state = how.state;
+        if let Some(front_face) = shape.front_face {
+            state.front_face = front_face;
+        }
+        if how.flip_winding {
+            state.front_face = flipped(state.front_face);
+        }
+        let vertices: Cow<'_, [ColorVertex]> = match how.color {
+            ColorOverride::Keep => Cow::Borrowed(shape.vertices),
+            ColorOverride::All(color) => Cow::Owned(
+                shape
+                    .vertices
+                    .iter()
+                    .map(|v| ColorVertex { color, ..*v })
+                    .collect(),
+            ),
+            ColorOverride::Alpha(alpha) => Cow::Owned(
+                shape
+                    .vertices
+                    .iter()
+                    .map(|v| {
+                        let [r, g, b, _] = v.color;
+                        ColorVertex {
+                            color: [r, g, b, alpha],
+                            ..*v
+                        }
+                    })
+                    .collect(),
+            ),
+        };
+        pass.draw(&Draw {
+            primitive: shape.primitive,
+            vertices: &vertices,
+            edge_flags: shape.edge_flags,
+            modelview,
+            projection,
+            state: &state,
+        })?;
+    }
+    Ok(())
+}
+
+/// An error naming the technique and the object index it was given.
+pub(crate) fn object_out_of_range(what: &str, index: usize, count: usize) -> crate::gpu::Error {
+    crate::gpu::Error::OutOfRange {
+        what: what.into(),
+        value: index.to_string(),
+        expected: format!("an object index below {count}"),
+    }
+}
+
+/// Records `frame` into `target` with `techniques` (see the module documentation), reusing
+/// and filling `resources`. The target keeps the result; nothing is submitted here except
+/// where a technique waits for its own queries (depth peeling's early end).
+pub fn render_frame(
+    renderer: &mut Renderer,
+    target: &Target,
+    frame: &Frame<'_>,
+    techniques: &[&dyn Technique],
+    resources: &mut FrameResources,
+) -> Result<FrameReport> {
+    // The first technique to claim an object owns it.
+    let mut owned: Vec<Vec<usize>> = vec![Vec::new(); techniques.len()];
+    let mut plain = Vec::new();
+    for index in 0..frame.objects.len() {
+        match techniques.iter().position(|t| t.claims(frame, index)) {
+            Some(t) => owned[t].push(index),
+            None => plain.push(index),
+        }
+    }
+    {
+        let mut pass = renderer.begin_pass(target, &frame.clear)?;
+        for (t, technique) in techniques.iter().enumerate() {
+            if technique.stage() == Stage::BeforeOpaque {
+                technique.record(&mut pass, frame, &owned[t])?;
+            }
+        }
+        for &index in &plain {
+            let object = &frame.objects[index];
+            draw_object(&mut pass, frame, object, &ObjectDraw::plain(object.state))?;
+        }
+        for (t, technique) in techniques.iter().enumerate() {
+            if technique.stage() == Stage::AfterOpaque {
+                technique.record(&mut pass, frame, &owned[t])?;
+            }
+        }
+        pass.end()?;
+    }
+    let mut report = FrameReport::default();
+    for (t, technique) in techniques.iter().enumerate() {
+        technique.after_main_pass(renderer, target, frame, &owned[t], resources, &mut report)?;
+    }
+    Ok(report)
+}

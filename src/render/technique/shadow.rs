@@ -1,0 +1,163 @@
+//! Planar projected shadows (textbook 9.4.1, SPEC R5): the occluders drawn a second time,
+//! flattened onto the receiver's plane by the shadow matrix (9.15), dark and unlit.
+//!
+//! The receiver is drawn first; then the flattened occluders with the depth test off, so the
+//! shadow never fights the receiver's depth (the textbook's method), then the rest of the
+//! scene, whose depth test hides the shadow behind nearer objects. With the stencil, the
+//! receiver sets [`SHADOW_STENCIL_BIT`] where it is visible and each shadow fragment passes
+//! only where the bit is set and clears it: no shadow outside the receiver, and no pixel
+//! darkened twice where projected triangles overlap (every closed occluder's front and back
+//! project onto the same pixels). Parts of an occluder behind the receiver's plane, or
+//! farther from it than a point light, would project to false shadows; two clip planes
+//! evaluated on the unprojected occluder remove them (the textbook clips on the CPU "before
+//! the projection"; here the projection is folded into GL_PROJECTION so that eye-space clip
+//! planes see the occluder as it is).
+
+use glam::Vec4;
+
+use super::{
+    draw_object, object_out_of_range, ColorOverride, Frame, ObjectDraw, Stage, Technique,
+    SHADOW_STENCIL_BIT,
+};
+use crate::gpu::state::{BlendState, CompareFunc, CullFace, StencilFace, StencilOp, StencilState};
+use crate::gpu::{Error, Result};
+use crate::render::pass::Pass;
+
+/// A shadow cast onto a planar receiver.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanarShadow {
+    /// Index of the receiver object.
+    pub receiver: usize,
+    /// The receiver's plane `[a, b, c, d]` in world space.
+    pub plane: Vec4,
+    /// The light: a point `(x, y, z, 1)` or a direction towards the light `(x, y, z, 0)`.
+    pub light: Vec4,
+    /// Colour of the shadow, blended over the receiver with its alpha.
+    pub color: [f32; 4],
+    /// Objects that cast the shadow; `None` is every object but the receiver.
+    pub occluders: Option<Vec<usize>>,
+    /// Keep the shadow on the receiver and darken each pixel once, with the stencil buffer.
+    pub stencil: bool,
+}
+
+impl PlanarShadow {
+    /// Checks the settings against `frame`.
+    pub fn check(&self, frame: &Frame<'_>) -> Result<()> {
+        let count = frame.objects.len();
+        if self.receiver >= count {
+            return Err(object_out_of_range("shadow.receiver", self.receiver, count));
+        }
+        for (i, &occluder) in self.occluders.iter().flatten().enumerate() {
+            if occluder >= count {
+                return Err(object_out_of_range(
+                    &format!("shadow.occluders[{i}]"),
+                    occluder,
+                    count,
+                ));
+            }
+            if occluder == self.receiver {
+                return Err(Error::OutOfRange {
+                    what: format!("shadow.occluders[{i}]"),
+                    value: occluder.to_string(),
+                    expected: "an object other than the receiver".into(),
+                });
+            }
+        }
+        if !self.color.iter().all(|c| (0.0..=1.0).contains(c)) {
+            return Err(Error::OutOfRange {
+                what: "shadow.color".into(),
+                value: format!("{:?}", self.color),
+                expected: "four values in [0, 1]".into(),
+            });
+        }
+        crate::math::try_shadow_matrix(self.plane, self.light).map_err(|e| Error::OutOfRange {
+            what: "shadow.plane and shadow.light".into(),
+            value: format!(
+                "{:?} and {:?}",
+                self.plane.to_array(),
+                self.light.to_array()
+            ),
+            expected: format!("a plane with (a, b, c) ≠ 0 and a light off it ({e})"),
+        })?;
+        Ok(())
+    }
+
+    fn casts(&self, index: usize) -> bool {
+        match &self.occluders {
+            Some(list) => list.contains(&index),
+            None => index != self.receiver,
+        }
+    }
+}
+
+impl Technique for PlanarShadow {
+    fn name(&self) -> &'static str {
+        "shadow"
+    }
+
+    fn claims(&self, _frame: &Frame<'_>, index: usize) -> bool {
+        index == self.receiver
+    }
+
+    fn stage(&self) -> Stage {
+        Stage::BeforeOpaque
+    }
+
+    fn record(&self, pass: &mut Pass<'_>, frame: &Frame<'_>, owned: &[usize]) -> Result<()> {
+        self.check(frame)?;
+        if !owned.contains(&self.receiver) {
+            return Ok(());
+        }
+        let projection = crate::math::try_shadow_matrix(self.plane, self.light)
+            .map_err(|e| Error::Usage(format!("shadow: {e}")))?;
+        let clip = crate::math::shadow_clip_planes(self.plane, self.light)
+            .map_err(|e| Error::Usage(format!("shadow: {e}")))?;
+        let receiver = &frame.objects[self.receiver];
+        let mut receiver_state = receiver.state;
+        if self.stencil {
+            receiver_state.stencil = StencilState::both(StencilFace {
+                func: CompareFunc::Always,
+                reference: SHADOW_STENCIL_BIT,
+                write_mask: SHADOW_STENCIL_BIT,
+                pass: StencilOp::Replace,
+                ..StencilFace::default()
+            });
+        }
+        draw_object(pass, frame, receiver, &ObjectDraw::plain(receiver_state))?;
+        for (index, occluder) in frame.objects.iter().enumerate() {
+            if !self.casts(index) {
+                continue;
+            }
+            let mut state = occluder.state;
+            state.depth_test = false;
+            state.depth_mask = false;
+            state.blend = Some(BlendState::over());
+            // Front and back faces both land on the plane; the stencil (or, without it, the
+            // double darkening the demo shows) decides what overlaps do.
+            state.cull_face = CullFace::None;
+            state.clip_planes = [
+                Some(frame.eye_plane(clip[0])),
+                Some(frame.eye_plane(clip[1])),
+            ];
+            state.stencil = if self.stencil {
+                StencilState::both(StencilFace {
+                    func: CompareFunc::Equal,
+                    reference: SHADOW_STENCIL_BIT,
+                    value_mask: SHADOW_STENCIL_BIT,
+                    write_mask: SHADOW_STENCIL_BIT,
+                    pass: StencilOp::Zero,
+                    ..StencilFace::default()
+                })
+            } else {
+                StencilState::default()
+            };
+            let how = ObjectDraw {
+                post_clip: Some(projection),
+                color: ColorOverride::All(self.color),
+                ..ObjectDraw::plain(state)
+            };
+            draw_object(pass, frame, occluder, &how)?;
+        }
+        Ok(())
+    }
+}
