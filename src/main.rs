@@ -99,6 +99,17 @@ enum Command {
     /// Run every data path (immediate, vertex arrays, VBOs, display lists) over the same
     /// scene and report frame, recording, submit and GPU times (see README "Benchmarks").
     Bench {
+        /// What to measure: `data-paths` (the default; every option below applies) or
+        /// `techniques` (mirror, shadow, transparency and depth-peeling cost per frame at
+        /// `--sizes`; takes `--frames`, `--warmup`, `--layers`, `--out`).
+        #[arg(value_enum, default_value = "data-paths")]
+        suite: BenchSuite,
+        /// Square sizes of the techniques suite, comma separated (default 512,1024).
+        #[arg(long, value_delimiter = ',')]
+        sizes: Option<Vec<u32>>,
+        /// Fixed layer counts of the techniques suite's depth-peeling cells (default 1,2,4,8).
+        #[arg(long, value_delimiter = ',')]
+        layers: Option<Vec<u32>>,
         /// A short sweep that finishes in under a minute on a 2-core CPU.
         #[arg(long)]
         quick: bool,
@@ -159,6 +170,15 @@ enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
+}
+
+/// The benchmark suites of `ashlar bench`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum BenchSuite {
+    /// Every GL data path over the torus grid.
+    DataPaths,
+    /// The multi-pass techniques against plain frames.
+    Techniques,
 }
 
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
@@ -307,6 +327,33 @@ fn render(
     let image = scene.render(&mut renderer)?;
     ashlar::png::save_atomic(&image, output)?;
     println!("{} ({}x{})", output.display(), scene.width, scene.height);
+    Ok(())
+}
+
+fn bench_techniques(
+    device: &Option<String>,
+    options: &ashlar::bench::techniques::TechniqueBenchOptions,
+    out: &Path,
+) -> ashlar::Result<()> {
+    let io_error = |path: &Path, e: std::io::Error| ashlar::Error::Output {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
+    let mut renderer = Renderer::new(&RendererOptions {
+        device: device.clone(),
+        validation: Validation::Off,
+        ..RendererOptions::default()
+    })?;
+    let report = ashlar::bench::techniques::run(&mut renderer, options)?;
+    print!("{}", ashlar::bench::techniques::table(&report));
+    let json = out.join("techniques.json");
+    let text = serde_json::to_string_pretty(&report).map_err(|e| ashlar::Error::Output {
+        path: json.clone(),
+        message: e.to_string(),
+    })?;
+    std::fs::write(&json, text).map_err(|e| io_error(&json, e))?;
+    println!("wrote {}", json.display());
     Ok(())
 }
 
@@ -858,6 +905,51 @@ fn main() -> ExitCode {
             to,
         } => sweep(mesh, shape, *from, *to),
         Command::Bench {
+            suite: BenchSuite::Techniques,
+            sizes,
+            layers,
+            frames,
+            warmup,
+            out,
+            objects,
+            strategies,
+            sides,
+            rings,
+            size,
+            ..
+        } => {
+            let data_path_only = [
+                ("--objects", objects.is_some()),
+                ("--strategies", strategies.is_some()),
+                ("--sides", sides.is_some()),
+                ("--rings", rings.is_some()),
+                ("--size", size.is_some()),
+            ];
+            match data_path_only.iter().find(|(_, given)| *given) {
+                Some((flag, _)) => Err(ashlar::Error::Output {
+                    path: out.clone(),
+                    message: format!(
+                        "{flag} belongs to the data-paths suite; the techniques suite takes --sizes, --layers, --frames, --warmup and --out"
+                    ),
+                }),
+                None => {
+            let mut options = ashlar::bench::techniques::TechniqueBenchOptions::default();
+            if let Some(sizes) = sizes {
+                options.sizes = sizes.clone();
+            }
+            if let Some(layers) = layers {
+                options.layers = layers.clone();
+            }
+            options.frames = frames.unwrap_or(options.frames);
+            options.warmup = warmup.unwrap_or(options.warmup);
+            bench_techniques(&cli.device, &options, out)
+                }
+            }
+        }
+        Command::Bench {
+            suite: BenchSuite::DataPaths,
+            sizes,
+            layers,
             quick,
             objects,
             sides,
@@ -872,6 +964,29 @@ fn main() -> ExitCode {
             threads,
             submit_per_object,
             no_progress,
+        } if sizes.is_some() || layers.is_some() => Err(ashlar::Error::Output {
+            path: out.clone(),
+            message:
+                "--sizes and --layers belong to the techniques suite (`ashlar bench techniques`)"
+                    .into(),
+        }),
+        Command::Bench {
+            suite: BenchSuite::DataPaths,
+            quick,
+            objects,
+            sides,
+            rings,
+            frames,
+            warmup,
+            strategies,
+            size,
+            out,
+            frames_in_flight,
+            recycle,
+            threads,
+            submit_per_object,
+            no_progress,
+            ..
         } => {
             let mut options = if *quick {
                 ashlar::bench::BenchOptions::quick()

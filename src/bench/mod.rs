@@ -8,6 +8,7 @@
 
 pub mod plot;
 pub mod scene;
+pub mod techniques;
 
 use std::time::{Duration, Instant};
 

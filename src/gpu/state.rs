@@ -222,6 +222,17 @@ impl BlendState {
         Self::func(BlendFactor::SrcAlpha, BlendFactor::OneMinusSrcAlpha)
     }
 
+    /// The over operator on colour, with destination alpha kept as coverage
+    /// (glBlendFuncSeparate(SRC_ALPHA, ONE_MINUS_SRC_ALPHA, ONE, ONE_MINUS_SRC_ALPHA)):
+    /// A = a + (1 − a) A, so an opaque background stays opaque under any number of
+    /// transparent layers, in any order. What the multi-pass techniques blend with.
+    pub fn over_coverage() -> Self {
+        Self {
+            src_alpha: BlendFactor::One,
+            ..Self::over()
+        }
+    }
+
     /// The blend constant colour.
     pub fn constant(&self) -> [f32; 4] {
         self.constant_bits.map(f32::from_bits)

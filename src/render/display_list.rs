@@ -67,7 +67,7 @@ pub enum ListOp {
     /// A matrix operation on the stack selected by the mode current at record time.
     Matrix(MatrixMode, MatrixOp),
     /// State changes.
-    State(StatePatch),
+    State(Box<StatePatch>),
     /// glColor: the current colour after the list ran.
     Color([f32; 4]),
     /// glCallList inside the list.

@@ -819,7 +819,7 @@ impl GlContext {
     /// State changes (glEnable, glDepthFunc, …), recorded while compiling.
     pub fn patch_state(&mut self, patch: StatePatch) {
         match &mut self.compiling {
-            Some(list) => list.ops.push(ListOp::State(patch)),
+            Some(list) => list.ops.push(ListOp::State(Box::new(patch))),
             None => patch.apply(&mut self.state),
         }
     }

@@ -170,6 +170,36 @@ pub fn all() -> Vec<Builtin> {
                 "line",
             ),
         },
+        Builtin {
+            name: "mirror_stencil",
+            description: "section 9.3.1: a cube over a mirror floor, the reflection kept inside the mirror by the stencil",
+            toml: mirror(true),
+        },
+        Builtin {
+            name: "mirror_no_stencil",
+            description: "section 9.3.1 without the stencil: the reflection leaks past the mirror onto the ground",
+            toml: mirror(false),
+        },
+        Builtin {
+            name: "shadow_stencil",
+            description: "section 9.4.1: a torus's projected shadow, on the receiver only, each pixel darkened once",
+            toml: shadow(true),
+        },
+        Builtin {
+            name: "shadow_no_stencil",
+            description: "section 9.4.1 without the stencil: overlapping shadow triangles darken twice and the shadow hangs off the floor",
+            toml: shadow(false),
+        },
+        Builtin {
+            name: "transparency_sorted",
+            description: "section 5.4: two intersecting transparent quads sorted whole, back to front (wrong on one side of the intersection)",
+            toml: transparent_quads("sorted"),
+        },
+        Builtin {
+            name: "transparency_peeled",
+            description: "section 5.4: the same quads by depth peeling, sorted per pixel",
+            toml: transparent_quads("depth_peeling"),
+        },
     ]
 }
 
@@ -525,6 +555,148 @@ fn car_on_road() -> String {
          [camera]\nlook_at = {{ eye = [50, -60, 3], center = [50, 0, 3], up = [0, 0, 1] }}\n\
          projection = {{ ortho = {{ left = -50, right = 50, bottom = -12, top = 18, near = 1, far = 200 }} }}\n\n\
          [state]\ndepth_test = true\n\n{objects}"
+    )
+}
+
+/// Section 9.3.1: a mirror floor with a cube and a torus above it, the cube near the mirror's
+/// edge so its reflection would cross it. Nothing else is drawn there (an opaque ground drawn
+/// afterwards would hide the leak: the reflection lies below the floor's plane).
+fn mirror(stencil: bool) -> String {
+    let what = if stencil {
+        "the stencil keeps the reflection inside the mirror polygon"
+    } else {
+        "no stencil: the reflection shows wherever it projects, past the mirror's edge"
+    };
+    format!(
+        r#"# Section 9.3.1, planar reflection: M = F^-1 S(1,-1,1) F for the plane y = 0;
+# {what}.
+[output]
+width = 400
+height = 300
+clear_color = [0.08, 0.08, 0.1, 1]
+
+[camera]
+look_at = {{ eye = [0.4, 2.0, 4.2], center = [0, 0.2, 0], up = [0, 1, 0] }}
+projection = {{ perspective = {{ fovy = 45, aspect = 1.3333, near = 0.5, far = 20 }} }}
+
+[state]
+depth_test = true
+cull_face = "back"
+
+[reflection]
+mirror = 0
+plane = [0, 1, 0, 0]
+alpha = 0.35
+stencil = {stencil}
+
+# 0: the mirror.
+[[object]]
+primitive = "quads"
+vertices = [[-1.2, 0, -1.2], [-1.2, 0, 1.2], [1.2, 0, 1.2], [1.2, 0, -1.2]]
+colors = [[0.55, 0.7, 0.95]]
+
+# 1: a cube at the mirror's right edge.
+[[object]]
+shape = {{ glut_solid_cube = {{ size = 0.7 }} }}
+color = "normal"
+transform = [{{ translate = [1.05, 0.75, 0.2] }}, {{ rotate = [30, 0, 1, 0] }}, {{ rotate = [20, 1, 0, 0] }}]
+
+# 2: a torus over the middle.
+[[object]]
+shape = {{ glut_solid_torus = {{ inner = 0.12, outer = 0.4, sides = 12, rings = 24 }} }}
+color = "normal"
+transform = [{{ translate = [-0.4, 0.6, -0.2] }}, {{ rotate = [60, 1, 0, 0] }}]
+"#
+    )
+}
+
+/// Section 9.4.1: a torus over a small floor lit by a point light, its shadow partly off the
+/// floor.
+fn shadow(stencil: bool) -> String {
+    let what = if stencil {
+        "the stencil darkens each floor pixel once and keeps the shadow on the floor"
+    } else {
+        "no stencil: pixels under overlapping projected triangles are darkened again, and the shadow hangs off the floor"
+    };
+    format!(
+        r#"# Section 9.4.1, projected shadow (matrix 9.15) of a torus from a point light;
+# {what}.
+[output]
+width = 400
+height = 300
+clear_color = [0.75, 0.8, 0.9, 1]
+
+[camera]
+look_at = {{ eye = [0, 2.6, 3.6], center = [0, 0.2, 0], up = [0, 1, 0] }}
+projection = {{ perspective = {{ fovy = 45, aspect = 1.3333, near = 0.5, far = 20 }} }}
+
+[state]
+depth_test = true
+cull_face = "back"
+
+[shadow]
+receiver = 0
+plane = [0, 1, 0, 0]
+light = [-1.2, 3.0, -0.6, 1]
+color = [0, 0, 0, 0.5]
+stencil = {stencil}
+
+# 0: the receiver.
+[[object]]
+primitive = "quads"
+vertices = [[-1.2, 0, -1.2], [-1.2, 0, 1.2], [1.2, 0, 1.2], [1.2, 0, -1.2]]
+colors = [[0.85, 0.85, 0.8]]
+
+# 1: the occluder.
+[[object]]
+shape = {{ glut_solid_torus = {{ inner = 0.15, outer = 0.5, sides = 12, rings = 24 }} }}
+color = "normal"
+transform = [{{ translate = [0.3, 0.9, 0.3] }}, {{ rotate = [50, 1, 0, 0] }}]
+"#
+    )
+}
+
+/// Section 5.4: two transparent quads crossing each other in front of an opaque wall. Sorting
+/// whole objects draws one entirely before the other, which is right on one side of the
+/// intersection only; depth peeling sorts per pixel.
+fn transparent_quads(method: &str) -> String {
+    format!(
+        r#"# Section 5.4: intersecting transparent quads, transparency method "{method}".
+[output]
+width = 400
+height = 300
+clear_color = [0.1, 0.1, 0.1, 1]
+
+[camera]
+look_at = {{ eye = [0.3, 0.5, 3.5], center = [0, 0, 0], up = [0, 1, 0] }}
+projection = {{ perspective = {{ fovy = 45, aspect = 1.3333, near = 0.5, far = 20 }} }}
+
+[state]
+depth_test = true
+
+[transparency]
+method = "{method}"
+
+# An opaque wall behind, with a white stripe across.
+[[object]]
+primitive = "quads"
+vertices = [[-2, -1.5, -1.2], [2, -1.5, -1.2], [2, 1.5, -1.2], [-2, 1.5, -1.2],
+            [-2, -0.15, -1.1], [2, -0.15, -1.1], [2, 0.15, -1.1], [-2, 0.15, -1.1]]
+colors = [[0.2, 0.45, 0.25], [0.2, 0.45, 0.25], [0.2, 0.45, 0.25], [0.2, 0.45, 0.25],
+          [1, 1, 1], [1, 1, 1], [1, 1, 1], [1, 1, 1]]
+
+# Red, alpha 0.6, in the plane z = 0.6 x.
+[[object]]
+primitive = "quads"
+vertices = [[-1, -0.8, -0.6], [1, -0.8, 0.6], [1, 0.8, 0.6], [-1, 0.8, -0.6]]
+colors = [[1, 0.15, 0.1, 0.6]]
+
+# Blue, alpha 0.5, in the plane z = -0.6 x.
+[[object]]
+primitive = "quads"
+vertices = [[-1, -0.6, 0.6], [1, -0.6, -0.6], [1, 0.6, -0.6], [-1, 0.6, 0.6]]
+colors = [[0.1, 0.3, 1, 0.5]]
+"#
     )
 }
 

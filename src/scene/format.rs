@@ -26,6 +26,68 @@ pub struct SceneFile {
     /// `[[object]]`, drawn in file order.
     #[serde(default, rename = "object")]
     pub objects: Vec<Spanned<ObjectSpec>>,
+    /// `[reflection]`: a planar mirror.
+    pub reflection: Option<Spanned<ReflectionSpec>>,
+    /// `[shadow]`: a planar projected shadow.
+    pub shadow: Option<Spanned<ShadowSpec>>,
+    /// `[transparency]`: how transparent objects are drawn.
+    pub transparency: Option<Spanned<TransparencySpec>>,
+}
+
+/// `[reflection]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReflectionSpec {
+    /// Object index of the mirror polygon.
+    pub mirror: Spanned<i64>,
+    /// `[a, b, c, d]`: a x + b y + c z + d = 0 in world space.
+    pub plane: Spanned<[f32; 4]>,
+    /// Opacity of the mirror surface over the reflection (default 0.5).
+    pub alpha: Option<Spanned<f32>>,
+    /// Keep the reflection inside the mirror with the stencil buffer (default true).
+    pub stencil: Option<bool>,
+}
+
+/// `[shadow]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShadowSpec {
+    /// Object index of the receiver.
+    pub receiver: Spanned<i64>,
+    /// `[a, b, c, d]` of the receiver's plane in world space.
+    pub plane: Spanned<[f32; 4]>,
+    /// `[x, y, z, w]`: a point light (w ≠ 0) or the direction towards the light (w = 0).
+    pub light: Spanned<[f32; 4]>,
+    /// Shadow colour `[r, g, b, a]` (default `[0, 0, 0, 0.5]`).
+    pub color: Option<Spanned<[f32; 4]>>,
+    /// Object indices that cast the shadow (default: all but the receiver).
+    pub occluders: Option<Spanned<Vec<i64>>>,
+    /// Darken each receiver pixel at most once and only on the receiver (default true).
+    pub stencil: Option<bool>,
+}
+
+/// `method` of `[transparency]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TransparencyMethod {
+    /// Scene order, each object's own state.
+    #[default]
+    None,
+    /// Opaque first, then transparent objects back to front.
+    Sorted,
+    /// Depth peeling.
+    DepthPeeling,
+}
+
+/// `[transparency]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransparencySpec {
+    /// The method (default "none").
+    #[serde(default)]
+    pub method: TransparencyMethod,
+    /// Most depth-peeling layers (default 8).
+    pub layers: Option<Spanned<i64>>,
 }
 
 /// `[output]`.

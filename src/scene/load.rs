@@ -9,7 +9,7 @@ use glam::{Mat4, Vec3};
 use super::format::{
     AxisName, CameraSpec, ColorSpec, LineStippleSpec, LookAtSpec, ObjectSpec, OutputSpec,
     ProjectionSpec, QuadricDrawStyle, QuadricNormals, QuadricOrientation, SceneFile, ShapeSpec,
-    SkinSpec, StateSpec, TransformSpec,
+    SkinSpec, StateSpec, TransformSpec, TransparencyMethod,
 };
 use super::{Error, Scene, SceneDraw, SceneObject};
 use crate::geometry::Primitive;
@@ -18,7 +18,7 @@ use crate::gpu::state::{
 };
 use crate::gpu::ColorVertex;
 use crate::math;
-use crate::render::{Clear, FacePolygonModes, RasterState};
+use crate::render::{technique, Clear, FacePolygonModes, RasterState};
 
 /// Output size when neither the file nor `--size` gives one.
 pub const DEFAULT_SIZE: (u32, u32) = (256, 256);
@@ -155,6 +155,7 @@ fn build(ctx: &Ctx<'_>, raw: SceneFile) -> Result<Scene, Error> {
         let span = spanned.span();
         objects.push(object(ctx, spanned.get_ref(), span, index, &base_state)?);
     }
+    let (reflection, shadow, transparency) = techniques(ctx, &raw, objects.len())?;
     Ok(Scene {
         source: ctx.file.to_path_buf(),
         width,
@@ -163,7 +164,175 @@ fn build(ctx: &Ctx<'_>, raw: SceneFile) -> Result<Scene, Error> {
         view,
         projection,
         objects,
+        reflection,
+        shadow,
+        transparency,
     })
+}
+
+/// An object index from the file: in range, as `usize`.
+fn object_index(
+    ctx: &Ctx<'_>,
+    value: &toml::Spanned<i64>,
+    key: &str,
+    count: usize,
+) -> Result<usize, Error> {
+    let index = *value.get_ref();
+    match usize::try_from(index) {
+        Ok(i) if i < count => Ok(i),
+        _ => Err(ctx.error(
+            Some(value.span()),
+            key,
+            format!("expected the index of an [[object]] (0..{count}, in file order), got {index}"),
+        )),
+    }
+}
+
+/// A plane `[a, b, c, d]` from the file: finite, with a normal.
+fn plane(ctx: &Ctx<'_>, value: &toml::Spanned<[f32; 4]>, key: &str) -> Result<glam::Vec4, Error> {
+    finite(ctx, Some(value.span()), key, value.get_ref())?;
+    let plane = glam::Vec4::from(*value.get_ref());
+    if plane.truncate() == Vec3::ZERO {
+        return Err(ctx.error(
+            Some(value.span()),
+            key,
+            "expected [a, b, c, d] with (a, b, c) not all 0: a x + b y + c z + d = 0 needs a normal",
+        ));
+    }
+    Ok(plane)
+}
+
+type Techniques = (
+    Option<technique::Reflection>,
+    Option<technique::PlanarShadow>,
+    technique::Transparency,
+);
+
+fn techniques(ctx: &Ctx<'_>, raw: &SceneFile, count: usize) -> Result<Techniques, Error> {
+    let reflection = match &raw.reflection {
+        None => None,
+        Some(spec) => {
+            let spec = spec.get_ref();
+            let alpha = match &spec.alpha {
+                None => 0.5,
+                Some(a) => {
+                    unit_interval(ctx, Some(a.span()), "reflection.alpha", &[*a.get_ref()])?;
+                    *a.get_ref()
+                }
+            };
+            Some(technique::Reflection {
+                mirror: object_index(ctx, &spec.mirror, "reflection.mirror", count)?,
+                plane: plane(ctx, &spec.plane, "reflection.plane")?,
+                alpha,
+                stencil: spec.stencil.unwrap_or(true),
+            })
+        }
+    };
+    let shadow = match &raw.shadow {
+        None => None,
+        Some(spec) => {
+            let spec = spec.get_ref();
+            let receiver = object_index(ctx, &spec.receiver, "shadow.receiver", count)?;
+            if reflection.is_some_and(|r| r.mirror == receiver) {
+                return Err(ctx.error(
+                    Some(spec.receiver.span()),
+                    "shadow.receiver",
+                    format!("object {receiver} is the mirror of [reflection]; a receiver must be another object"),
+                ));
+            }
+            let plane = plane(ctx, &spec.plane, "shadow.plane")?;
+            finite(
+                ctx,
+                Some(spec.light.span()),
+                "shadow.light",
+                spec.light.get_ref(),
+            )?;
+            let light = glam::Vec4::from(*spec.light.get_ref());
+            if let Err(e) = math::try_shadow_matrix(plane, light) {
+                return Err(ctx.error(
+                    Some(spec.light.span()),
+                    "shadow.light",
+                    format!(
+                        "expected a point light [x, y, z, 1] off the plane or a direction [x, y, z, 0] not parallel to it: {e}"
+                    ),
+                ));
+            }
+            let color = match &spec.color {
+                None => [0.0, 0.0, 0.0, 0.5],
+                Some(c) => {
+                    unit_interval(ctx, Some(c.span()), "shadow.color", c.get_ref())?;
+                    *c.get_ref()
+                }
+            };
+            let occluders = match &spec.occluders {
+                None => None,
+                Some(list) => {
+                    let mut out = Vec::new();
+                    for (i, &index) in list.get_ref().iter().enumerate() {
+                        let key = format!("shadow.occluders[{i}]");
+                        let spanned = toml::Spanned::new(list.span(), index);
+                        let index = object_index(ctx, &spanned, &key, count)?;
+                        if index == receiver {
+                            return Err(ctx.error(
+                                Some(list.span()),
+                                key,
+                                format!("object {index} is the receiver; it cannot shadow itself"),
+                            ));
+                        }
+                        out.push(index);
+                    }
+                    Some(out)
+                }
+            };
+            Some(technique::PlanarShadow {
+                receiver,
+                plane,
+                light,
+                color,
+                occluders,
+                stencil: spec.stencil.unwrap_or(true),
+            })
+        }
+    };
+    let transparency = match &raw.transparency {
+        None => technique::Transparency::None,
+        Some(spec) => {
+            let spec = spec.get_ref();
+            match (spec.method, &spec.layers) {
+                (TransparencyMethod::DepthPeeling, layers) => {
+                    let layers = match layers {
+                        None => 8,
+                        Some(l) => {
+                            let max = i64::from(technique::peel::MAX_LAYERS);
+                            if !(1..=max).contains(l.get_ref()) {
+                                return Err(ctx.error(
+                                    Some(l.span()),
+                                    "transparency.layers",
+                                    format!(
+                                        "expected a layer count from 1 to {max}, got {}",
+                                        l.get_ref()
+                                    ),
+                                ));
+                            }
+                            *l.get_ref() as u32
+                        }
+                    };
+                    technique::Transparency::DepthPeeling { layers }
+                }
+                (method, Some(l)) => {
+                    return Err(ctx.error(
+                        Some(l.span()),
+                        "transparency.layers",
+                        format!("layers applies to method = \"depth_peeling\", not {method:?}")
+                            .to_lowercase(),
+                    ))
+                }
+                (TransparencyMethod::Sorted, None) => technique::Transparency::Sorted,
+                (TransparencyMethod::None, None) => technique::Transparency::None,
+            }
+        }
+    };
+    Ok((reflection, shadow, transparency))
 }
 
 fn output(ctx: &Ctx<'_>, spec: &OutputSpec) -> Result<(u32, u32, Clear), Error> {

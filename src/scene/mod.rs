@@ -12,7 +12,8 @@ use glam::Mat4;
 use crate::geometry::Primitive;
 use crate::gpu::state::FrontFace;
 use crate::gpu::ColorVertex;
-use crate::render::{Clear, Draw, RasterState, Renderer};
+use crate::render::technique::{self, Frame, FrameReport, FrameResources, Technique};
+use crate::render::{Clear, RasterState, Renderer, Target};
 
 pub use load::{load, parse};
 
@@ -109,48 +110,105 @@ pub struct Scene {
     pub projection: Mat4,
     /// Objects in drawing order.
     pub objects: Vec<SceneObject>,
+    /// `[reflection]`.
+    pub reflection: Option<technique::Reflection>,
+    /// `[shadow]`.
+    pub shadow: Option<technique::PlanarShadow>,
+    /// `[transparency]`.
+    pub transparency: technique::Transparency,
 }
 
 impl Scene {
+    /// The scene as the technique layer sees it.
+    pub fn frame(&self) -> Frame<'_> {
+        Frame {
+            objects: self
+                .objects
+                .iter()
+                .map(|object| technique::Object {
+                    shapes: object
+                        .draws
+                        .iter()
+                        .map(|draw| technique::Shape {
+                            primitive: draw.primitive,
+                            vertices: &draw.vertices,
+                            edge_flags: draw.edge_flags.as_deref(),
+                            front_face: draw.front_face,
+                        })
+                        .collect(),
+                    model: object.model,
+                    state: object.state,
+                })
+                .collect(),
+            view: self.view,
+            projection: self.projection,
+            clear: self.clear,
+        }
+    }
+
+    /// Renders the scene with its techniques into `target` (of the scene's size or any
+    /// other), reusing `resources` between calls.
+    pub fn render_into(
+        &self,
+        renderer: &mut Renderer,
+        target: &Target,
+        resources: &mut FrameResources,
+    ) -> Result<FrameReport, Error> {
+        let frame = self.frame();
+        let sorted = technique::SortedTransparency;
+        let peeling = match self.transparency {
+            technique::Transparency::DepthPeeling { layers } => Some(technique::DepthPeeling {
+                layers,
+                early_end: true,
+            }),
+            _ => None,
+        };
+        let mut techniques: Vec<&dyn Technique> = Vec::new();
+        if let Some(reflection) = &self.reflection {
+            techniques.push(reflection);
+        }
+        if let Some(shadow) = &self.shadow {
+            techniques.push(shadow);
+        }
+        match (&self.transparency, &peeling) {
+            (technique::Transparency::Sorted, _) => techniques.push(&sorted),
+            (_, Some(peeling)) => techniques.push(peeling),
+            _ => {}
+        }
+        technique::render_frame(renderer, target, &frame, &techniques, resources).map_err(|e| {
+            // The file's words: `object[i]` (and its line) when a draw failed, the
+            // technique's table otherwise.
+            let object = e.object.and_then(|i| self.objects.get(i));
+            let key = match (object, e.technique) {
+                (Some(object), "") => format!("object[{}]", object.index),
+                (Some(object), technique) => format!("object[{}] ({technique})", object.index),
+                (None, technique) => technique.to_owned(),
+            };
+            Error::Render {
+                file: self.source.clone(),
+                line: object.and_then(|o| o.line),
+                key,
+                source: Box::new(e.source),
+            }
+        })
+    }
+
     /// Renders the scene into a new target and reads the colour buffer back.
     pub fn render(&self, renderer: &mut Renderer) -> Result<image::RgbaImage, Error> {
-        let fail = |line, key: String| {
+        let fail = |key: &str| {
             let file = self.source.clone();
+            let key = key.to_owned();
             move |source: crate::gpu::Error| Error::Render {
                 file,
-                line,
+                line: None,
                 key,
                 source: Box::new(source),
             }
         };
         let target = renderer
             .create_target(self.width, self.height)
-            .map_err(fail(None, "output".into()))?;
-        {
-            let mut pass = renderer
-                .begin_pass(&target, &self.clear)
-                .map_err(fail(None, String::new()))?;
-            for object in &self.objects {
-                for draw in &object.draws {
-                    let mut state = object.state;
-                    if let Some(front_face) = draw.front_face {
-                        state.front_face = front_face;
-                    }
-                    pass.draw(&Draw {
-                        primitive: draw.primitive,
-                        vertices: &draw.vertices,
-                        edge_flags: draw.edge_flags.as_deref(),
-                        modelview: self.view * object.model,
-                        projection: self.projection,
-                        state: &state,
-                    })
-                    .map_err(fail(object.line, format!("object[{}]", object.index)))?;
-                }
-            }
-            pass.end().map_err(fail(None, String::new()))?;
-        }
-        renderer
-            .read_color(&target)
-            .map_err(fail(None, "readback".into()))
+            .map_err(fail("output"))?;
+        self.render_into(renderer, &target, &mut FrameResources::default())?;
+        renderer.read_color(&target).map_err(fail("readback"))
     }
 }

@@ -16,12 +16,13 @@
 
 use glam::Vec4;
 
+use super::Result;
 use super::{
     draw_object, object_out_of_range, ColorOverride, Frame, ObjectDraw, Stage, Technique,
     MIRROR_STENCIL_BIT,
 };
 use crate::gpu::state::{BlendState, ColorMask, CompareFunc, StencilFace, StencilOp, StencilState};
-use crate::gpu::{Error, Result};
+use crate::gpu::Error;
 use crate::render::pass::Pass;
 
 /// A planar mirror.
@@ -41,18 +42,17 @@ impl Reflection {
     /// Checks the settings against `frame`.
     pub fn check(&self, frame: &Frame<'_>) -> Result<()> {
         if self.mirror >= frame.objects.len() {
-            return Err(object_out_of_range(
-                "reflection.mirror",
-                self.mirror,
-                frame.objects.len(),
-            ));
+            return Err(
+                object_out_of_range("reflection.mirror", self.mirror, frame.objects.len()).into(),
+            );
         }
         if !(0.0..=1.0).contains(&self.alpha) {
             return Err(Error::OutOfRange {
                 what: "reflection.alpha".into(),
                 value: self.alpha.to_string(),
                 expected: "a value in [0, 1]".into(),
-            });
+            }
+            .into());
         }
         crate::math::try_reflection_matrix(self.plane).map_err(|e| Error::OutOfRange {
             what: "reflection.plane".into(),
@@ -110,6 +110,7 @@ impl Technique for Reflection {
             return Ok(());
         }
         let mirror = &frame.objects[self.mirror];
+        let mirror_index = self.mirror;
         let reflection = crate::math::try_reflection_matrix(self.plane)
             .map_err(|e| Error::Usage(format!("reflection.plane: {e}")))?;
         if self.stencil {
@@ -124,7 +125,7 @@ impl Technique for Reflection {
                 pass: StencilOp::Replace,
                 ..StencilFace::default()
             });
-            draw_object(pass, frame, mirror, &ObjectDraw::plain(mask))?;
+            draw_object(pass, frame, mirror_index, &ObjectDraw::plain(mask))?;
         }
         for (index, object) in frame.objects.iter().enumerate() {
             if index == self.mirror {
@@ -135,15 +136,15 @@ impl Technique for Reflection {
                 flip_winding: true,
                 ..ObjectDraw::plain(self.reflected_state(frame, object.state))
             };
-            draw_object(pass, frame, object, &how)?;
+            draw_object(pass, frame, index, &how)?;
         }
         let mut surface = mirror.state;
-        surface.blend = Some(BlendState::over());
+        surface.blend = Some(BlendState::over_coverage());
         surface.stencil = StencilState::default();
         let how = ObjectDraw {
             color: ColorOverride::Alpha(self.alpha),
             ..ObjectDraw::plain(surface)
         };
-        draw_object(pass, frame, mirror, &how)
+        draw_object(pass, frame, mirror_index, &how)
     }
 }

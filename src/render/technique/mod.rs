@@ -35,7 +35,41 @@ use super::renderer::{Clear, Renderer};
 use super::target::Target;
 use crate::geometry::Primitive;
 use crate::gpu::state::FrontFace;
-use crate::gpu::{ColorVertex, Result};
+use crate::gpu::ColorVertex;
+
+/// A frame that could not be recorded: which technique (empty for the plain objects) and
+/// which object it was drawing, and the device's complaint.
+#[derive(Debug, thiserror::Error)]
+#[error("{}{}{source}", technique_prefix(technique), object.map(|i| format!("object[{i}]: ")).unwrap_or_default())]
+pub struct FrameError {
+    /// The technique's name, empty for the plain pass.
+    pub technique: &'static str,
+    /// The object being drawn, when one was.
+    pub object: Option<usize>,
+    /// What failed.
+    pub source: crate::gpu::Error,
+}
+
+fn technique_prefix(technique: &str) -> String {
+    if technique.is_empty() {
+        String::new()
+    } else {
+        format!("{technique}: ")
+    }
+}
+
+impl From<crate::gpu::Error> for FrameError {
+    fn from(source: crate::gpu::Error) -> Self {
+        Self {
+            technique: "",
+            object: None,
+            source,
+        }
+    }
+}
+
+/// Result of the technique layer.
+pub type Result<T, E = FrameError> = std::result::Result<T, E>;
 
 pub use mirror::Reflection;
 pub use peel::{DepthPeeling, PeelResources};
@@ -199,13 +233,31 @@ fn flipped(front_face: FrontFace) -> FrontFace {
     }
 }
 
-/// Draws every shape of `object` in `pass` as `how` says.
+/// Draws every shape of object `index` of `frame` in `pass` as `how` says; errors name the
+/// object.
 pub fn draw_object(
+    pass: &mut Pass<'_>,
+    frame: &Frame<'_>,
+    index: usize,
+    how: &ObjectDraw,
+) -> Result<()> {
+    let object = frame
+        .objects
+        .get(index)
+        .ok_or_else(|| object_out_of_range("object", index, frame.objects.len()))?;
+    draw_shapes(pass, frame, object, how).map_err(|source| FrameError {
+        technique: "",
+        object: Some(index),
+        source,
+    })
+}
+
+fn draw_shapes(
     pass: &mut Pass<'_>,
     frame: &Frame<'_>,
     object: &Object<'_>,
     how: &ObjectDraw,
-) -> Result<()> {
+) -> crate::gpu::Result<()> {
     let modelview = frame.view * how.world * object.model;
     // A projection after the view: P · V · S · V⁻¹ applied to eye coordinates V · x.
     let projection = match how.post_clip {
@@ -283,27 +335,42 @@ pub fn render_frame(
             None => plain.push(index),
         }
     }
+    let named = |technique: &dyn Technique| {
+        let name = technique.name();
+        move |mut e: FrameError| {
+            if e.technique.is_empty() {
+                e.technique = name;
+            }
+            e
+        }
+    };
     {
         let mut pass = renderer.begin_pass(target, &frame.clear)?;
         for (t, technique) in techniques.iter().enumerate() {
             if technique.stage() == Stage::BeforeOpaque {
-                technique.record(&mut pass, frame, &owned[t])?;
+                technique
+                    .record(&mut pass, frame, &owned[t])
+                    .map_err(named(*technique))?;
             }
         }
         for &index in &plain {
-            let object = &frame.objects[index];
-            draw_object(&mut pass, frame, object, &ObjectDraw::plain(object.state))?;
+            let state = frame.objects[index].state;
+            draw_object(&mut pass, frame, index, &ObjectDraw::plain(state))?;
         }
         for (t, technique) in techniques.iter().enumerate() {
             if technique.stage() == Stage::AfterOpaque {
-                technique.record(&mut pass, frame, &owned[t])?;
+                technique
+                    .record(&mut pass, frame, &owned[t])
+                    .map_err(named(*technique))?;
             }
         }
         pass.end()?;
     }
     let mut report = FrameReport::default();
     for (t, technique) in techniques.iter().enumerate() {
-        technique.after_main_pass(renderer, target, frame, &owned[t], resources, &mut report)?;
+        technique
+            .after_main_pass(renderer, target, frame, &owned[t], resources, &mut report)
+            .map_err(named(*technique))?;
     }
     Ok(report)
 }

@@ -17,10 +17,9 @@
 //! 5. the accumulation is blended over the target: C = C_acc + (1 − A_acc) C_target
 //!    (`shaders/peel_resolve.frag`).
 //!
-//! The colour is that of sorting every fragment per pixel and compositing back to front with
-//! the over operator (5.18); the alpha channel of the target is `A_acc + (1 − A_acc) A`,
-//! the coverage, where GL's blend of glBlendFunc(SRC_ALPHA, ONE_MINUS_SRC_ALPHA) would leave
-//! `a² + (1 − a) A`.
+//! The result is that of sorting every fragment per pixel and compositing back to front with
+//! the over operator (5.18) on colour and coverage on alpha (`BlendState::over_coverage`,
+//! as sorted transparency blends): `A_acc + (1 − A_acc) A`.
 //!
 //! Fragments of two surfaces at exactly the same depth in one pixel are peeled once (the
 //! second is discarded as "not behind" the first): only pixels on an intersection line.
@@ -30,7 +29,8 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::{
-    draw_object, is_transparent, Frame, FrameReport, FrameResources, ObjectDraw, Stage, Technique,
+    draw_object, is_transparent, Frame, FrameReport, FrameResources, ObjectDraw, Result, Stage,
+    Technique,
 };
 use crate::gpu::query::{QueryKind, QueryPool};
 use crate::gpu::render_pass::{Load, RenderPassDesc};
@@ -38,7 +38,7 @@ use crate::gpu::shader::spirv;
 use crate::gpu::state::{BlendFactor, BlendState, ColorMask, CompareFunc, StencilState};
 use crate::gpu::{
     Binding, CustomPipeline, CustomPipelineDesc, DescriptorPool, DescriptorSetLayout, Error,
-    Result, Sampler,
+    Result as GpuResult, Sampler,
 };
 use crate::render::pass::Pass;
 use crate::render::renderer::{Clear, Renderer};
@@ -68,7 +68,8 @@ impl DepthPeeling {
                 what: "transparency.layers".into(),
                 value: self.layers.to_string(),
                 expected: format!("1..={MAX_LAYERS}"),
-            });
+            }
+            .into());
         }
         Ok(())
     }
@@ -95,7 +96,7 @@ pub struct PeelResources {
 }
 
 impl PeelResources {
-    fn new(renderer: &Renderer, target: &Target) -> Result<Self> {
+    fn new(renderer: &Renderer, target: &Target) -> GpuResult<Self> {
         let device = renderer.device();
         let (width, height) = (target.width(), target.height());
         let peel_target = |color: vk::Format, depth: Option<vk::Format>| {
@@ -158,7 +159,7 @@ impl PeelResources {
         let accumulation_set = composite_pool.allocate(&composite_layout)?;
         composite_pool.write_sampled_image(accumulation_set, 0, &sampler, accumulation.color());
 
-        let composite = |name: &str, fragment, into: &Target, blend| -> Result<CustomPipeline> {
+        let composite = |name: &str, fragment, into: &Target, blend| -> GpuResult<CustomPipeline> {
             let render_pass = into.render_pass(device, Load::Keep, Load::Keep, Load::Keep)?;
             CustomPipeline::new(
                 device,
@@ -212,7 +213,7 @@ impl PeelResources {
     }
 
     /// Keeps what the recorded commands read alive until their submission completed.
-    fn keep_alive(&self, pass: &mut Pass<'_>) -> Result<()> {
+    fn keep_alive(&self, pass: &mut Pass<'_>) -> GpuResult<()> {
         pass.keep_alive(Arc::clone(&self.sampler))?;
         pass.keep_alive(Arc::clone(&self.peel_pool))?;
         pass.keep_alive(Arc::clone(&self.composite_pool))?;
@@ -226,7 +227,11 @@ impl PeelResources {
 }
 
 /// Records a full-screen composite: `pipeline` reading `set`.
-fn composite(pass: &mut Pass<'_>, pipeline: &CustomPipeline, set: vk::DescriptorSet) -> Result<()> {
+fn composite(
+    pass: &mut Pass<'_>,
+    pipeline: &CustomPipeline,
+    set: vk::DescriptorSet,
+) -> GpuResult<()> {
     let layout = pipeline.layout();
     pass.record_custom(pipeline, |vkd, cmd| {
         // SAFETY: the set matches the pipeline's set 0, its image is in
@@ -302,7 +307,7 @@ impl Technique for DepthPeeling {
                 state.color_mask = ColorMask([false; 4]);
                 state.blend = None;
                 state.stencil = StencilState::default();
-                draw_object(&mut pass, frame, object, &ObjectDraw::plain(state))?;
+                draw_object(&mut pass, frame, index, &ObjectDraw::plain(state))?;
             }
             pass.end()?;
         }
@@ -347,7 +352,7 @@ impl Technique for DepthPeeling {
                     state.blend = None;
                     state.color_mask = ColorMask::default();
                     state.stencil = StencilState::default();
-                    draw_object(&mut pass, frame, object, &ObjectDraw::plain(state))?;
+                    draw_object(&mut pass, frame, index, &ObjectDraw::plain(state))?;
                 }
                 pass.end_occlusion(&res.queries, k)?;
                 pass.set_depth_peeling(None)?;
@@ -384,6 +389,6 @@ impl Technique for DepthPeeling {
         let mut pass = renderer.begin_pass(target, &Clear::none())?;
         res.keep_alive(&mut pass)?;
         composite(&mut pass, &res.resolve, res.accumulation_set)?;
-        pass.end()
+        Ok(pass.end()?)
     }
 }

@@ -15,12 +15,13 @@
 
 use glam::Vec4;
 
+use super::Result;
 use super::{
     draw_object, object_out_of_range, ColorOverride, Frame, ObjectDraw, Stage, Technique,
     SHADOW_STENCIL_BIT,
 };
 use crate::gpu::state::{BlendState, CompareFunc, CullFace, StencilFace, StencilOp, StencilState};
-use crate::gpu::{Error, Result};
+use crate::gpu::Error;
 use crate::render::pass::Pass;
 
 /// A shadow cast onto a planar receiver.
@@ -45,7 +46,7 @@ impl PlanarShadow {
     pub fn check(&self, frame: &Frame<'_>) -> Result<()> {
         let count = frame.objects.len();
         if self.receiver >= count {
-            return Err(object_out_of_range("shadow.receiver", self.receiver, count));
+            return Err(object_out_of_range("shadow.receiver", self.receiver, count).into());
         }
         for (i, &occluder) in self.occluders.iter().flatten().enumerate() {
             if occluder >= count {
@@ -53,14 +54,16 @@ impl PlanarShadow {
                     &format!("shadow.occluders[{i}]"),
                     occluder,
                     count,
-                ));
+                )
+                .into());
             }
             if occluder == self.receiver {
                 return Err(Error::OutOfRange {
                     what: format!("shadow.occluders[{i}]"),
                     value: occluder.to_string(),
                     expected: "an object other than the receiver".into(),
-                });
+                }
+                .into());
             }
         }
         if !self.color.iter().all(|c| (0.0..=1.0).contains(c)) {
@@ -68,7 +71,8 @@ impl PlanarShadow {
                 what: "shadow.color".into(),
                 value: format!("{:?}", self.color),
                 expected: "four values in [0, 1]".into(),
-            });
+            }
+            .into());
         }
         crate::math::try_shadow_matrix(self.plane, self.light).map_err(|e| Error::OutOfRange {
             what: "shadow.plane and shadow.light".into(),
@@ -123,7 +127,12 @@ impl Technique for PlanarShadow {
                 ..StencilFace::default()
             });
         }
-        draw_object(pass, frame, receiver, &ObjectDraw::plain(receiver_state))?;
+        draw_object(
+            pass,
+            frame,
+            self.receiver,
+            &ObjectDraw::plain(receiver_state),
+        )?;
         for (index, occluder) in frame.objects.iter().enumerate() {
             if !self.casts(index) {
                 continue;
@@ -131,7 +140,7 @@ impl Technique for PlanarShadow {
             let mut state = occluder.state;
             state.depth_test = false;
             state.depth_mask = false;
-            state.blend = Some(BlendState::over());
+            state.blend = Some(BlendState::over_coverage());
             // Front and back faces both land on the plane; the stencil (or, without it, the
             // double darkening the demo shows) decides what overlaps do.
             state.cull_face = CullFace::None;
@@ -156,7 +165,7 @@ impl Technique for PlanarShadow {
                 color: ColorOverride::All(self.color),
                 ..ObjectDraw::plain(state)
             };
-            draw_object(pass, frame, occluder, &how)?;
+            draw_object(pass, frame, index, &how)?;
         }
         Ok(())
     }

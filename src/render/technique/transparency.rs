@@ -1,5 +1,7 @@
 //! Transparency with the over operator (textbook 5.4, eq. 5.18; SPEC L4): opaque objects
-//! first, then the transparent ones back to front with depth writes off.
+//! first, then the transparent ones back to front with depth writes off. Alpha is blended
+//! as coverage (`BlendState::over_coverage`), so the target's alpha stays 1 over an opaque
+//! background.
 //!
 //! An object is transparent when any of its vertex colours has alpha < 1. The sort key is the
 //! eye-space depth of the centre of the object's bounding box (its vertices' box in object
@@ -9,9 +11,8 @@
 
 use glam::{Vec3, Vec4Swizzles};
 
-use super::{draw_object, Frame, Object, ObjectDraw, Stage, Technique};
+use super::{draw_object, Frame, Object, ObjectDraw, Result, Stage, Technique};
 use crate::gpu::state::BlendState;
-use crate::gpu::Result;
 use crate::render::pass::Pass;
 
 /// How a frame draws its transparent objects.
@@ -88,9 +89,9 @@ impl Technique for SortedTransparency {
         for index in sort_back_to_front(frame, owned) {
             let object = &frame.objects[index];
             let mut state = object.state;
-            state.blend = Some(BlendState::over());
+            state.blend = Some(BlendState::over_coverage());
             state.depth_mask = false;
-            draw_object(pass, frame, object, &ObjectDraw::plain(state))?;
+            draw_object(pass, frame, index, &ObjectDraw::plain(state))?;
         }
         Ok(())
     }
