@@ -149,11 +149,11 @@ fn unit_interval(
 fn build(ctx: &Ctx<'_>, raw: SceneFile) -> Result<Scene, Error> {
     let (width, height, clear) = output(ctx, &raw.output)?;
     let (view, projection) = camera(ctx, &raw.camera)?;
-    let base_state = state(ctx, &raw.state, RasterState::default(), "state")?;
+    let base_state = state(ctx, &raw.state, RasterState::default(), "state", view)?;
     let mut objects = Vec::with_capacity(raw.objects.len());
     for (index, spanned) in raw.objects.iter().enumerate() {
         let span = spanned.span();
-        objects.push(object(ctx, spanned.get_ref(), span, index, &base_state)?);
+        objects.push(object(ctx, spanned.get_ref(), span, index, &base_state, view)?);
     }
     let (reflection, shadow, transparency) = techniques(ctx, &raw, objects.len())?;
     Ok(Scene {
@@ -514,8 +514,33 @@ fn state(
     spec: &StateSpec,
     base: RasterState,
     key: &str,
+    view: Mat4,
 ) -> Result<RasterState, Error> {
     let mut s = base;
+    if let Some(planes) = &spec.clip_planes {
+        let k = format!("{key}.clip_planes");
+        if planes.get_ref().len() > crate::render::raster::MAX_CLIP_PLANES {
+            return Err(ctx.error(
+                Some(planes.span()),
+                k,
+                format!(
+                    "expected at most {} planes (GL_MAX_CLIP_PLANES here), got {}",
+                    crate::render::raster::MAX_CLIP_PLANES,
+                    planes.get_ref().len()
+                ),
+            ));
+        }
+        s.clip_planes = [None; crate::render::raster::MAX_CLIP_PLANES];
+        // GL transforms glClipPlane's plane by the inverse modelview current at the call; in
+        // a scene the planes are in world space, so the view is that modelview.
+        let to_eye = view.inverse();
+        for (i, p) in planes.get_ref().iter().enumerate() {
+            let plane_key = format!("{k}[{i}]");
+            let spanned = toml::Spanned::new(planes.span(), *p);
+            let world = plane(ctx, &spanned, &plane_key)?;
+            s.clip_planes[i] = Some(math::plane_in(world, to_eye).to_array());
+        }
+    }
     if let Some(v) = spec.depth_test {
         s.depth_test = v;
     }
@@ -700,6 +725,7 @@ fn object(
     span: Range<usize>,
     index: usize,
     base: &RasterState,
+    view: Mat4,
 ) -> Result<SceneObject, Error> {
     let key = format!("object[{index}]");
     let quadric_keys = [
@@ -769,7 +795,7 @@ fn object(
     };
     let model = transforms(ctx, &span, &format!("{key}.transform"), &spec.transform)?;
     let state = match &spec.state {
-        Some(overrides) => state(ctx, overrides, *base, &format!("{key}.state"))?,
+        Some(overrides) => state(ctx, overrides, *base, &format!("{key}.state"), view)?,
         None => *base,
     };
     Ok(SceneObject {
