@@ -112,3 +112,45 @@ pub fn nearest_segment_distance(segments: &[([f64; 2], [f64; 2])], x: u32, y: u3
         .map(|&(a, b)| segment_distance(a, b, x, y))
         .fold(f64::INFINITY, f64::min)
 }
+
+/// Sutherland–Hodgman: the part of a convex polygon (3D points, in order) where
+/// `plane · (p, 1) >= 0`. Empty when nothing is kept.
+pub fn clip_polygon(poly: &[[f64; 3]], plane: [f64; 4]) -> Vec<[f64; 3]> {
+    let side = |p: &[f64; 3]| plane[0] * p[0] + plane[1] * p[1] + plane[2] * p[2] + plane[3];
+    let mut out = Vec::with_capacity(poly.len() + 1);
+    for i in 0..poly.len() {
+        let a = poly[i];
+        let b = poly[(i + 1) % poly.len()];
+        let (sa, sb) = (side(&a), side(&b));
+        if sa >= 0.0 {
+            out.push(a);
+        }
+        if (sa >= 0.0) != (sb >= 0.0) {
+            let t = sa / (sa - sb);
+            out.push([
+                a[0] + t * (b[0] - a[0]),
+                a[1] + t * (b[1] - a[1]),
+                a[2] + t * (b[2] - a[2]),
+            ]);
+        }
+    }
+    out
+}
+
+/// Coverage of a pixel by a union of shapes from each shape's coverage: inside when any shape
+/// has it inside, outside when every shape has it outside, else at an edge.
+pub fn union_coverage(items: impl IntoIterator<Item = Coverage>) -> Coverage {
+    let mut edge = false;
+    for coverage in items {
+        match coverage {
+            Coverage::Inside => return Coverage::Inside,
+            Coverage::Edge => edge = true,
+            Coverage::Outside => {}
+        }
+    }
+    if edge {
+        Coverage::Edge
+    } else {
+        Coverage::Outside
+    }
+}

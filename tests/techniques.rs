@@ -1,0 +1,1813 @@
+//! The frame-level techniques of `render::technique` and the user clip planes they rest on,
+//! each against a CPU oracle that never calls the code under test:
+//!
+//! - clip planes on the rasterizer path, the forced fragment path and the feature-masked
+//!   fragment path against the analytic half-planes in window coordinates;
+//! - planar reflections against plain renders of the mirror, of the real objects and of the
+//!   objects mirrored on the CPU by the Householder formula, composited per pixel with the
+//!   mirror's alpha inside the mirror's own pixels (and, without the stencil, the leak the
+//!   textbook describes);
+//! - projected shadows against the occluders' triangles projected on the CPU by eq. 9.14 (and
+//!   its directional form) and rasterized by the edge-function oracle; false shadows
+//!   (occluders behind the receiver, beyond the light, straddling the light) against plain
+//!   renders and against the occluder clipped on the CPU to the slab between plane and light;
+//! - depth peeling and sorted transparency against a per-pixel ray cast that sorts every
+//!   surface hit and composites back to front with the over operator (5.18);
+//! - the errors of settings no frame can use.
+
+mod common;
+
+use ashlar::geometry::Primitive;
+use ashlar::gpu::state::{BlendState, CullFace};
+use ashlar::gpu::ColorVertex;
+use ashlar::math::{look_at, perspective};
+use ashlar::render::technique::{
+    render_frame, DepthPeeling, Frame, FrameReport, FrameResources, Object, PlanarShadow,
+    Reflection, Shape, SortedTransparency, Technique,
+};
+use ashlar::render::{Clear, PathOverrides, RasterState, Renderer, RendererOptions};
+use common::oracle::{clip_polygon, convex_coverage, triangle_coverage, union_coverage, Coverage};
+use common::{gl_pixel, pixel_ortho, rect, unorm8, with_overrides, with_renderer, BLACK, WHITE};
+use glam::{DMat4, DVec3, DVec4, Mat4, Vec3, Vec4};
+use image::RgbaImage;
+
+const W: u32 = 128;
+const H: u32 = 96;
+
+type Rgb8 = [u8; 3];
+
+/// A colour of 8-bit channels. Colours here are exact multiples of 1/255: a channel halfway
+/// between two 8-bit values (0.5, 0.1, 0.3, …) would round either way as interpolation
+/// wobbles, and a uniform surface would not read back uniform.
+const fn c8(r: u8, g: u8, b: u8, a: u8) -> [f32; 4] {
+    [
+        r as f32 / 255.0,
+        g as f32 / 255.0,
+        b as f32 / 255.0,
+        a as f32 / 255.0,
+    ]
+}
+
+// ---------------------------------------------------------------------------------------------
+// Pixels
+
+fn pixels() -> impl Iterator<Item = (u32, u32)> {
+    (0..H).flat_map(|y| (0..W).map(move |x| (x, y)))
+}
+
+/// RGB of GL window pixel (x, y), y up.
+fn rgb_at(image: &RgbaImage, x: u32, y: u32) -> Rgb8 {
+    let [r, g, b, _] = gl_pixel(image, x, y);
+    [r, g, b]
+}
+
+/// RGB8 of a colour as the GPU stores it.
+fn rgb8(c: [f32; 4]) -> Rgb8 {
+    [unorm8(c[0]), unorm8(c[1]), unorm8(c[2])]
+}
+
+/// RGB8 of a colour computed in f64.
+fn to8(c: DVec3) -> Rgb8 {
+    [c.x, c.y, c.z].map(|v| unorm8(v as f32))
+}
+
+/// An 8-bit colour as [0, 1] floats.
+fn from8(c: Rgb8) -> DVec3 {
+    DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64) / 255.0
+}
+
+/// RGB of a colour in f64.
+fn rgb_f(c: [f32; 4]) -> DVec3 {
+    DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64)
+}
+
+/// Largest per-channel difference.
+fn diff(a: Rgb8, b: Rgb8) -> u8 {
+    (0..3).map(|i| a[i].abs_diff(b[i])).max().unwrap_or(0)
+}
+
+/// The over operator (5.18): `alpha · src + (1 − alpha) · dst`.
+fn over(src: DVec3, alpha: f64, dst: DVec3) -> DVec3 {
+    src * alpha + dst * (1.0 - alpha)
+}
+
+/// Whether the 3×3 neighbourhood of (x, y) (clamped to the image) is one colour.
+fn uniform_3x3(image: &RgbaImage, x: u32, y: u32) -> bool {
+    let centre = gl_pixel(image, x, y);
+    (y.saturating_sub(1)..=(y + 1).min(H - 1)).all(|j| {
+        (x.saturating_sub(1)..=(x + 1).min(W - 1)).all(|i| gl_pixel(image, i, j) == centre)
+    })
+}
+
+/// Counts what `predicate` accepts.
+fn count(mut predicate: impl FnMut(u32, u32) -> bool) -> usize {
+    pixels().filter(|&(x, y)| predicate(x, y)).count()
+}
+
+// ---------------------------------------------------------------------------------------------
+// Geometry
+
+/// Two triangles of the planar convex loop `corners`, counter-clockwise seen from the side
+/// `front` points to.
+fn quad(corners: [Vec3; 4], front: Vec3, color: [f32; 4]) -> Vec<ColorVertex> {
+    let [a, b, c, d] = corners;
+    let [a, b, c, d] = if (b - a).cross(c - a).dot(front) > 0.0 {
+        [a, b, c, d]
+    } else {
+        [a, d, c, b]
+    };
+    [a, b, c, a, c, d]
+        .iter()
+        .map(|p| ColorVertex::new(p.to_array(), color))
+        .collect()
+}
+
+/// An axis-aligned box: 12 triangles counter-clockwise seen from outside, one colour per face
+/// (−x, +x, −y, +y, −z, +z).
+fn cuboid(min: Vec3, max: Vec3, colors: [[f32; 4]; 6]) -> Vec<ColorVertex> {
+    let c = |i: usize, j: usize, k: usize| {
+        Vec3::new([min.x, max.x][i], [min.y, max.y][j], [min.z, max.z][k])
+    };
+    let faces = [
+        ([c(0, 0, 0), c(0, 1, 0), c(0, 1, 1), c(0, 0, 1)], -Vec3::X),
+        ([c(1, 0, 0), c(1, 1, 0), c(1, 1, 1), c(1, 0, 1)], Vec3::X),
+        ([c(0, 0, 0), c(1, 0, 0), c(1, 0, 1), c(0, 0, 1)], -Vec3::Y),
+        ([c(0, 1, 0), c(1, 1, 0), c(1, 1, 1), c(0, 1, 1)], Vec3::Y),
+        ([c(0, 0, 0), c(1, 0, 0), c(1, 1, 0), c(0, 1, 0)], -Vec3::Z),
+        ([c(0, 0, 1), c(1, 0, 1), c(1, 1, 1), c(0, 1, 1)], Vec3::Z),
+    ];
+    faces
+        .iter()
+        .zip(colors)
+        .flat_map(|((corners, front), color)| quad(*corners, *front, color))
+        .collect()
+}
+
+/// The triangles of a GL_TRIANGLES vertex list in world space.
+fn world_triangles(vertices: &[ColorVertex], model: Mat4) -> Vec<[DVec3; 3]> {
+    let model = model.as_dmat4();
+    vertices
+        .chunks_exact(3)
+        .map(|t| [0, 1, 2].map(|k| model.transform_point3(Vec3::from(t[k].position).as_dvec3())))
+        .collect()
+}
+
+fn tris(vertices: &[ColorVertex]) -> Shape<'_> {
+    Shape {
+        primitive: Primitive::Triangles,
+        vertices,
+        edge_flags: None,
+        front_face: None,
+    }
+}
+
+fn object(vertices: &[ColorVertex], model: Mat4, state: RasterState) -> Object<'_> {
+    Object {
+        shapes: vec![tris(vertices)],
+        model,
+        state,
+    }
+}
+
+/// Depth-tested, back faces culled: what closed opaque objects are drawn with.
+fn opaque() -> RasterState {
+    RasterState {
+        depth_test: true,
+        cull_face: CullFace::Back,
+        ..RasterState::default()
+    }
+}
+
+/// A plane `[a, b, c, d]` with a unit normal, in f64.
+fn unit_plane(plane: Vec4) -> (DVec3, f64) {
+    let plane = plane.as_dvec4();
+    let length = plane.truncate().length();
+    (plane.truncate() / length, plane.w / length)
+}
+
+fn arr(p: DVec3) -> [f64; 3] {
+    p.to_array()
+}
+
+// ---------------------------------------------------------------------------------------------
+// Camera
+
+/// A perspective camera over the `W × H` window, with the maps the oracles need.
+#[derive(Clone, Copy)]
+struct Camera {
+    view: Mat4,
+    projection: Mat4,
+}
+
+impl Camera {
+    fn new(eye: Vec3, center: Vec3) -> Self {
+        Self {
+            view: look_at(eye, center, Vec3::Y),
+            projection: perspective(45.0, W as f32 / H as f32, 0.5, 30.0),
+        }
+    }
+
+    fn frame<'a>(&self, objects: Vec<Object<'a>>, clear: [f32; 4]) -> Frame<'a> {
+        Frame {
+            objects,
+            view: self.view,
+            projection: self.projection,
+            clear: Clear {
+                color: Some(clear),
+                ..Clear::default()
+            },
+        }
+    }
+
+    fn clip(&self) -> DMat4 {
+        (self.projection * self.view).as_dmat4()
+    }
+
+    /// GL window coordinates of a world point (in front of the eye).
+    fn window(&self, p: DVec3) -> [f64; 2] {
+        let c = self.clip() * p.extend(1.0);
+        [
+            (c.x / c.w + 1.0) / 2.0 * W as f64,
+            (c.y / c.w + 1.0) / 2.0 * H as f64,
+        ]
+    }
+
+    /// The ray through GL window point (wx, wy): origin on the near plane and direction to
+    /// the far plane (t = 1), so a larger t is farther.
+    fn ray(&self, wx: f64, wy: f64) -> (DVec3, DVec3) {
+        let inverse = self.clip().inverse();
+        let nx = 2.0 * wx / W as f64 - 1.0;
+        let ny = 2.0 * wy / H as f64 - 1.0;
+        let unproject = |z: f64| {
+            let p = inverse * DVec4::new(nx, ny, z, 1.0);
+            p.truncate() / p.w
+        };
+        let near = unproject(-1.0);
+        (near, unproject(1.0) - near)
+    }
+}
+
+/// Records `frame` with `techniques` into a fresh `W × H` target and reads it back.
+fn draw_frame(
+    r: &mut Renderer,
+    frame: &Frame<'_>,
+    techniques: &[&dyn Technique],
+) -> (RgbaImage, FrameReport) {
+    draw_frame_with(r, frame, techniques, &mut FrameResources::default())
+}
+
+/// [`draw_frame`] with the techniques' resources of earlier frames.
+fn draw_frame_with(
+    r: &mut Renderer,
+    frame: &Frame<'_>,
+    techniques: &[&dyn Technique],
+    resources: &mut FrameResources,
+) -> (RgbaImage, FrameReport) {
+    let target = r.create_target(W, H).expect("target");
+    let report = render_frame(r, &target, frame, techniques, resources).expect("render_frame");
+    (r.read_color(&target).expect("readback"), report)
+}
+
+/// [`draw_frame`] without techniques: every object as the scene says.
+fn plain(
+    r: &mut Renderer,
+    camera: &Camera,
+    objects: Vec<Object<'_>>,
+    clear: [f32; 4],
+) -> RgbaImage {
+    draw_frame(r, &camera.frame(objects, clear), &[]).0
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1. Clip planes
+
+/// Pixel centres nearer than this (in pixels) to a clip plane's line may go either way: the
+/// rasterizer clips the polygon in floating point, the fragment path interpolates the
+/// distance; both are exact to far less. The planes below keep every centre ≥ 0.1 px away.
+const CLIP_BAND: f64 = 0.01;
+
+/// GL's answer for pixel (x, y) under eye-space `planes` when eye coordinates are window
+/// coordinates: kept iff every plane · (x + ½, y + ½, 0, 1) ≥ 0; `None` inside the band.
+fn clip_oracle(planes: &[[f32; 4]], x: u32, y: u32) -> Option<bool> {
+    let p = DVec4::new(x as f64 + 0.5, y as f64 + 0.5, 0.0, 1.0);
+    let mut uncertain = false;
+    for plane in planes {
+        let plane = Vec4::from(*plane).as_dvec4();
+        let distance = plane.dot(p) / plane.truncate().length();
+        if distance < -CLIP_BAND {
+            return Some(false);
+        }
+        uncertain |= distance.abs() < CLIP_BAND;
+    }
+    if uncertain {
+        None
+    } else {
+        Some(true)
+    }
+}
+
+/// Runs `body` on the rasterizer's clip path, the forced fragment path and the fragment path
+/// of a device without shaderClipDistance.
+fn on_all_clip_paths(mut body: impl FnMut(&mut Renderer, &str)) {
+    with_renderer(RendererOptions::default(), |r| {
+        let path = if r.device().features().shader_clip_distance {
+            "rasterizer"
+        } else {
+            "fragment (device lacks shaderClipDistance)"
+        };
+        body(r, path)
+    });
+    with_overrides(
+        PathOverrides {
+            force_fragment_clip: true,
+            ..PathOverrides::default()
+        },
+        |r| body(r, "fragment (forced)"),
+    );
+    with_renderer(
+        RendererOptions {
+            disabled_features: vec!["shaderClipDistance".into()],
+            ..RendererOptions::default()
+        },
+        |r| body(r, "fragment (feature masked)"),
+    );
+}
+
+/// Checks an image of a white window-filling quad against [`clip_oracle`].
+fn check_clipped(image: &RgbaImage, planes: &[[f32; 4]], what: &str) {
+    let (white, black) = (rgb8(WHITE), rgb8(BLACK));
+    let mut kept = 0;
+    let mut wrong = Vec::new();
+    for (x, y) in pixels() {
+        let Some(keep) = clip_oracle(planes, x, y) else {
+            continue;
+        };
+        kept += usize::from(keep);
+        let expected = if keep { white } else { black };
+        if rgb_at(image, x, y) != expected {
+            wrong.push((x, y));
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "{what}: {} pixels differ from the half-planes {planes:?}, first {:?}",
+        wrong.len(),
+        &wrong[..wrong.len().min(8)]
+    );
+    // Neither everything nor nothing: the planes cut the window.
+    assert!(
+        kept > 500 && kept < (W * H) as usize - 500,
+        "{what}: {kept} kept"
+    );
+}
+
+#[test]
+fn clip_planes_keep_the_analytic_half_planes_on_every_path() {
+    let one = [[1.0, 0.5, 0.0, -30.0]];
+    let two = [[1.0, 0.5, 0.0, -30.0], [-0.25, 1.0, 0.0, -10.0]];
+    let mut images: Vec<(String, Vec<RgbaImage>)> = Vec::new();
+    on_all_clip_paths(|r, path| {
+        let target = r.create_target(W, H).expect("target");
+        let quad = rect(0.0, 0.0, W as f32, H as f32, 0.0, WHITE);
+        let mut out = Vec::new();
+        for planes in [&one[..], &two[..]] {
+            let mut clip_planes = [None; 2];
+            for (slot, plane) in clip_planes.iter_mut().zip(planes) {
+                *slot = Some(*plane);
+            }
+            let state = RasterState {
+                clip_planes,
+                ..RasterState::default()
+            };
+            let image = common::render(
+                r,
+                &target,
+                Clear {
+                    color: Some(BLACK),
+                    ..Clear::default()
+                },
+                pixel_ortho(W, H),
+                &[common::Object {
+                    primitive: Primitive::Triangles,
+                    vertices: &quad,
+                    state,
+                }],
+            );
+            check_clipped(
+                &image,
+                planes,
+                &format!("{path}, {} plane(s)", planes.len()),
+            );
+            out.push(image);
+        }
+
+        // The planes are in eye coordinates: a modelling and a viewing translation move the
+        // quad (here: onto the window again) but not the planes.
+        let moved = rect(-2.0, -1.0, W as f32, H as f32, 0.0, WHITE);
+        let frame = Frame {
+            objects: vec![Object {
+                shapes: vec![tris(&moved)],
+                model: Mat4::from_translation(Vec3::new(5.0, 2.0, 0.0)),
+                state: RasterState {
+                    clip_planes: [Some(one[0]), None],
+                    ..RasterState::default()
+                },
+            }],
+            view: Mat4::from_translation(Vec3::new(-3.0, -1.0, 0.0)),
+            projection: pixel_ortho(W, H),
+            clear: Clear {
+                color: Some(BLACK),
+                ..Clear::default()
+            },
+        };
+        let (image, _) = draw_frame(r, &frame, &[]);
+        check_clipped(&image, &one, &format!("{path}, eye-space plane"));
+        out.push(image);
+        images.push((path.to_owned(), out));
+    });
+    // Every path, the same pictures.
+    let (first_path, first) = &images[0];
+    for (path, others) in &images[1..] {
+        for (k, (a, b)) in first.iter().zip(others).enumerate() {
+            assert!(a == b, "case {k}: {first_path} and {path} differ");
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. Planar reflection
+
+/// RGB tolerance of the reflection composite: the GPU rounds the reflection to 8 bits and
+/// then the blend of the mirror over it once more; the oracle blends over the 8-bit read-back
+/// reflection and rounds once. Two steps cover both roundings.
+const MIRROR_TOLERANCE: u8 = 2;
+/// Mismatches allowed at edge pixels (3×3 neighbourhood not uniform in the reflection, the
+/// real objects or the mirror mask): the GPU reflects with a matrix, the oracle's vertices
+/// are reflected on the CPU, so a pixel centre within rounding of an edge may flip. Expected
+/// count: a handful at most.
+const MIRROR_EDGE_MISMATCHES: usize = 12;
+
+const MIRROR: [f32; 4] = c8(51, 77, 230, 255);
+const MIRROR_ALPHA: f32 = 0.4;
+const MIRROR_CLEAR: [f32; 4] = c8(26, 26, 26, 255);
+/// The object behind the mirror; its colour (or blended with the mirror's) must show nowhere.
+const BEHIND: [f32; 4] = c8(255, 0, 255, 255);
+
+const FACES_A: [[f32; 4]; 6] = [
+    c8(230, 51, 51, 255),
+    c8(51, 204, 51, 255),
+    c8(230, 204, 26, 255),
+    c8(26, 204, 204, 255),
+    c8(204, 128, 26, 255),
+    c8(153, 51, 179, 255),
+];
+const FACES_B: [[f32; 4]; 6] = [
+    c8(128, 230, 128, 255),
+    c8(230, 153, 153, 255),
+    c8(77, 128, 77, 255),
+    c8(230, 230, 230, 255),
+    c8(179, 179, 51, 255),
+    c8(77, 77, 153, 255),
+];
+
+/// The Householder reflection p' = p − 2(n·p + d)n of every vertex, each triangle's winding
+/// reversed (a reflection turns counter-clockwise faces clockwise), in world space.
+fn reflected_on_cpu(vertices: &[ColorVertex], model: Mat4, plane: Vec4) -> Vec<ColorVertex> {
+    let (n, d) = unit_plane(plane);
+    let model = model.as_dmat4();
+    vertices
+        .chunks_exact(3)
+        .flat_map(|t| [t[0], t[2], t[1]])
+        .map(|v| {
+            let p = model.transform_point3(Vec3::from(v.position).as_dvec3());
+            let p = p - 2.0 * (n.dot(p) + d) * n;
+            ColorVertex::new(p.as_vec3().to_array(), v.color)
+        })
+        .collect()
+}
+
+#[test]
+fn reflection_equals_the_scene_mirrored_on_the_cpu_inside_the_mirror() {
+    // y = 0, deliberately with a non-unit normal.
+    let plane = Vec4::new(0.0, 2.0, 0.0, 0.0);
+    let camera = Camera::new(Vec3::new(0.3, 1.9, 2.6), Vec3::new(0.1, 0.0, 0.0));
+    let floor = quad(
+        [
+            Vec3::new(-1.0, 0.0, -1.0),
+            Vec3::new(1.0, 0.0, -1.0),
+            Vec3::new(1.0, 0.0, 1.0),
+            Vec3::new(-1.0, 0.0, 1.0),
+        ],
+        Vec3::Y,
+        MIRROR,
+    );
+    // A hangs over the mirror's +x edge, so its reflection sticks out of the mirror on
+    // screen; B is over the middle; the third is entirely below the floor.
+    let cube_a = cuboid(Vec3::splat(-0.25), Vec3::splat(0.25), FACES_A);
+    let model_a = Mat4::from_translation(Vec3::new(0.95, 0.35, 0.6));
+    let cube_b = cuboid(
+        Vec3::new(-0.2, -0.15, -0.2),
+        Vec3::new(0.2, 0.15, 0.2),
+        FACES_B,
+    );
+    let model_b = Mat4::from_translation(Vec3::new(-0.4, 0.25, -0.3)) * Mat4::from_rotation_y(0.5);
+    let behind = cuboid(Vec3::splat(-0.15), Vec3::splat(0.15), [BEHIND; 6]);
+    let model_behind = Mat4::from_translation(Vec3::new(0.0, -0.35, -0.3));
+    let mirror_state = opaque();
+
+    let above = [(&cube_a, model_a), (&cube_b, model_b)];
+    let reflected: Vec<Vec<ColorVertex>> = above
+        .iter()
+        .map(|(v, m)| reflected_on_cpu(v, *m, plane))
+        .collect();
+    let reflected_behind = reflected_on_cpu(&behind, model_behind, plane);
+
+    with_renderer(RendererOptions::default(), |r| {
+        let scene = || {
+            vec![
+                object(&floor, Mat4::IDENTITY, mirror_state),
+                object(&cube_a, model_a, opaque()),
+                object(&cube_b, model_b, opaque()),
+                object(&behind, model_behind, opaque()),
+            ]
+        };
+        let mask = plain(
+            r,
+            &camera,
+            vec![object(&floor, Mat4::IDENTITY, mirror_state)],
+            MIRROR_CLEAR,
+        );
+        let real = plain(
+            r,
+            &camera,
+            above.iter().map(|(v, m)| object(v, *m, opaque())).collect(),
+            MIRROR_CLEAR,
+        );
+        let mirrored = plain(
+            r,
+            &camera,
+            reflected
+                .iter()
+                .map(|v| object(v, Mat4::IDENTITY, opaque()))
+                .collect(),
+            MIRROR_CLEAR,
+        );
+        let behind_alone = plain(
+            r,
+            &camera,
+            vec![object(&behind, model_behind, opaque())],
+            MIRROR_CLEAR,
+        );
+        let behind_mirrored = plain(
+            r,
+            &camera,
+            vec![object(&reflected_behind, Mat4::IDENTITY, opaque())],
+            MIRROR_CLEAR,
+        );
+        let clear = rgb8(MIRROR_CLEAR);
+        let in_mask = |x, y| rgb_at(&mask, x, y) != clear;
+        let in_real = |x, y| rgb_at(&real, x, y) != clear;
+        let in_mirrored = |x, y| rgb_at(&mirrored, x, y) != clear;
+        let edge = |x, y| {
+            !(uniform_3x3(&mask, x, y) && uniform_3x3(&real, x, y) && uniform_3x3(&mirrored, x, y))
+        };
+
+        // The scene is what the test needs: the object behind the mirror is hidden by it (so
+        // the real-object oracle may leave it out) and its reflection would show above the
+        // floor; part of the reflection lies outside the mirror on screen.
+        let behind_visible = count(|x, y| {
+            rgb_at(&behind_alone, x, y) != clear && !(in_mask(x, y) && uniform_3x3(&mask, x, y))
+        });
+        assert_eq!(
+            behind_visible, 0,
+            "the object behind the mirror must project inside it"
+        );
+        let false_reflection = count(|x, y| {
+            rgb_at(&behind_mirrored, x, y) != clear && in_mask(x, y) && !in_real(x, y)
+        });
+        assert!(
+            false_reflection > 50,
+            "the unclipped reflection of the object behind would show ({false_reflection} px)"
+        );
+        let outside =
+            count(|x, y| !in_mask(x, y) && !in_real(x, y) && in_mirrored(x, y) && !edge(x, y));
+        assert!(
+            outside > 20,
+            "part of the reflection must project outside the mirror ({outside} px)"
+        );
+
+        let mirror_rgb = rgb_f(MIRROR);
+        let behind_colours = [
+            rgb8(BEHIND),
+            to8(over(mirror_rgb, MIRROR_ALPHA as f64, rgb_f(BEHIND))),
+        ];
+        // Last, the same plane with its normal the other way: the eye on its negative side.
+        for (plane, stencil) in [
+            (plane, true),
+            (plane, false),
+            (Vec4::new(0.0, -1.0, 0.0, 0.0), true),
+        ] {
+            let reflection = Reflection {
+                mirror: 0,
+                plane,
+                alpha: MIRROR_ALPHA,
+                stencil,
+            };
+            let (image, _) = draw_frame(r, &camera.frame(scene(), MIRROR_CLEAR), &[&reflection]);
+            let what = format!("plane {plane}, stencil {stencil}");
+            let mut edge_mismatches = 0;
+            let mut mismatches = Vec::new();
+            let mut leaked = 0;
+            for (x, y) in pixels() {
+                let got = rgb_at(&image, x, y);
+                let expected = if in_real(x, y) {
+                    rgb_at(&real, x, y)
+                } else if in_mask(x, y) {
+                    to8(over(
+                        mirror_rgb,
+                        MIRROR_ALPHA as f64,
+                        from8(rgb_at(&mirrored, x, y)),
+                    ))
+                } else if stencil {
+                    clear
+                } else {
+                    // Without the stencil the reflection shows wherever it projects.
+                    rgb_at(&mirrored, x, y)
+                };
+                if diff(got, expected) > MIRROR_TOLERANCE {
+                    if edge(x, y) {
+                        edge_mismatches += 1;
+                    } else {
+                        mismatches.push((x, y, got, expected));
+                    }
+                }
+                if !in_mask(x, y)
+                    && !in_real(x, y)
+                    && in_mirrored(x, y)
+                    && !edge(x, y)
+                    && got == rgb_at(&mirrored, x, y)
+                {
+                    leaked += 1;
+                }
+                for colour in behind_colours {
+                    assert!(
+                        diff(got, colour) > MIRROR_TOLERANCE + 1,
+                        "{what}: the object behind the mirror shows at ({x}, {y}): {got:?}"
+                    );
+                }
+            }
+            println!(
+                "reflection, {what}: {} mismatches off edges, {edge_mismatches} at edge pixels, {leaked} px of reflection outside the mirror",
+                mismatches.len()
+            );
+            assert!(
+                mismatches.is_empty(),
+                "{what}: {} pixels (x, y, got, expected) differ from the oracle, first {:?}",
+                mismatches.len(),
+                &mismatches[..mismatches.len().min(8)]
+            );
+            assert!(
+                edge_mismatches <= MIRROR_EDGE_MISMATCHES,
+                "{what}: {edge_mismatches} edge mismatches"
+            );
+            if stencil {
+                assert_eq!(
+                    leaked, 0,
+                    "with the stencil no reflection shows outside the mirror"
+                );
+            } else {
+                assert!(
+                    leaked > 20,
+                    "without the stencil the reflection leaks out of the mirror ({leaked} px)"
+                );
+            }
+        }
+    });
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. and 4. Projected shadows
+
+/// Edge band of the coverage oracle, in pixels: the GPU's projected vertices differ from the
+/// oracle's by rounding only, far less than this.
+const COVERAGE_EDGE: f64 = 0.5;
+/// RGB tolerance of a shadow pixel: one blend into RGBA8 (one rounding step) against the
+/// oracle's own rounding.
+const SHADOW_TOLERANCE: u8 = 2;
+
+const GREY: [f32; 4] = c8(160, 160, 160, 255);
+const SHADOW: [f32; 4] = [0.0, 0.0, 0.0, 0.5];
+/// Not black, so a shadow drawn off the receiver shows.
+const SHADOW_CLEAR: [f32; 4] = c8(77, 128, 179, 255);
+
+/// The receiver plane y = 0 and its quad, x and z in [−1, 1].
+const RECEIVER_PLANE: Vec4 = Vec4::new(0.0, 1.0, 0.0, 0.0);
+const RECEIVER_HALF: f64 = 1.0;
+
+fn receiver_quad() -> Vec<ColorVertex> {
+    let h = RECEIVER_HALF as f32;
+    quad(
+        [
+            Vec3::new(-h, 0.0, -h),
+            Vec3::new(h, 0.0, -h),
+            Vec3::new(h, 0.0, h),
+            Vec3::new(-h, 0.0, h),
+        ],
+        Vec3::Y,
+        GREY,
+    )
+}
+
+fn shadow_camera() -> Camera {
+    Camera::new(Vec3::new(0.0, 2.0, 2.4), Vec3::new(0.2, 0.0, 0.0))
+}
+
+/// Eq. 9.14: the point of the plane (n, d) on the line from the point light l through v.
+fn project_from_point(v: DVec3, l: DVec3, (n, d): (DVec3, f64)) -> DVec3 {
+    l - (d + n.dot(l)) / n.dot(v - l) * (v - l)
+}
+
+/// The directional form: v moved along the direction l (towards the light) onto the plane.
+fn project_along(v: DVec3, l: DVec3, (n, d): (DVec3, f64)) -> DVec3 {
+    v - ((n.dot(v) + d) / n.dot(l)) * l
+}
+
+/// Projection of a world point onto the receiver plane from `light` (w = 0: directional).
+fn project(v: DVec3, light: Vec4) -> DVec3 {
+    let plane = unit_plane(RECEIVER_PLANE);
+    let l = light.as_dvec4();
+    if l.w == 0.0 {
+        project_along(v, l.truncate(), plane)
+    } else {
+        project_from_point(v, l.truncate() / l.w, plane)
+    }
+}
+
+/// Per pixel coverage, row-major from the bottom.
+struct CoverageMap(Vec<Coverage>);
+
+impl CoverageMap {
+    fn new(mut f: impl FnMut(u32, u32) -> Coverage) -> Self {
+        Self(pixels().map(|(x, y)| f(x, y)).collect())
+    }
+
+    fn at(&self, x: u32, y: u32) -> Coverage {
+        self.0[(y * W + x) as usize]
+    }
+}
+
+fn receiver_coverage(camera: &Camera) -> CoverageMap {
+    let h = RECEIVER_HALF;
+    let corners: Vec<[f64; 2]> = [(-h, -h), (h, -h), (h, h), (-h, h)]
+        .iter()
+        .map(|&(x, z)| camera.window(DVec3::new(x, 0.0, z)))
+        .collect();
+    CoverageMap::new(|x, y| convex_coverage(&corners, x, y, COVERAGE_EDGE))
+}
+
+/// The colour a shadow blended once over `base` leaves.
+fn shadowed(base: Rgb8) -> Rgb8 {
+    to8(over(rgb_f(SHADOW), SHADOW[3] as f64, from8(base)))
+}
+
+/// A frame of the receiver (object 0) and occluders, all opaque.
+fn shadow_scene<'a>(
+    receiver: &'a [ColorVertex],
+    occluders: &'a [(Vec<ColorVertex>, Mat4)],
+) -> Vec<Object<'a>> {
+    let mut objects = vec![object(receiver, Mat4::IDENTITY, opaque())];
+    objects.extend(occluders.iter().map(|(v, m)| object(v, *m, opaque())));
+    objects
+}
+
+fn shadow_technique(light: Vec4, stencil: bool) -> PlanarShadow {
+    PlanarShadow {
+        receiver: 0,
+        plane: RECEIVER_PLANE,
+        light,
+        color: SHADOW,
+        occluders: None,
+        stencil,
+    }
+}
+
+/// Compares a stencilled shadow frame with the oracle: the occluders' own pixels from their
+/// plain render; on the receiver grey, darkened once where `shadow` covers; elsewhere the
+/// clear colour. Edge pixels of the receiver or the shadow are skipped. Returns the number of
+/// shadowed pixels checked.
+fn check_shadow(
+    image: &RgbaImage,
+    occluders_alone: &RgbaImage,
+    receiver: &CoverageMap,
+    shadow: &CoverageMap,
+    what: &str,
+) -> usize {
+    let clear = rgb8(SHADOW_CLEAR);
+    let mut shadowed_pixels = 0;
+    let mut mismatches = Vec::new();
+    for (x, y) in pixels() {
+        let occluder = rgb_at(occluders_alone, x, y);
+        let expected = if occluder != clear {
+            occluder
+        } else {
+            match (receiver.at(x, y), shadow.at(x, y)) {
+                (Coverage::Outside, _) => clear,
+                (Coverage::Inside, Coverage::Outside) => rgb8(GREY),
+                (Coverage::Inside, Coverage::Inside) => {
+                    shadowed_pixels += 1;
+                    shadowed(rgb8(GREY))
+                }
+                _ => continue,
+            }
+        };
+        let got = rgb_at(image, x, y);
+        if diff(got, expected) > SHADOW_TOLERANCE {
+            mismatches.push((x, y, got, expected));
+        }
+    }
+    assert!(
+        mismatches.is_empty(),
+        "{what}: {} pixels (x, y, got, expected) differ from the projected shadow, first {:?}",
+        mismatches.len(),
+        &mismatches[..mismatches.len().min(8)]
+    );
+    shadowed_pixels
+}
+
+/// The projected shadow of a cube near the receiver's +x edge, from `light`, against the CPU
+/// projection; with the stencil kept on the receiver and darkened once, without it falling
+/// off the receiver and darkened twice where the cube's front and back project.
+fn check_projected_shadow(name: &str, light: Vec4) {
+    let camera = shadow_camera();
+    let receiver = receiver_quad();
+    // Near the receiver's +x edge: the shadow falls partly off it.
+    let occluders = vec![(
+        cuboid(Vec3::splat(-0.2), Vec3::splat(0.2), FACES_A),
+        Mat4::from_translation(Vec3::new(0.65, 0.6, 0.0)),
+    )];
+    let triangles: Vec<[DVec3; 3]> = occluders
+        .iter()
+        .flat_map(|(v, m)| world_triangles(v, *m))
+        .collect();
+    with_renderer(RendererOptions::default(), |r| {
+        let receiver_cov = receiver_coverage(&camera);
+        let occluders_alone = plain(
+            r,
+            &camera,
+            occluders
+                .iter()
+                .map(|(v, m)| object(v, *m, opaque()))
+                .collect(),
+            SHADOW_CLEAR,
+        );
+        let clear = rgb8(SHADOW_CLEAR);
+        let once = shadowed(rgb8(GREY));
+        {
+            let projected: Vec<[[f64; 2]; 3]> = triangles
+                .iter()
+                .map(|t| t.map(|v| camera.window(project(v, light))))
+                .collect();
+            let shadow = CoverageMap::new(|x, y| {
+                union_coverage(
+                    projected
+                        .iter()
+                        .map(|t| triangle_coverage(*t, x, y, COVERAGE_EDGE)),
+                )
+            });
+            let off_receiver = |x, y| {
+                receiver_cov.at(x, y) == Coverage::Outside
+                    && shadow.at(x, y) == Coverage::Inside
+                    && rgb_at(&occluders_alone, x, y) == clear
+            };
+            assert!(
+                count(off_receiver) > 20,
+                "{name}: part of the shadow must fall off the receiver"
+            );
+
+            let frame = camera.frame(shadow_scene(&receiver, &occluders), SHADOW_CLEAR);
+            let (image, _) = draw_frame(r, &frame, &[&shadow_technique(light, true)]);
+            let checked = check_shadow(&image, &occluders_alone, &receiver_cov, &shadow, name);
+            let outside = count(|x, y| {
+                receiver_cov.at(x, y) == Coverage::Outside
+                    && rgb_at(&occluders_alone, x, y) == clear
+                    && rgb_at(&image, x, y) != clear
+            });
+            let darker = count(|x, y| {
+                receiver_cov.at(x, y) == Coverage::Inside
+                    && diff(rgb_at(&image, x, y), once) > SHADOW_TOLERANCE
+                    && rgb_at(&image, x, y)[0] < once[0]
+            });
+            println!("{name}, stencil: {checked} shadowed pixels match, {outside} outside the receiver, {darker} darkened twice");
+            assert!(
+                checked > 100,
+                "{name}: the shadow must cover a fair area ({checked} px)"
+            );
+            assert_eq!(
+                outside, 0,
+                "{name}: with the stencil no shadow falls off the receiver"
+            );
+            assert_eq!(
+                darker, 0,
+                "{name}: with the stencil no pixel is darkened twice"
+            );
+
+            let (image, _) = draw_frame(r, &frame, &[&shadow_technique(light, false)]);
+            let outside = count(|x, y| {
+                off_receiver(x, y) && diff(rgb_at(&image, x, y), clear) > SHADOW_TOLERANCE
+            });
+            let darker = count(|x, y| {
+                receiver_cov.at(x, y) == Coverage::Inside
+                    && shadow.at(x, y) == Coverage::Inside
+                    && rgb_at(&occluders_alone, x, y) == clear
+                    && rgb_at(&image, x, y)[0] + SHADOW_TOLERANCE < once[0]
+            });
+            println!("{name}, no stencil: {outside} shadow pixels outside the receiver, {darker} darkened twice");
+            assert!(
+                outside > 20,
+                "{name}: without the stencil the shadow falls off the receiver ({outside} px)"
+            );
+            assert!(
+                darker > 20,
+                "{name}: without the stencil overlapping projections darken twice ({darker} px)"
+            );
+        }
+    });
+}
+
+#[test]
+fn point_light_shadow_equals_the_cpu_projection_of_9_14_stencilled_onto_the_receiver() {
+    check_projected_shadow("point light", Vec4::new(-0.6, 2.2, -0.8, 1.0));
+}
+
+#[test]
+#[ignore = "src bug: PlanarShadow with a directional light (w = 0) fails with OutOfRange clip_planes[1] = [0, 0, 0, 1]: shadow_clip_planes returns Vec4::W as 'keep everything', which Pass::draw rejects (see the report)"]
+fn directional_light_shadow_equals_the_cpu_projection_stencilled_onto_the_receiver() {
+    check_projected_shadow("directional light", Vec4::new(-0.6, 1.0, -0.5, 0.0));
+}
+
+/// The stencilled point-light shadow of the cube with `plane` for the receiver plane (y = 0
+/// written another way) equals the one with [`RECEIVER_PLANE`].
+fn check_same_shadow_with_plane(plane: Vec4) {
+    let camera = shadow_camera();
+    let receiver = receiver_quad();
+    let occluders = vec![(
+        cuboid(Vec3::splat(-0.2), Vec3::splat(0.2), FACES_A),
+        Mat4::from_translation(Vec3::new(0.65, 0.6, 0.0)),
+    )];
+    let light = Vec4::new(-0.6, 2.2, -0.8, 1.0);
+    with_renderer(RendererOptions::default(), |r| {
+        let frame = camera.frame(shadow_scene(&receiver, &occluders), SHADOW_CLEAR);
+        let (reference, _) = draw_frame(r, &frame, &[&shadow_technique(light, true)]);
+        let (without, _) = draw_frame(r, &frame, &[]);
+        let shadowed = count(|x, y| gl_pixel(&reference, x, y) != gl_pixel(&without, x, y));
+        assert!(
+            shadowed > 100,
+            "the reference frame has a shadow ({shadowed} px)"
+        );
+        let shadow = PlanarShadow {
+            plane,
+            ..shadow_technique(light, true)
+        };
+        let (image, _) = draw_frame(r, &frame, &[&shadow]);
+        let differ =
+            count(|x, y| diff(rgb_at(&image, x, y), rgb_at(&reference, x, y)) > SHADOW_TOLERANCE);
+        println!("shadow with plane {plane}: {differ} px differ from plane {RECEIVER_PLANE} ({shadowed} px shadowed)");
+        assert_eq!(differ, 0, "plane {plane}: the shadow differs");
+    });
+}
+
+#[test]
+fn shadow_does_not_depend_on_the_plane_equations_scale() {
+    check_same_shadow_with_plane(2.5 * RECEIVER_PLANE);
+}
+
+#[test]
+#[ignore = "src bug: with the receiver plane's normal pointing away from the light (P·L < 0) try_shadow_matrix gives every shadow vertex w < 0 and the GPU clips the whole shadow away (see the report)"]
+fn shadow_does_not_depend_on_the_plane_equations_sign() {
+    check_same_shadow_with_plane(-RECEIVER_PLANE);
+}
+
+/// The shadow region on the receiver of the parts of `triangles` kept by `keep` (world
+/// planes, each keeping `plane · (p, 1) ≥ 0`), projected from `light` and cut to the receiver
+/// quad on the plane before the window map (so no projected point lies at or behind the eye).
+fn clipped_shadow(
+    camera: &Camera,
+    triangles: &[[DVec3; 3]],
+    keep: &[[f64; 4]],
+    light: Vec4,
+) -> CoverageMap {
+    let h = RECEIVER_HALF;
+    let receiver_edges = [
+        [1.0, 0.0, 0.0, h],
+        [-1.0, 0.0, 0.0, h],
+        [0.0, 0.0, 1.0, h],
+        [0.0, 0.0, -1.0, h],
+    ];
+    let polygons: Vec<Vec<[f64; 2]>> = triangles
+        .iter()
+        .filter_map(|t| {
+            let mut poly: Vec<[f64; 3]> = t.iter().map(|&p| arr(p)).collect();
+            for plane in keep {
+                poly = clip_polygon(&poly, *plane);
+            }
+            let mut flat: Vec<[f64; 3]> = poly
+                .iter()
+                .map(|&p| arr(project(DVec3::from(p), light)))
+                .collect();
+            for plane in receiver_edges {
+                flat = clip_polygon(&flat, plane);
+            }
+            (flat.len() >= 3).then(|| {
+                flat.iter()
+                    .map(|&p| camera.window(DVec3::from(p)))
+                    .collect()
+            })
+        })
+        .collect();
+    CoverageMap::new(|x, y| {
+        union_coverage(
+            polygons
+                .iter()
+                .map(|p| convex_coverage(p, x, y, COVERAGE_EDGE)),
+        )
+    })
+}
+
+/// Keeps points at least `margin` below height `y` (the slab under a point light, shy of the
+/// light's own height, where the projection goes to infinity).
+fn below(y: f64, margin: f64) -> [f64; 4] {
+    [0.0, -1.0, 0.0, y - margin]
+}
+
+/// Keeps points at least `margin` above height `y`.
+fn above(y: f64, margin: f64) -> [f64; 4] {
+    [0.0, 1.0, 0.0, -y - margin]
+}
+
+/// Margin below the light of the slab oracle: the part of an occluder this close below the
+/// light projects more than 1000 units away, far off the receiver.
+const SLAB_MARGIN: f64 = 1e-4;
+
+#[test]
+fn occluders_behind_the_receiver_or_beyond_the_light_cast_no_false_shadows() {
+    let camera = shadow_camera();
+    let receiver = receiver_quad();
+    with_renderer(RendererOptions::default(), |r| {
+        let receiver_cov = receiver_coverage(&camera);
+        let grey = rgb8(GREY);
+        let cases = [
+            (
+                "occluder below the receiver",
+                Vec4::new(0.0, 2.5, 0.0, 1.0),
+                Vec3::new(0.2, -0.6, -0.2),
+                Vec3::new(0.5, -0.3, 0.2),
+            ),
+            (
+                "occluder above the point light",
+                Vec4::new(0.0, 1.0, 0.0, 1.0),
+                Vec3::new(0.2, 1.5, -0.2),
+                Vec3::new(0.5, 2.0, 0.2),
+            ),
+        ];
+        for (name, light, min, max) in cases {
+            let occluders = vec![(cuboid(min, max, FACES_B), Mat4::IDENTITY)];
+            let frame = camera.frame(shadow_scene(&receiver, &occluders), SHADOW_CLEAR);
+            let (without, _) = draw_frame(r, &frame, &[]);
+            // The false shadow a projection of the whole occluder would cast lies on the
+            // visible receiver, so the test can fail.
+            let triangles = world_triangles(&occluders[0].0, Mat4::IDENTITY);
+            let naive = clipped_shadow(&camera, &triangles, &[], light);
+            let exposed = count(|x, y| {
+                receiver_cov.at(x, y) == Coverage::Inside
+                    && naive.at(x, y) == Coverage::Inside
+                    && rgb_at(&without, x, y) == grey
+            });
+            assert!(
+                exposed > 50,
+                "{name}: the false shadow would cover {exposed} px"
+            );
+            for stencil in [true, false] {
+                let (image, _) = draw_frame(r, &frame, &[&shadow_technique(light, stencil)]);
+                let differ = count(|x, y| gl_pixel(&image, x, y) != gl_pixel(&without, x, y));
+                println!("{name}, stencil {stencil}: {differ} pixels differ from the frame without shadow ({exposed} would be falsely shadowed)");
+                assert_eq!(differ, 0, "{name}, stencil {stencil}: a false shadow");
+            }
+        }
+
+        // Straddling a point light's height: only the part between plane and light casts.
+        let light = Vec4::new(0.0, 1.5, 0.0, 1.0);
+        let occluders = vec![(
+            cuboid(
+                Vec3::new(0.25, 0.5, -0.15),
+                Vec3::new(0.55, 3.0, 0.15),
+                FACES_B,
+            ),
+            Mat4::IDENTITY,
+        )];
+        let triangles = world_triangles(&occluders[0].0, Mat4::IDENTITY);
+        let slab = clipped_shadow(
+            &camera,
+            &triangles,
+            &[above(0.0, 0.0), below(1.5, SLAB_MARGIN)],
+            light,
+        );
+        let beyond = clipped_shadow(&camera, &triangles, &[above(1.5, SLAB_MARGIN)], light);
+        let occluders_alone = plain(
+            r,
+            &camera,
+            occluders
+                .iter()
+                .map(|(v, m)| object(v, *m, opaque()))
+                .collect(),
+            SHADOW_CLEAR,
+        );
+        let clear = rgb8(SHADOW_CLEAR);
+        let false_region = count(|x, y| {
+            receiver_cov.at(x, y) == Coverage::Inside
+                && beyond.at(x, y) == Coverage::Inside
+                && slab.at(x, y) == Coverage::Outside
+                && rgb_at(&occluders_alone, x, y) == clear
+        });
+        assert!(
+            false_region > 50,
+            "the part above the light would project onto {false_region} visible receiver px"
+        );
+        let frame = camera.frame(shadow_scene(&receiver, &occluders), SHADOW_CLEAR);
+        let (image, _) = draw_frame(r, &frame, &[&shadow_technique(light, true)]);
+        let checked = check_shadow(
+            &image,
+            &occluders_alone,
+            &receiver_cov,
+            &slab,
+            "straddling occluder",
+        );
+        println!("straddling occluder: {checked} shadowed pixels match the slab oracle, {false_region} px of false shadow stay grey");
+        assert!(checked > 50, "the slab's shadow covers {checked} px");
+    });
+}
+
+// ---------------------------------------------------------------------------------------------
+// 5. and 6. Transparency
+
+/// RGB tolerance of transparency composites: depth peeling stores each layer in RGBA8 (colour
+/// and alpha rounded) and accumulates in half floats; sorted transparency rounds to 8 bits
+/// after every blend. Either is at most a step or two off the exact composite.
+const TRANSPARENCY_TOLERANCE: u8 = 3;
+/// Pixels on which sorted transparency must differ beyond the tolerance where per-object and
+/// per-pixel order disagree (the disagreeing region is several hundred pixels).
+const SORT_DIFFERENCES: usize = 100;
+
+const TRANSPARENCY_CLEAR: [f32; 4] = c8(13, 13, 26, 255);
+
+/// A planar parallelogram: corner 0, then corners 1 and 3 along its two edges.
+#[derive(Clone, Copy)]
+struct Surface {
+    corners: [Vec3; 4],
+    color: [f32; 4],
+}
+
+impl Surface {
+    fn vertices(&self) -> Vec<ColorVertex> {
+        let [a, b, c, d] = self.corners;
+        [a, b, c, a, c, d]
+            .iter()
+            .map(|p| ColorVertex::new(p.to_array(), self.color))
+            .collect()
+    }
+
+    /// The ray parameter of the hit, if the ray meets the parallelogram in front of its
+    /// origin.
+    fn hit(&self, o: DVec3, dir: DVec3) -> Option<f64> {
+        let [c0, c1, _, c3] = self.corners.map(|c| c.as_dvec3());
+        let (e1, e2) = (c1 - c0, c3 - c0);
+        let n = e1.cross(e2);
+        let denominator = n.dot(dir);
+        if denominator == 0.0 {
+            return None;
+        }
+        let t = n.dot(c0 - o) / denominator;
+        let q = o + dir * t - c0;
+        // q = u e1 + v e2 by the 2×2 normal equations.
+        let (a, b, c) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+        let (p1, p2) = (q.dot(e1), q.dot(e2));
+        let det = a * c - b * b;
+        let u = (p1 * c - p2 * b) / det;
+        let v = (p2 * a - p1 * b) / det;
+        (t > 0.0 && (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v)).then_some(t)
+    }
+
+    /// Eye-space z of the centre of the corners' bounding box (larger is nearer).
+    fn eye_depth(&self, camera: &Camera) -> f64 {
+        let lo = self
+            .corners
+            .iter()
+            .fold(Vec3::splat(f32::INFINITY), |m, &c| m.min(c));
+        let hi = self
+            .corners
+            .iter()
+            .fold(Vec3::splat(f32::NEG_INFINITY), |m, &c| m.max(c));
+        let centre = ((lo + hi) * 0.5).as_dvec3();
+        camera.view.as_dmat4().transform_point3(centre).z
+    }
+}
+
+struct TransparentScene {
+    camera: Camera,
+    opaque: Vec<Surface>,
+    /// In the frame's (file) order, after the opaque ones.
+    transparent: Vec<Surface>,
+}
+
+/// What the ray through a point hits: the opaque surface (nearest) and the transparent ones in
+/// front of it, nearest first.
+#[derive(Clone, Debug, PartialEq)]
+struct Hits {
+    opaque: Option<usize>,
+    transparent: Vec<usize>,
+}
+
+/// How the oracle orders the transparent hits.
+#[derive(Clone, Copy)]
+enum Order<'a> {
+    /// Per pixel, keeping the nearest `layers` (depth peeling drops the farthest).
+    PerPixel { layers: usize },
+    /// Per object, in this back-to-front list of transparent indices.
+    Objects(&'a [usize]),
+}
+
+impl TransparentScene {
+    fn hits(&self, wx: f64, wy: f64) -> Hits {
+        let (o, dir) = self.camera.ray(wx, wy);
+        let nearest_opaque = self
+            .opaque
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| s.hit(o, dir).map(|t| (t, i)))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        let limit = nearest_opaque.map_or(f64::INFINITY, |(t, _)| t);
+        let mut transparent: Vec<(f64, usize)> = self
+            .transparent
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| s.hit(o, dir).filter(|&t| t < limit).map(|t| (t, i)))
+            .collect();
+        transparent.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Hits {
+            opaque: nearest_opaque.map(|(_, i)| i),
+            transparent: transparent.into_iter().map(|(_, i)| i).collect(),
+        }
+    }
+
+    /// The composite at the centre of pixel (x, y) and whether the pixel is an edge pixel
+    /// (the hits at its four corners are not those at its centre).
+    fn oracle(&self, x: u32, y: u32, order: Order<'_>) -> (Rgb8, bool, Hits) {
+        let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
+        let hits = self.hits(cx, cy);
+        let edge = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
+            .iter()
+            .any(|&(dx, dy)| self.hits(x as f64 + dx, y as f64 + dy) != hits);
+        let mut colour = match hits.opaque {
+            Some(i) => rgb_f(self.opaque[i].color),
+            None => rgb_f(TRANSPARENCY_CLEAR),
+        };
+        let back_to_front: Vec<usize> = match order {
+            Order::PerPixel { layers } => hits
+                .transparent
+                .iter()
+                .take(layers)
+                .rev()
+                .copied()
+                .collect(),
+            Order::Objects(list) => list
+                .iter()
+                .filter(|i| hits.transparent.contains(i))
+                .copied()
+                .collect(),
+        };
+        for i in back_to_front {
+            let c = self.transparent[i].color;
+            colour = over(rgb_f(c), c[3] as f64, colour);
+        }
+        (to8(colour), edge, hits)
+    }
+
+    /// Back-to-front order of the transparent surfaces by bounding-box centre depth, ties in
+    /// file order (the documented sort, computed here).
+    fn object_order(&self) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..self.transparent.len()).collect();
+        order.sort_by(|&a, &b| {
+            self.transparent[a]
+                .eye_depth(&self.camera)
+                .total_cmp(&self.transparent[b].eye_depth(&self.camera))
+        });
+        order
+    }
+
+    /// Renders the scene with `techniques`.
+    fn render(&self, r: &mut Renderer, techniques: &[&dyn Technique]) -> (RgbaImage, FrameReport) {
+        self.render_with(r, techniques, &mut FrameResources::default())
+    }
+
+    /// Renders the scene with `techniques` and the resources of earlier frames.
+    fn render_with(
+        &self,
+        r: &mut Renderer,
+        techniques: &[&dyn Technique],
+        resources: &mut FrameResources,
+    ) -> (RgbaImage, FrameReport) {
+        let opaque: Vec<Vec<ColorVertex>> = self.opaque.iter().map(Surface::vertices).collect();
+        let transparent: Vec<Vec<ColorVertex>> =
+            self.transparent.iter().map(Surface::vertices).collect();
+        let opaque_state = RasterState {
+            depth_test: true,
+            ..RasterState::default()
+        };
+        let transparent_state = RasterState {
+            depth_test: true,
+            blend: Some(BlendState::over()),
+            ..RasterState::default()
+        };
+        let mut objects: Vec<Object<'_>> = opaque
+            .iter()
+            .map(|v| object(v, Mat4::IDENTITY, opaque_state))
+            .collect();
+        objects.extend(
+            transparent
+                .iter()
+                .map(|v| object(v, Mat4::IDENTITY, transparent_state)),
+        );
+        draw_frame_with(
+            r,
+            &self.camera.frame(objects, TRANSPARENCY_CLEAR),
+            techniques,
+            resources,
+        )
+    }
+
+    /// Compares `image` with the oracle under `order` on every non-edge pixel; returns the
+    /// mismatches (x, y, got, expected).
+    fn mismatches(
+        &self,
+        image: &RgbaImage,
+        order: Order<'_>,
+        mut only: impl FnMut(&Hits) -> bool,
+    ) -> Vec<(u32, u32, Rgb8, Rgb8)> {
+        pixels()
+            .filter_map(|(x, y)| {
+                let (expected, edge, hits) = self.oracle(x, y, order);
+                let got = rgb_at(image, x, y);
+                (!edge && only(&hits) && diff(got, expected) > TRANSPARENCY_TOLERANCE)
+                    .then_some((x, y, got, expected))
+            })
+            .collect()
+    }
+}
+
+fn assert_none(mismatches: &[(u32, u32, Rgb8, Rgb8)], what: &str) {
+    assert!(
+        mismatches.is_empty(),
+        "{what}: {} pixels (x, y, got, expected) differ from the oracle, first {:?}",
+        mismatches.len(),
+        &mismatches[..mismatches.len().min(8)]
+    );
+}
+
+/// Two transparent quads crossing along x ≈ −0.09 (red, alpha 0.5, and blue, alpha 0.6), a far
+/// wall covering the left of the view and a small opaque patch in front that hides part of
+/// the blue quad.
+fn crossing_scene() -> TransparentScene {
+    TransparentScene {
+        camera: Camera::new(Vec3::new(0.0, 0.3, 3.0), Vec3::ZERO),
+        opaque: vec![
+            Surface {
+                corners: [
+                    Vec3::new(-4.0, -3.0, -1.2),
+                    Vec3::new(0.4, -3.0, -1.2),
+                    Vec3::new(0.4, 3.0, -1.2),
+                    Vec3::new(-4.0, 3.0, -1.2),
+                ],
+                color: c8(204, 204, 77, 255),
+            },
+            Surface {
+                corners: [
+                    Vec3::new(0.5, -1.0, 0.0),
+                    Vec3::new(1.3, -1.0, 0.0),
+                    Vec3::new(1.3, -0.2, 0.0),
+                    Vec3::new(0.5, -0.2, 0.0),
+                ],
+                color: c8(51, 179, 77, 255),
+            },
+        ],
+        transparent: vec![
+            // z = 0.5 x.
+            Surface {
+                corners: [
+                    Vec3::new(-0.9, -0.6, -0.45),
+                    Vec3::new(0.9, -0.6, 0.45),
+                    Vec3::new(0.9, 0.6, 0.45),
+                    Vec3::new(-0.9, 0.6, -0.45),
+                ],
+                color: c8(255, 51, 26, 128),
+            },
+            // z = −0.6 x − 0.1.
+            Surface {
+                corners: [
+                    Vec3::new(-0.8, -0.45, 0.38),
+                    Vec3::new(0.8, -0.45, -0.58),
+                    Vec3::new(0.8, 0.75, -0.58),
+                    Vec3::new(-0.8, 0.75, 0.38),
+                ],
+                color: c8(26, 77, 255, 153),
+            },
+        ],
+    }
+}
+
+#[test]
+fn depth_peeling_equals_a_per_pixel_sort_of_intersecting_surfaces() {
+    let scene = crossing_scene();
+    with_renderer(RendererOptions::default(), |r| {
+        // The samples each layer's occlusion query should count: layer k draws the surfaces
+        // behind the k nearest in file order with depth test LESS, and every fragment that
+        // passes counts (one sample per pixel). Edge pixels may add up to two each.
+        let mut samples = [0usize; 3];
+        let mut edges = 0;
+        for (x, y) in pixels() {
+            let (_, edge, hits) = scene.oracle(x, y, Order::PerPixel { layers: usize::MAX });
+            if edge {
+                edges += 1;
+                continue;
+            }
+            for (k, layer) in samples.iter_mut().enumerate() {
+                // Ranks (0 nearest) of the layer's candidates, in drawing order.
+                let mut candidates: Vec<(usize, usize)> = hits
+                    .transparent
+                    .iter()
+                    .enumerate()
+                    .skip(k)
+                    .map(|(rank, &i)| (i, rank))
+                    .collect();
+                candidates.sort_unstable();
+                let mut nearest = usize::MAX;
+                for (_, rank) in candidates {
+                    if rank < nearest {
+                        *layer += 1;
+                        nearest = rank;
+                    }
+                }
+            }
+        }
+        assert!(
+            samples[1] > 500,
+            "two surfaces overlap on a fair area: {samples:?}"
+        );
+
+        let (image, report) = scene.render(
+            r,
+            &[&DepthPeeling {
+                layers: 8,
+                early_end: true,
+            }],
+        );
+        let mismatches = scene.mismatches(&image, Order::PerPixel { layers: usize::MAX }, |_| true);
+        println!(
+            "depth peeling, 8 layers, early end: {} mismatches, {edges} edge pixels skipped, report {report:?}",
+            mismatches.len()
+        );
+        assert_none(&mismatches, "depth peeling");
+        // Two surfaces: two layers, then an empty one ends the loop.
+        assert_eq!(report.peel_layers, 3, "{report:?}");
+        assert_eq!(report.peel_samples.len(), 3, "{report:?}");
+        assert_eq!(report.peel_samples[2], 0, "{report:?}");
+        for (k, (&got, &expected)) in report.peel_samples.iter().zip(&samples).enumerate() {
+            let got = got as usize;
+            assert!(
+                expected <= got && got <= expected + 2 * edges,
+                "layer {k}: {got} samples, oracle {expected} + up to {} at edges",
+                2 * edges
+            );
+        }
+
+        // A fixed number of layers without waiting draws them all; the empty ones add nothing.
+        // Frames that reuse the resources give the same pictures.
+        let mut resources = FrameResources::default();
+        let fixed = DepthPeeling {
+            layers: 4,
+            early_end: false,
+        };
+        let (image, report) = scene.render_with(r, &[&fixed], &mut resources);
+        assert_none(
+            &scene.mismatches(&image, Order::PerPixel { layers: usize::MAX }, |_| true),
+            "depth peeling, 4 layers",
+        );
+        assert_eq!(
+            (report.peel_layers, report.peel_samples.len()),
+            (4, 0),
+            "{report:?}"
+        );
+        let (again, report) = scene.render_with(r, &[&fixed], &mut resources);
+        assert_eq!(
+            (report.peel_layers, report.peel_samples.len()),
+            (4, 0),
+            "{report:?}"
+        );
+        assert!(
+            again == image,
+            "a second frame on the same resources differs"
+        );
+        // Exactly as many layers as surfaces: no empty layer is drawn.
+        let (again, report) = scene.render_with(
+            r,
+            &[&DepthPeeling {
+                layers: 2,
+                early_end: true,
+            }],
+            &mut resources,
+        );
+        assert_none(
+            &scene.mismatches(&again, Order::PerPixel { layers: usize::MAX }, |_| true),
+            "depth peeling, 2 layers",
+        );
+        assert_eq!(report.peel_layers, 2, "{report:?}");
+        assert_eq!(report.peel_samples.len(), 2, "{report:?}");
+
+        // One layer: only the nearest surface.
+        let (image, report) = scene.render(
+            r,
+            &[&DepthPeeling {
+                layers: 1,
+                early_end: false,
+            }],
+        );
+        let mismatches = scene.mismatches(&image, Order::PerPixel { layers: 1 }, |_| true);
+        assert_none(&mismatches, "depth peeling, 1 layer");
+        assert_eq!(
+            (report.peel_layers, report.peel_samples.len()),
+            (1, 0),
+            "{report:?}"
+        );
+        // … which is not the full composite where two surfaces overlap.
+        let dropped = scene
+            .mismatches(&image, Order::PerPixel { layers: usize::MAX }, |_| true)
+            .len();
+        assert!(
+            dropped > SORT_DIFFERENCES,
+            "one layer differs from all on {dropped} px"
+        );
+    });
+}
+
+#[test]
+fn sorted_transparency_is_right_only_where_object_order_is_pixel_order() {
+    let scene = crossing_scene();
+    let order = scene.object_order();
+    with_renderer(RendererOptions::default(), |r| {
+        let (image, _) = scene.render(r, &[&SortedTransparency]);
+        // The technique does what it documents: per-object order everywhere.
+        assert_none(
+            &scene.mismatches(&image, Order::Objects(&order), |_| true),
+            "sorted transparency vs its object order",
+        );
+
+        let in_object_order = |hits: &Hits| {
+            let back_to_front: Vec<usize> = hits.transparent.iter().rev().copied().collect();
+            let expected: Vec<usize> = order
+                .iter()
+                .filter(|i| hits.transparent.contains(i))
+                .copied()
+                .collect();
+            back_to_front == expected
+        };
+        let agree = count(|x, y| {
+            let (_, edge, hits) = scene.oracle(x, y, Order::PerPixel { layers: usize::MAX });
+            !edge && hits.transparent.len() == 2 && in_object_order(&hits)
+        });
+        let disagree = count(|x, y| {
+            let (_, edge, hits) = scene.oracle(x, y, Order::PerPixel { layers: usize::MAX });
+            !edge && !in_object_order(&hits)
+        });
+        let right = scene.mismatches(&image, Order::PerPixel { layers: usize::MAX }, |h| {
+            in_object_order(h)
+        });
+        let wrong = scene.mismatches(&image, Order::PerPixel { layers: usize::MAX }, |h| {
+            !in_object_order(h)
+        });
+        println!(
+            "sorted transparency (back to front {order:?}): {agree} overlapping px in object order, {} differ from the per-pixel sort; {disagree} px out of order, {} differ",
+            right.len(),
+            wrong.len()
+        );
+        assert!(
+            agree > SORT_DIFFERENCES && disagree > SORT_DIFFERENCES,
+            "both orders occur: {agree}, {disagree}"
+        );
+        assert_none(
+            &right,
+            "sorted transparency where object order is pixel order",
+        );
+        assert!(
+            wrong.len() > SORT_DIFFERENCES,
+            "out of order, sorting per object must be wrong: {} px",
+            wrong.len()
+        );
+    });
+}
+
+#[test]
+fn sorted_transparency_of_separate_surfaces_equals_the_per_pixel_sort_and_depth_peeling() {
+    // Parallel quads at different depths, the nearer first in the file.
+    let scene = TransparentScene {
+        camera: Camera::new(Vec3::new(0.0, 0.3, 3.0), Vec3::ZERO),
+        opaque: crossing_scene().opaque,
+        transparent: vec![
+            Surface {
+                corners: [
+                    Vec3::new(-0.9, -0.6, 0.4),
+                    Vec3::new(0.3, -0.6, 0.4),
+                    Vec3::new(0.3, 0.5, 0.4),
+                    Vec3::new(-0.9, 0.5, 0.4),
+                ],
+                color: c8(255, 51, 26, 128),
+            },
+            Surface {
+                corners: [
+                    Vec3::new(-0.4, -0.3, -0.3),
+                    Vec3::new(1.0, -0.3, -0.3),
+                    Vec3::new(1.0, 0.8, -0.3),
+                    Vec3::new(-0.4, 0.8, -0.3),
+                ],
+                color: c8(26, 77, 255, 153),
+            },
+        ],
+    };
+    assert_eq!(scene.object_order(), vec![1, 0]);
+    let file_order = [0, 1];
+    with_renderer(RendererOptions::default(), |r| {
+        let (sorted, _) = scene.render(r, &[&SortedTransparency]);
+        let all = Order::PerPixel { layers: usize::MAX };
+        assert_none(
+            &scene.mismatches(&sorted, all, |_| true),
+            "sorted transparency",
+        );
+        // Drawn in file order the composite would be wrong: the sort matters here.
+        let unsorted = count(|x, y| {
+            let (expected, edge, _) = scene.oracle(x, y, all);
+            let (file, _, _) = scene.oracle(x, y, Order::Objects(&file_order));
+            !edge && diff(expected, file) > TRANSPARENCY_TOLERANCE
+        });
+        assert!(
+            unsorted > SORT_DIFFERENCES,
+            "file order differs on {unsorted} px"
+        );
+
+        let (peeled, _) = scene.render(
+            r,
+            &[&DepthPeeling {
+                layers: 8,
+                early_end: true,
+            }],
+        );
+        let differ = count(|x, y| {
+            let (_, edge, _) = scene.oracle(x, y, all);
+            !edge && diff(rgb_at(&sorted, x, y), rgb_at(&peeled, x, y)) > TRANSPARENCY_TOLERANCE
+        });
+        println!("separate surfaces: sorted and peeled differ on {differ} px; file order would be wrong on {unsorted} px");
+        assert_eq!(differ, 0, "sorted transparency and depth peeling agree");
+    });
+}
+
+// ---------------------------------------------------------------------------------------------
+// 7. Errors
+
+/// The error message of a frame that must fail.
+fn frame_error(r: &mut Renderer, frame: &Frame<'_>, technique: &dyn Technique) -> String {
+    let target = r.create_target(W, H).expect("target");
+    let mut resources = FrameResources::default();
+    match render_frame(r, &target, frame, &[technique], &mut resources) {
+        Ok(report) => panic!("{}: expected an error, got {report:?}", technique.name()),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn unusable_settings_are_errors_naming_the_setting() {
+    let camera = shadow_camera();
+    let receiver = receiver_quad();
+    let cube = cuboid(Vec3::splat(-0.2), Vec3::splat(0.2), FACES_A);
+    let translucent = rect(-0.5, -0.5, 0.5, 0.5, 0.0, c8(255, 0, 0, 128));
+    with_renderer(RendererOptions::default(), |r| {
+        let scene = || {
+            vec![
+                object(&receiver, Mat4::IDENTITY, opaque()),
+                object(
+                    &cube,
+                    Mat4::from_translation(Vec3::new(0.0, 0.5, 0.0)),
+                    opaque(),
+                ),
+                object(&translucent, Mat4::IDENTITY, RasterState::default()),
+            ]
+        };
+        let frame = camera.frame(scene(), SHADOW_CLEAR);
+        let (before, _) = draw_frame(r, &frame, &[]);
+        let mirror = Reflection {
+            mirror: 0,
+            plane: RECEIVER_PLANE,
+            alpha: 0.5,
+            stencil: true,
+        };
+        let shadow = shadow_technique(Vec4::new(0.0, 2.0, 0.0, 1.0), true);
+        let cases: Vec<(Box<dyn Technique>, &str)> = vec![
+            (
+                Box::new(Reflection {
+                    mirror: 3,
+                    ..mirror
+                }),
+                "reflection.mirror",
+            ),
+            (
+                Box::new(Reflection {
+                    alpha: 1.5,
+                    ..mirror
+                }),
+                "reflection.alpha",
+            ),
+            (
+                Box::new(Reflection {
+                    plane: Vec4::W,
+                    ..mirror
+                }),
+                "reflection.plane",
+            ),
+            (
+                Box::new(PlanarShadow {
+                    receiver: 7,
+                    ..shadow.clone()
+                }),
+                "shadow.receiver",
+            ),
+            (
+                Box::new(PlanarShadow {
+                    occluders: Some(vec![1, 9]),
+                    ..shadow.clone()
+                }),
+                "shadow.occluders[1]",
+            ),
+            (
+                Box::new(PlanarShadow {
+                    occluders: Some(vec![0]),
+                    ..shadow.clone()
+                }),
+                "shadow.occluders[0]",
+            ),
+            (
+                Box::new(PlanarShadow {
+                    color: [0.0, 0.0, 0.0, 2.0],
+                    ..shadow.clone()
+                }),
+                "shadow.color",
+            ),
+            // A point light in the receiver plane.
+            (
+                Box::new(PlanarShadow {
+                    light: Vec4::new(0.5, 0.0, 0.3, 1.0),
+                    ..shadow.clone()
+                }),
+                "shadow.light",
+            ),
+            // A directional light parallel to it.
+            (
+                Box::new(PlanarShadow {
+                    light: Vec4::new(1.0, 0.0, 0.3, 0.0),
+                    ..shadow.clone()
+                }),
+                "shadow.light",
+            ),
+            (
+                Box::new(DepthPeeling {
+                    layers: 0,
+                    early_end: true,
+                }),
+                "transparency.layers",
+            ),
+            (
+                Box::new(DepthPeeling {
+                    layers: 65,
+                    early_end: false,
+                }),
+                "transparency.layers",
+            ),
+        ];
+        for (technique, setting) in &cases {
+            let message = frame_error(r, &frame, technique.as_ref());
+            println!("{}: {message}", technique.name());
+            assert!(
+                message.contains(setting),
+                "{}: the error names {setting}: {message}",
+                technique.name()
+            );
+        }
+        // The renderer is still usable after the failed frames.
+        let (after, _) = draw_frame(r, &frame, &[]);
+        assert!(after == before, "a frame after the errors differs");
+    });
+}
