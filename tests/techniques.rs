@@ -940,7 +940,6 @@ fn point_light_shadow_equals_the_cpu_projection_of_9_14_stencilled_onto_the_rece
 }
 
 #[test]
-#[ignore = "src bug: PlanarShadow with a directional light (w = 0) fails with OutOfRange clip_planes[1] = [0, 0, 0, 1]: shadow_clip_planes returns Vec4::W as 'keep everything', which Pass::draw rejects (see the report)"]
 fn directional_light_shadow_equals_the_cpu_projection_stencilled_onto_the_receiver() {
     check_projected_shadow("directional light", Vec4::new(-0.6, 1.0, -0.5, 0.0));
 }
@@ -982,7 +981,6 @@ fn shadow_does_not_depend_on_the_plane_equations_scale() {
 }
 
 #[test]
-#[ignore = "src bug: with the receiver plane's normal pointing away from the light (P·L < 0) try_shadow_matrix gives every shadow vertex w < 0 and the GPU clips the whole shadow away (see the report)"]
 fn shadow_does_not_depend_on_the_plane_equations_sign() {
     check_same_shadow_with_plane(-RECEIVER_PLANE);
 }
@@ -1806,8 +1804,137 @@ fn unusable_settings_are_errors_naming_the_setting() {
                 technique.name()
             );
         }
+        // One floor as both mirror and receiver: both would draw it first.
+        let target = r.create_target(W, H).expect("target");
+        let both = render_frame(
+            r,
+            &target,
+            &frame,
+            &[&mirror, &shadow],
+            &mut FrameResources::default(),
+        )
+        .expect_err("mirror and receiver on one object");
+        let message = both.to_string();
+        println!("mirror + shadow on one object: {message}");
+        assert!(
+            message.contains("object[0]") && message.contains("reflection and shadow"),
+            "the error names the object and both techniques: {message}"
+        );
         // The renderer is still usable after the failed frames.
         let (after, _) = draw_frame(r, &frame, &[]);
         assert!(after == before, "a frame after the errors differs");
+    });
+}
+
+/// Depth peeling of objects with a user clip plane (peel and clip in one fragment shader on
+/// the fallback path): every clip path gives the image of peeling the scene whose clipped
+/// half is cut away on the CPU (here: a plane x = 0 in world space, so the quads are simply
+/// narrower), except at edge pixels of the cut.
+#[test]
+fn depth_peeling_honours_clip_planes_on_every_path() {
+    let camera = Camera::new(Vec3::new(0.4, 0.3, 3.0), Vec3::ZERO);
+    let red = c8(255, 40, 30, 153);
+    let blue = c8(30, 80, 255, 128);
+    let wall = c8(40, 110, 60, 255);
+    let surface = |corners: [Vec3; 4], color| Surface { corners, color };
+    let crossing = |x0: f32, x1: f32| {
+        [
+            surface(
+                [
+                    Vec3::new(x0, -0.8, 0.6 * x0),
+                    Vec3::new(x1, -0.8, 0.6 * x1),
+                    Vec3::new(x1, 0.8, 0.6 * x1),
+                    Vec3::new(x0, 0.8, 0.6 * x0),
+                ],
+                red,
+            ),
+            surface(
+                [
+                    Vec3::new(x0, -0.6, -0.6 * x0),
+                    Vec3::new(x1, -0.6, -0.6 * x1),
+                    Vec3::new(x1, 0.6, -0.6 * x1),
+                    Vec3::new(x0, 0.6, -0.6 * x0),
+                ],
+                blue,
+            ),
+        ]
+    };
+    let back = surface(
+        [
+            Vec3::new(-2.0, -1.5, -1.2),
+            Vec3::new(2.0, -1.5, -1.2),
+            Vec3::new(2.0, 1.5, -1.2),
+            Vec3::new(-2.0, 1.5, -1.2),
+        ],
+        wall,
+    );
+    let full = crossing(-1.0, 1.0);
+    let cut = crossing(0.0, 1.0);
+    let peel = DepthPeeling {
+        layers: 8,
+        early_end: true,
+    };
+    // World x >= 0, in eye coordinates for RasterState.
+    let eye_plane = (camera.view.inverse().transpose() * Vec4::X).to_array();
+    let wall_vertices = back.vertices();
+    let full_vertices: Vec<Vec<ColorVertex>> = full.iter().map(Surface::vertices).collect();
+    let cut_vertices: Vec<Vec<ColorVertex>> = cut.iter().map(Surface::vertices).collect();
+    let opaque = RasterState {
+        depth_test: true,
+        ..RasterState::default()
+    };
+    let clipped = RasterState {
+        clip_planes: [Some(eye_plane), None],
+        ..opaque
+    };
+    fn frame_of<'a>(
+        camera: &Camera,
+        wall: &'a [ColorVertex],
+        vertices: &'a [Vec<ColorVertex>],
+        state: RasterState,
+    ) -> Frame<'a> {
+        let mut objects = vec![object(
+            wall,
+            Mat4::IDENTITY,
+            RasterState {
+                clip_planes: [None; 2],
+                ..state
+            },
+        )];
+        for v in vertices {
+            objects.push(object(v, Mat4::IDENTITY, state));
+        }
+        camera.frame(objects, TRANSPARENCY_CLEAR)
+    }
+    let mut expected = None;
+    with_renderer(RendererOptions::default(), |r| {
+        let frame = frame_of(&camera, &wall_vertices, &cut_vertices, opaque);
+        expected = Some(draw_frame(r, &frame, &[&peel]).0);
+    });
+    let expected = expected.expect("reference image");
+    on_all_clip_paths(|r, path| {
+        let frame = frame_of(&camera, &wall_vertices, &full_vertices, clipped);
+        let (image, report) = draw_frame(r, &frame, &[&peel]);
+        assert_eq!(report.peel_layers, 3, "{path}: two layers and an empty one");
+        let differing: Vec<(u32, u32)> = pixels()
+            .filter(|&(x, y)| diff(rgb_at(&image, x, y), rgb_at(&expected, x, y)) > 0)
+            .collect();
+        // The cut runs along one screen line: only pixels whose 3×3 block straddles it may
+        // differ (rasterizing a clipped polygon and a narrower one round differently there).
+        let off_edge: Vec<&(u32, u32)> = differing
+            .iter()
+            .filter(|&&(x, y)| uniform_3x3(&expected, x, y))
+            .collect();
+        println!(
+            "{path}: {} px differ from the CPU-cut scene, {} of them off the cut's edge",
+            differing.len(),
+            off_edge.len()
+        );
+        assert!(off_edge.is_empty(), "{path}: {off_edge:?}");
+        assert!(
+            differing.len() <= H as usize,
+            "{path}: {} px",
+            differing.len()
+        );
     });
 }

@@ -110,19 +110,16 @@ impl Program {
                     (false, ClipMode::Fragment) => "color_clip_varying.vert",
                     (true, ClipMode::Fragment) => "color_flat_clip_varying.vert",
                 };
-                let fragment =
-                    match (flat, clip == ClipMode::Fragment, peel) {
-                        (_, true, true) => return Err(Error::Usage(
-                            "clip planes tested per fragment cannot be combined with depth peeling"
-                                .into(),
-                        )),
-                        (false, false, false) => "color.frag",
-                        (true, false, false) => "color_flat.frag",
-                        (false, true, false) => "color_clip.frag",
-                        (true, true, false) => "color_flat_clip.frag",
-                        (false, false, true) => "color_peel.frag",
-                        (true, false, true) => "color_flat_peel.frag",
-                    };
+                let fragment = match (flat, clip == ClipMode::Fragment, peel) {
+                    (false, false, false) => "color.frag",
+                    (true, false, false) => "color_flat.frag",
+                    (false, true, false) => "color_clip.frag",
+                    (true, true, false) => "color_flat_clip.frag",
+                    (false, false, true) => "color_peel.frag",
+                    (true, false, true) => "color_flat_peel.frag",
+                    (false, true, true) => "color_clip_peel.frag",
+                    (true, true, true) => "color_flat_clip_peel.frag",
+                };
                 vec![stage(VERTEX, vertex)?, stage(FRAGMENT, fragment)?]
             }
             Self::ColorInstanced { flat: false } => vec![
@@ -773,5 +770,32 @@ impl Drop for CacheInner {
         unsafe { vkd.destroy_pipeline_layout(self.layout, None) };
         // SAFETY: owned by this cache only.
         unsafe { vkd.destroy_pipeline_cache(self.vk_cache, None) };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_program_names_compiled_stages() {
+        let mut programs = vec![
+            Program::ColorStipple,
+            Program::ColorInstanced { flat: false },
+            Program::ColorInstanced { flat: true },
+            Program::PolygonModes { flat: false },
+        ];
+        for flat in [false, true] {
+            for clip in [ClipMode::Off, ClipMode::Rasterizer, ClipMode::Fragment] {
+                for peel in [false, true] {
+                    programs.push(Program::Color { flat, clip, peel });
+                }
+            }
+        }
+        for program in programs {
+            let stages = program.stages().expect("stages");
+            assert!(stages.len() >= 2, "{program:?}");
+            assert!(stages.iter().all(|(_, _, bytes)| !bytes.is_empty()));
+        }
     }
 }

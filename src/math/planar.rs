@@ -57,7 +57,12 @@ pub fn try_shadow_matrix(plane: Vec4, light: Vec4) -> Result<Mat4> {
         return Err(Error::ZeroVector { what: "light" });
     }
     let light = normalize_light(light);
-    let p = n.extend(d);
+    // The plane's sign is free; the one facing the light keeps every projected w positive
+    // (the GPU discards what has w < 0), so shadows come out whichever way the normal points.
+    let mut p = n.extend(d);
+    if p.dot(light) < 0.0 {
+        p = -p;
+    }
     let dot = p.dot(light);
     if dot.abs() <= f32::EPSILON * light.abs().max_element().max(1.0) {
         return Err(Error::Degenerate {
@@ -73,22 +78,20 @@ pub fn try_shadow_matrix(plane: Vec4, light: Vec4) -> Result<Mat4> {
 /// and the light: on the light's side of the receiver and, for a point light, nearer to the
 /// plane than the light is (beyond it the projection flips through infinity: the textbook's
 /// "false shadows" of 9.4.1, which it clips on the CPU before projecting). The second plane
-/// keeps everything for a directional light.
-pub fn shadow_clip_planes(plane: Vec4, light: Vec4) -> Result<[Vec4; 2]> {
+/// is `None` for a directional light (nothing lies beyond it).
+pub fn shadow_clip_planes(plane: Vec4, light: Vec4) -> Result<(Vec4, Option<Vec4>)> {
     let (n, d) = try_normalize_plane(plane)?;
     let p = n.extend(d);
     let light = normalize_light(light);
     let side = p.dot(light);
     let towards_light = if side >= 0.0 { p } else { -p };
-    let below_light = if light.w == 0.0 {
-        Vec4::W
-    } else {
+    let below_light = (light.w != 0.0).then(|| {
         // Signed distance of the light from the plane, measured on its side: keep points with
         // |distance| < |light distance|.
         let light_distance = side.abs();
         Vec4::new(0.0, 0.0, 0.0, light_distance) - towards_light
-    };
-    Ok([towards_light, below_light])
+    });
+    Ok((towards_light, below_light))
 }
 
 /// The plane in the coordinates that `matrix` maps into world space: for world = M x,
@@ -167,6 +170,18 @@ mod tests {
     }
 
     #[test]
+    fn the_plane_s_sign_does_not_flip_projected_w() {
+        let light = Vec4::new(0.5, 3.0, -0.2, 1.0);
+        let v = Vec4::new(0.1, 1.0, 0.3, 1.0);
+        for plane in [Vec4::Y, -Vec4::Y, Vec4::Y * 2.5] {
+            let m = try_shadow_matrix(plane, light).expect("matrix");
+            let projected = m * v;
+            assert!(projected.w > 0.0, "{plane}: w = {}", projected.w);
+            assert!((projected.y / projected.w).abs() < 1e-6);
+        }
+    }
+
+    #[test]
     fn directional_shadow_moves_points_along_the_light() {
         let direction = Vec3::new(1.0, 2.0, 0.5);
         let m = try_shadow_matrix(Vec4::Y, direction.extend(0.0)).expect("matrix");
@@ -184,7 +199,8 @@ mod tests {
     #[test]
     fn clip_planes_keep_the_slab_between_plane_and_light() {
         let light = Vec4::new(0.0, 4.0, 0.0, 1.0);
-        let [a, b] = shadow_clip_planes(Vec4::Y, light).expect("planes");
+        let (a, b) = shadow_clip_planes(Vec4::Y, light).expect("planes");
+        let b = b.expect("a point light has a far plane");
         let keep = |y: f32| {
             let p = Vec4::new(0.3, y, -0.2, 1.0);
             a.dot(p) >= 0.0 && b.dot(p) >= 0.0
@@ -192,11 +208,11 @@ mod tests {
         assert!(keep(1.0) && keep(3.9));
         assert!(!keep(-0.5) && !keep(4.5));
         // A light below a flipped plane: the same slab.
-        let [a, b] = shadow_clip_planes(-Vec4::Y, light * 2.0).expect("planes");
+        let (a, b) = shadow_clip_planes(-Vec4::Y, light * 2.0).expect("planes");
         let p = Vec4::new(0.0, 2.0, 0.0, 1.0);
-        assert!(a.dot(p) > 0.0 && b.dot(p) > 0.0);
-        let [a, b] = shadow_clip_planes(Vec4::Y, Vec4::new(0.0, 1.0, 0.0, 0.0)).expect("planes");
-        assert_eq!(b, Vec4::W);
+        assert!(a.dot(p) > 0.0 && b.is_some_and(|b| b.dot(p) > 0.0));
+        let (a, b) = shadow_clip_planes(Vec4::Y, Vec4::new(0.0, 1.0, 0.0, 0.0)).expect("planes");
+        assert_eq!(b, None);
         assert!(a.dot(Vec4::new(0.0, 100.0, 0.0, 1.0)) > 0.0);
     }
 

@@ -237,11 +237,12 @@ fn check_state(state: &RasterState) -> Result<()> {
     }
     for (i, plane) in state.clip_planes.iter().enumerate() {
         if let Some(plane) = plane {
-            if !plane.iter().all(|c| c.is_finite()) || plane[..3].iter().all(|&c| c == 0.0) {
+            // GL takes any plane; (0, 0, 0, d) keeps everything or nothing by d's sign.
+            if !plane.iter().all(|c| c.is_finite()) {
                 return Err(out_of_range(
                     &format!("clip_planes[{i}]"),
                     format!("{plane:?}"),
-                    "finite [a, b, c, d] with (a, b, c) not all 0",
+                    "finite [a, b, c, d]",
                 ));
             }
         }

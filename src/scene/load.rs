@@ -153,7 +153,14 @@ fn build(ctx: &Ctx<'_>, raw: SceneFile) -> Result<Scene, Error> {
     let mut objects = Vec::with_capacity(raw.objects.len());
     for (index, spanned) in raw.objects.iter().enumerate() {
         let span = spanned.span();
-        objects.push(object(ctx, spanned.get_ref(), span, index, &base_state, view)?);
+        objects.push(object(
+            ctx,
+            spanned.get_ref(),
+            span,
+            index,
+            &base_state,
+            view,
+        )?);
     }
     let (reflection, shadow, transparency) = techniques(ctx, &raw, objects.len())?;
     Ok(Scene {

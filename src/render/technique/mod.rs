@@ -326,12 +326,32 @@ pub fn render_frame(
     techniques: &[&dyn Technique],
     resources: &mut FrameResources,
 ) -> Result<FrameReport> {
-    // The first technique to claim an object owns it.
+    // The first technique to claim an object owns it (a transparent mirror polygon stays the
+    // mirror's). Two techniques that both draw an object before the opaque ones (a floor that
+    // is both mirror and shadow receiver) would leave one of them silently undone: an error.
     let mut owned: Vec<Vec<usize>> = vec![Vec::new(); techniques.len()];
     let mut plain = Vec::new();
     for index in 0..frame.objects.len() {
-        match techniques.iter().position(|t| t.claims(frame, index)) {
-            Some(t) => owned[t].push(index),
+        let claimers: Vec<usize> = (0..techniques.len())
+            .filter(|&t| techniques[t].claims(frame, index))
+            .collect();
+        let early: Vec<&str> = claimers
+            .iter()
+            .filter(|&&t| techniques[t].stage() == Stage::BeforeOpaque)
+            .map(|&t| techniques[t].name())
+            .collect();
+        if early.len() > 1 {
+            return Err(FrameError {
+                technique: "",
+                object: Some(index),
+                source: crate::gpu::Error::Usage(format!(
+                    "claimed by {}: one object cannot play both parts",
+                    early.join(" and ")
+                )),
+            });
+        }
+        match claimers.first() {
+            Some(&t) => owned[t].push(index),
             None => plain.push(index),
         }
     }

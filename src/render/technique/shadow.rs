@@ -145,8 +145,8 @@ impl Technique for PlanarShadow {
             // double darkening the demo shows) decides what overlaps do.
             state.cull_face = CullFace::None;
             state.clip_planes = [
-                Some(frame.eye_plane(clip[0])),
-                Some(frame.eye_plane(clip[1])),
+                Some(frame.eye_plane(clip.0)),
+                clip.1.map(|plane| frame.eye_plane(plane)),
             ];
             state.stencil = if self.stencil {
                 StencilState::both(StencilFace {
