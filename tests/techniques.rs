@@ -1938,3 +1938,34 @@ fn depth_peeling_honours_clip_planes_on_every_path() {
         );
     });
 }
+
+/// `state.clip_planes` of the scene format is in world space: with the camera moved and
+/// turned, the plane x = 0.25 still cuts the window-filling quad where world x = 0.25 lands.
+#[test]
+fn scene_clip_planes_are_world_space() {
+    let text = r#"
+[output]
+width = 64
+height = 32
+clear_color = [0, 0, 0, 1]
+[camera]
+look_at = { eye = [0.5, 0, 2], center = [0.5, 0, 0], up = [0, 1, 0] }
+projection = { ortho = { left = -1, right = 1, bottom = -1, top = 1, near = 0.1, far = 10 } }
+[state]
+clip_planes = [[1, 0, 0, -0.25]]
+[[object]]
+primitive = "quads"
+vertices = [[-0.5, -1, 0], [1.5, -1, 0], [1.5, 1, 0], [-0.5, 1, 0]]
+colors = [[1, 1, 1]]
+"#;
+    let scene = ashlar::scene::parse(text, std::path::Path::new("clip.toml")).expect("scene");
+    with_renderer(RendererOptions::default(), |r| {
+        let image = scene.render(r).expect("render");
+        // World x = 0.5 + (window x + ½ − 32) / 32; kept where world x ≥ 0.25.
+        for x in 0..64u32 {
+            let world_x = 0.5 + (x as f64 + 0.5 - 32.0) / 32.0;
+            let lit = gl_pixel(&image, x, 16)[0] == 255;
+            assert_eq!(lit, world_x >= 0.25, "column {x} (world x {world_x})");
+        }
+    });
+}
