@@ -172,6 +172,17 @@ enum Command {
     },
 }
 
+/// A bench flag given to the suite it does not belong to: a usage error (exit status 2).
+fn wrong_suite(flag: &str, suite: &str) -> ! {
+    use clap::CommandFactory;
+    Cli::command()
+        .error(
+            clap::error::ErrorKind::ArgumentConflict,
+            format!("{flag} belongs to the {suite} suite (`ashlar bench {suite}`)"),
+        )
+        .exit()
+}
+
 /// The benchmark suites of `ashlar bench`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 enum BenchSuite {
@@ -925,51 +936,30 @@ fn main() -> ExitCode {
                 ("--rings", rings.is_some()),
                 ("--size", size.is_some()),
             ];
-            match data_path_only.iter().find(|(_, given)| *given) {
-                Some((flag, _)) => Err(ashlar::Error::Output {
-                    path: out.clone(),
-                    message: format!(
-                        "{flag} belongs to the data-paths suite; the techniques suite takes --sizes, --layers, --frames, --warmup and --out"
-                    ),
-                }),
-                None => {
             let mut options = ashlar::bench::techniques::TechniqueBenchOptions::default();
-            if let Some(sizes) = sizes {
-                options.sizes = sizes.clone();
-            }
-            if let Some(layers) = layers {
-                options.layers = layers.clone();
-            }
+            options.sizes = sizes.clone().unwrap_or(options.sizes);
+            options.layers = layers.clone().unwrap_or(options.layers);
             options.frames = frames.unwrap_or(options.frames);
             options.warmup = warmup.unwrap_or(options.warmup);
-            bench_techniques(&cli.device, &options, out)
-                }
+            match data_path_only.iter().find(|(_, given)| *given) {
+                Some((flag, _)) => wrong_suite(flag, "data-paths"),
+                None => bench_techniques(&cli.device, &options, out),
             }
         }
         Command::Bench {
             suite: BenchSuite::DataPaths,
             sizes,
             layers,
-            quick,
-            objects,
-            sides,
-            rings,
-            frames,
-            warmup,
-            strategies,
-            size,
             out,
-            frames_in_flight,
-            recycle,
-            threads,
-            submit_per_object,
-            no_progress,
-        } if sizes.is_some() || layers.is_some() => Err(ashlar::Error::Output {
-            path: out.clone(),
-            message:
-                "--sizes and --layers belong to the techniques suite (`ashlar bench techniques`)"
-                    .into(),
-        }),
+            ..
+        } if sizes.is_some() || layers.is_some() => {
+            let flag = if sizes.is_some() {
+                "--sizes"
+            } else {
+                "--layers"
+            };
+            wrong_suite(flag, "techniques")
+        }
         Command::Bench {
             suite: BenchSuite::DataPaths,
             quick,

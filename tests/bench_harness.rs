@@ -77,6 +77,64 @@ fn the_cli_writes_table_json_csv_and_plot() {
     assert_eq!((plot.width(), plot.height()), (960, 640));
 }
 
+#[test]
+fn the_techniques_suite_times_every_technique_against_its_plain_scene() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let result = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+        .args([
+            "bench",
+            "techniques",
+            "--sizes",
+            "48",
+            "--layers",
+            "1,2",
+            "--frames",
+            "1",
+            "--warmup",
+            "0",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .expect("run ashlar");
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert!(stdout.contains("one more peeling layer"), "{stdout}");
+    let json: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(dir.path().join("techniques.json")).expect("json"),
+    )
+    .expect("valid JSON");
+    let cells = json["cells"].as_array().expect("cells");
+    // Three scenes: mirror (plain, stencil, none), shadow (same), quads (plain, sorted, the
+    // two fixed layer counts, the early end).
+    assert_eq!(cells.len(), 11, "{cells:?}");
+    let layers: Vec<u64> = cells
+        .iter()
+        .filter(|c| c["technique"].as_str().is_some_and(|t| t.starts_with("peel")))
+        .map(|c| c["layers_drawn"].as_u64().unwrap_or(0))
+        .collect();
+    // Two crossing quads: 2 layers, and the early end stops at the empty third.
+    assert_eq!(layers, vec![1, 2, 3]);
+    for (args, flag) in [
+        (vec!["bench", "techniques", "--objects", "3"], "--objects"),
+        (vec!["bench", "--layers", "2"], "--layers"),
+    ] {
+        let result = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+            .args(&args)
+            .arg("--out")
+            .arg(dir.path())
+            .output()
+            .expect("run ashlar");
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        assert_eq!(result.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(flag), "{args:?}: {stderr}");
+    }
+}
+
 /// With three frames in flight the CPU records ahead of the GPU: per-frame updates (dynamic
 /// and stream buffers, the display-list matrix ring, timestamp pools) must not race, which
 /// validation with synchronization checks, and the images stay the baseline's.

@@ -4,8 +4,8 @@
 use ash::vk;
 
 use super::state::{
-    BlendEquation, BlendFactor, CompareFunc, CullFace, FrontFace, PolygonMode, StencilFace,
-    StencilOp, Topology,
+    BlendEquation, BlendFactor, BlendState, CompareFunc, CullFace, FrontFace, PolygonMode,
+    StencilFace, StencilOp, Topology,
 };
 
 /// GL topology → Vulkan topology.
@@ -139,6 +139,27 @@ pub fn map_color_mask(mask: [bool; 4]) -> vk::ColorComponentFlags {
         .zip(bits)
         .filter(|(on, _)| **on)
         .fold(vk::ColorComponentFlags::empty(), |acc, (_, bit)| acc | bit)
+}
+
+/// The colour attachment's blend state: glColorMask and, when GL_BLEND is on, glBlendFunc
+/// and glBlendEquation (separate for colour and alpha).
+pub fn map_blend_attachment(
+    blend: Option<BlendState>,
+    mask: [bool; 4],
+) -> vk::PipelineColorBlendAttachmentState {
+    let attachment =
+        vk::PipelineColorBlendAttachmentState::default().color_write_mask(map_color_mask(mask));
+    match blend {
+        None => attachment,
+        Some(blend) => attachment
+            .blend_enable(true)
+            .src_color_blend_factor(map_blend_factor(blend.src_color))
+            .dst_color_blend_factor(map_blend_factor(blend.dst_color))
+            .color_blend_op(map_blend_equation(blend.equation_color))
+            .src_alpha_blend_factor(map_blend_factor(blend.src_alpha))
+            .dst_alpha_blend_factor(map_blend_factor(blend.dst_alpha))
+            .alpha_blend_op(map_blend_equation(blend.equation_alpha)),
+    }
 }
 
 /// The aspects a format has.

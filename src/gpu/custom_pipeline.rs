@@ -113,18 +113,7 @@ impl CustomPipeline {
         let multisample = vk::PipelineMultisampleStateCreateInfo::default()
             .rasterization_samples(vk::SampleCountFlags::TYPE_1);
         let depth_stencil = vk::PipelineDepthStencilStateCreateInfo::default();
-        let mut attachment = vk::PipelineColorBlendAttachmentState::default()
-            .color_write_mask(vk::ColorComponentFlags::RGBA);
-        if let Some(blend) = desc.blend {
-            attachment = attachment
-                .blend_enable(true)
-                .src_color_blend_factor(conv::map_blend_factor(blend.src_color))
-                .dst_color_blend_factor(conv::map_blend_factor(blend.dst_color))
-                .color_blend_op(conv::map_blend_equation(blend.equation_color))
-                .src_alpha_blend_factor(conv::map_blend_factor(blend.src_alpha))
-                .dst_alpha_blend_factor(conv::map_blend_factor(blend.dst_alpha))
-                .alpha_blend_op(conv::map_blend_equation(blend.equation_alpha));
-        }
+        let attachment = conv::map_blend_attachment(desc.blend, [true; 4]);
         let blend = vk::PipelineColorBlendStateCreateInfo::default()
             .attachments(std::slice::from_ref(&attachment))
             .blend_constants(desc.blend.map_or([0.0; 4], |b| b.constant()));

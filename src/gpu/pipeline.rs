@@ -694,20 +694,8 @@ impl CacheInner {
             .back(conv::map_stencil_face(&desc.stencil.back))
             .min_depth_bounds(0.0)
             .max_depth_bounds(1.0);
-        let mut blend_attachment = vk::PipelineColorBlendAttachmentState::default()
-            .color_write_mask(conv::map_color_mask(desc.color_mask.0));
-        let mut blend_constants = [0.0; 4];
-        if let Some(blend) = desc.blend {
-            blend_attachment = blend_attachment
-                .blend_enable(true)
-                .src_color_blend_factor(conv::map_blend_factor(blend.src_color))
-                .dst_color_blend_factor(conv::map_blend_factor(blend.dst_color))
-                .color_blend_op(conv::map_blend_equation(blend.equation_color))
-                .src_alpha_blend_factor(conv::map_blend_factor(blend.src_alpha))
-                .dst_alpha_blend_factor(conv::map_blend_factor(blend.dst_alpha))
-                .alpha_blend_op(conv::map_blend_equation(blend.equation_alpha));
-            blend_constants = blend.constant();
-        }
+        let blend_attachment = conv::map_blend_attachment(desc.blend, desc.color_mask.0);
+        let blend_constants = desc.blend.map_or([0.0; 4], |b| b.constant());
         let attachments: Vec<_> = desc
             .targets
             .color
