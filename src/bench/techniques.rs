@@ -36,7 +36,9 @@ impl Default for TechniqueBenchOptions {
     fn default() -> Self {
         Self {
             sizes: vec![512, 1024],
-            frames: 10,
+            // Plain frames take well under a millisecond here; many frames steady the medians
+            // and the whole suite still runs in seconds.
+            frames: 30,
             warmup: 3,
             layers: vec![1, 2, 4, 8],
         }
