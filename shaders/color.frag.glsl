@@ -19,6 +19,9 @@ layout(location = 1) in vec2 v_clip;
 // peeled before this one (0 before the first) and of the opaque surfaces.
 layout(set = 0, binding = 0) uniform sampler2D previous_layer_depth;
 layout(set = 0, binding = 1) uniform sampler2D opaque_depth;
+// The first layer has no previous one (a cleared "previous depth" of 0 would discard
+// fragments at depth exactly 0).
+layout(constant_id = 35) const bool PEEL_FIRST_LAYER = false;
 #endif
 #ifdef POLYGON_MODES
 // MODE_FILL, MODE_LINE or MODE_POINT: what the polygon-mode shader emitted.
@@ -42,7 +45,10 @@ void main() {
     // pass's own depth test (LESS) then leaves the nearest of them: the next layer.
     ivec2 texel = ivec2(gl_FragCoord.xy);
     float z = gl_FragCoord.z;
-    if (z <= texelFetch(previous_layer_depth, texel, 0).r || z >= texelFetch(opaque_depth, texel, 0).r) {
+    if (z >= texelFetch(opaque_depth, texel, 0).r) {
+        discard;
+    }
+    if (!PEEL_FIRST_LAYER && z <= texelFetch(previous_layer_depth, texel, 0).r) {
         discard;
     }
 #endif

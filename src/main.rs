@@ -927,7 +927,12 @@ fn main() -> ExitCode {
             sides,
             rings,
             size,
-            ..
+            quick,
+            frames_in_flight,
+            recycle,
+            threads,
+            submit_per_object,
+            no_progress,
         } => {
             let data_path_only = [
                 ("--objects", objects.is_some()),
@@ -935,6 +940,15 @@ fn main() -> ExitCode {
                 ("--sides", sides.is_some()),
                 ("--rings", rings.is_some()),
                 ("--size", size.is_some()),
+                ("--quick", *quick),
+                ("--frames-in-flight", frames_in_flight != &[1]),
+                (
+                    "--recycle",
+                    recycle != &[ashlar::gpu::CommandRecycle::ResetBuffer],
+                ),
+                ("--threads", threads != &[0]),
+                ("--submit-per-object", *submit_per_object),
+                ("--no-progress", *no_progress),
             ];
             let mut options = ashlar::bench::techniques::TechniqueBenchOptions::default();
             options.sizes = sizes.clone().unwrap_or(options.sizes);

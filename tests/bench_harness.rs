@@ -104,17 +104,20 @@ fn the_techniques_suite_times_every_technique_against_its_plain_scene() {
     );
     let stdout = String::from_utf8_lossy(&result.stdout);
     assert!(stdout.contains("one more peeling layer"), "{stdout}");
-    let json: serde_json::Value = serde_json::from_slice(
-        &std::fs::read(dir.path().join("techniques.json")).expect("json"),
-    )
-    .expect("valid JSON");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("techniques.json")).expect("json"))
+            .expect("valid JSON");
     let cells = json["cells"].as_array().expect("cells");
     // Three scenes: mirror (plain, stencil, none), shadow (same), quads (plain, sorted, the
     // two fixed layer counts, the early end).
     assert_eq!(cells.len(), 11, "{cells:?}");
     let layers: Vec<u64> = cells
         .iter()
-        .filter(|c| c["technique"].as_str().is_some_and(|t| t.starts_with("peel")))
+        .filter(|c| {
+            c["technique"]
+                .as_str()
+                .is_some_and(|t| t.starts_with("peel"))
+        })
         .map(|c| c["layers_drawn"].as_u64().unwrap_or(0))
         .collect();
     // Two crossing quads: 2 layers, and the early end stops at the empty third.

@@ -428,3 +428,48 @@ fn secondary_replay_equals_primary_replay_and_records_once() {
         r.finish().expect("finish");
     });
 }
+
+/// Clip planes apply to display lists however they are replayed: a call replayed "from a
+/// secondary" under a clip plane falls back to primary replay (the secondaries' instanced
+/// program has no clip planes) and draws what glCallList draws: the part of the window-filling
+/// rectangle at eye x >= 20.
+#[test]
+fn clip_planes_apply_to_replayed_list_calls() {
+    gpu(|r| {
+        let target = r.create_target(W, H).expect("target");
+        let mut lists = DisplayLists::default();
+        let mut gl = GlContext::new();
+        let name = lists.gen_lists(1);
+        gl.new_list(name, ListMode::Compile).expect("new list");
+        // Triangles: a list that secondaries can replay as it is.
+        gl.begin(Primitive::Triangles).expect("begin");
+        gl.color3(1.0, 1.0, 1.0);
+        let (w, h) = (W as f32, H as f32);
+        for (x, y) in [(0.0, 0.0), (w, 0.0), (w, h), (0.0, 0.0), (w, h), (0.0, h)] {
+            gl.vertex2(x, y);
+        }
+        gl.end_recorded().expect("end");
+        gl.end_list(r, &mut lists).expect("compile");
+        // Eye x >= 20 (the modelview is the identity, so eye = window coordinates).
+        gl.state.clip_planes = [Some([1.0, 0.0, 0.0, -20.0]), None];
+        let mut images = Vec::new();
+        for replayed in [false, true] {
+            lists.begin_frame(r).expect("begin frame");
+            images.push(frame(r, &target, &mut gl, |gl, pass| {
+                gl.load_identity().expect("identity");
+                if replayed {
+                    gl.call_list_replayed(pass, &mut lists, name)
+                        .expect("replayed call");
+                } else {
+                    gl.call_list(pass, &lists, name).expect("primary call");
+                }
+            }));
+        }
+        for image in &images {
+            for x in 0..W {
+                let lit = image.get_pixel(x, H / 2).0[0] == 255;
+                assert_eq!(lit, x >= 20, "column {x}");
+            }
+        }
+    });
+}

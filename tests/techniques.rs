@@ -1477,11 +1477,19 @@ fn depth_peeling_equals_a_per_pixel_sort_of_intersecting_surfaces() {
         assert_eq!(report.peel_layers, 3, "{report:?}");
         assert_eq!(report.peel_samples.len(), 3, "{report:?}");
         assert_eq!(report.peel_samples[2], 0, "{report:?}");
+        // Counts are exact only with occlusionQueryPrecise; without it any non-zero value
+        // means "some samples passed".
+        let precise = r.device().features().occlusion_query_precise;
         for (k, (&got, &expected)) in report.peel_samples.iter().zip(&samples).enumerate() {
             let got = got as usize;
+            let plausible = if precise {
+                expected <= got && got <= expected + 2 * edges
+            } else {
+                (got == 0) == (expected == 0)
+            };
             assert!(
-                expected <= got && got <= expected + 2 * edges,
-                "layer {k}: {got} samples, oracle {expected} + up to {} at edges",
+                plausible,
+                "layer {k}: {got} samples, oracle {expected} + up to {} at edges (precise: {precise})",
                 2 * edges
             );
         }
@@ -1967,5 +1975,312 @@ colors = [[1, 1, 1]]
             let lit = gl_pixel(&image, x, 16)[0] == 255;
             assert_eq!(lit, world_x >= 0.25, "column {x} (world x {world_x})");
         }
+    });
+}
+
+// ---------------------------------------------------------------------------------------------
+// Review follow-ups: each of these failed before its fix.
+
+fn mirror_floor() -> Vec<ColorVertex> {
+    quad(
+        [
+            Vec3::new(-1.0, 0.0, -1.0),
+            Vec3::new(1.0, 0.0, -1.0),
+            Vec3::new(1.0, 0.0, 1.0),
+            Vec3::new(-1.0, 0.0, 1.0),
+        ],
+        Vec3::Y,
+        MIRROR,
+    )
+}
+
+fn floor_mirror(stencil: bool) -> Reflection {
+    Reflection {
+        mirror: 0,
+        plane: Vec4::Y,
+        alpha: MIRROR_ALPHA,
+        stencil,
+    }
+}
+
+/// A depth-peeled draw that cannot peel (a quad in line mode needs the polygon-mode geometry
+/// shader) fails the frame with an error, and the command buffer left behind is valid: the
+/// layer's occlusion query was ended (the validation layer, on in these tests, checks it at
+/// the next submission).
+#[test]
+fn a_failed_peel_layer_leaves_a_valid_command_buffer() {
+    let camera = Camera::new(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO);
+    let glass = rect(-0.5, -0.5, 0.5, 0.5, 0.0, c8(255, 0, 0, 128));
+    with_renderer(RendererOptions::default(), |r| {
+        let wire = RasterState {
+            depth_test: true,
+            polygon_mode: ashlar::render::FacePolygonModes::both(
+                ashlar::gpu::state::PolygonMode::Line,
+            ),
+            ..RasterState::default()
+        };
+        let shapes = vec![Shape {
+            primitive: Primitive::Quads,
+            vertices: &glass[..4],
+            edge_flags: None,
+            front_face: None,
+        }];
+        let frame = camera.frame(
+            vec![Object {
+                shapes,
+                model: Mat4::IDENTITY,
+                state: wire,
+            }],
+            TRANSPARENCY_CLEAR,
+        );
+        let peel = DepthPeeling {
+            layers: 4,
+            early_end: false,
+        };
+        let target = r.create_target(W, H).expect("target");
+        let error = render_frame(r, &target, &frame, &[&peel], &mut FrameResources::default())
+            .expect_err("line-mode quads cannot be peeled");
+        assert!(error.to_string().contains("depth peeling"), "{error}");
+        r.finish().expect("the recorded commands still submit");
+        assert_eq!(r.validation_errors(), 0);
+    });
+}
+
+/// Depth peeling keeps fragments at depth exactly 0 (glDepthRange(0, 0), the overlay idiom):
+/// the first layer has no "previous depth" to be behind.
+#[test]
+fn the_first_peeled_layer_keeps_fragments_at_depth_zero() {
+    let camera = Camera::new(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO);
+    let wall = rect(-3.0, -3.0, 3.0, 3.0, -1.0, c8(40, 110, 60, 255));
+    let overlay = rect(-0.5, -0.5, 0.5, 0.5, 0.0, c8(255, 0, 0, 128));
+    with_renderer(RendererOptions::default(), |r| {
+        let at_zero = RasterState {
+            depth_test: true,
+            depth_range: [0.0, 0.0],
+            ..RasterState::default()
+        };
+        let frame = camera.frame(
+            vec![
+                object(&wall, Mat4::IDENTITY, opaque()),
+                object(&overlay, Mat4::IDENTITY, at_zero),
+            ],
+            TRANSPARENCY_CLEAR,
+        );
+        let peel = DepthPeeling {
+            layers: 4,
+            early_end: true,
+        };
+        let (sorted, _) = draw_frame(r, &frame, &[&SortedTransparency]);
+        let (peeled, report) = draw_frame(r, &frame, &[&peel]);
+        assert_eq!(report.peel_layers, 2, "{report:?}");
+        let differing = count(|x, y| diff(rgb_at(&sorted, x, y), rgb_at(&peeled, x, y)) > 1);
+        assert_eq!(differing, 0, "peeled vs sorted");
+        let centre = rgb_at(&peeled, W / 2, H / 2);
+        assert!(centre[0] > 140, "the overlay is drawn: {centre:?}");
+    });
+}
+
+/// Under a parallel projection the mirror clips to the side away from the viewer's
+/// direction, not from the view's origin: here the origin lies behind the mirror plane and an
+/// object behind the mirror must not appear reflected in front of it.
+#[test]
+fn an_orthographic_mirror_clips_to_the_viewer_s_far_side() {
+    let floor = quad(
+        [
+            Vec3::new(-1.0, -1.0, 0.5),
+            Vec3::new(1.0, -1.0, 0.5),
+            Vec3::new(1.0, 1.0, 0.5),
+            Vec3::new(-1.0, 1.0, 0.5),
+        ],
+        Vec3::Z,
+        MIRROR,
+    );
+    let behind = cuboid(
+        Vec3::new(-0.3, -0.3, -0.2),
+        Vec3::new(0.3, 0.3, 0.2),
+        [BEHIND; 6],
+    );
+    with_renderer(RendererOptions::default(), |r| {
+        let frame = Frame {
+            objects: vec![
+                object(&floor, Mat4::IDENTITY, opaque()),
+                object(&behind, Mat4::IDENTITY, opaque()),
+            ],
+            view: look_at(Vec3::ZERO, -Vec3::Z, Vec3::Y),
+            projection: ashlar::math::ortho(-1.5, 1.5, -1.0, 1.0, -3.0, 10.0),
+            clear: Clear {
+                color: Some(MIRROR_CLEAR),
+                ..Clear::default()
+            },
+        };
+        let mirror = Reflection {
+            mirror: 0,
+            plane: Vec4::new(0.0, 0.0, 1.0, -0.5),
+            alpha: MIRROR_ALPHA,
+            stencil: true,
+        };
+        let (image, _) = draw_frame(r, &frame, &[&mirror]);
+        let expected = to8(over(
+            rgb_f(MIRROR),
+            MIRROR_ALPHA as f64,
+            rgb_f(MIRROR_CLEAR),
+        ));
+        let (cx, cy) = (W / 2, H / 2);
+        assert!(
+            diff(rgb_at(&image, cx, cy), expected) <= MIRROR_TOLERANCE,
+            "the mirror shows nothing reflected: {:?} vs {expected:?}",
+            rgb_at(&image, cx, cy)
+        );
+    });
+}
+
+/// Which technique owns a transparent mirror does not depend on the order techniques are
+/// given in: the mirror draws before the opaque objects, so it keeps its polygon.
+#[test]
+fn technique_order_does_not_change_who_owns_the_mirror() {
+    let camera = Camera::new(Vec3::new(0.3, 1.9, 2.6), Vec3::new(0.1, 0.0, 0.0));
+    let glassy_floor: Vec<ColorVertex> = mirror_floor()
+        .into_iter()
+        .map(|v| ColorVertex::new(v.position, c8(51, 77, 230, 200)))
+        .collect();
+    let cube = cuboid(Vec3::splat(-0.2), Vec3::splat(0.2), FACES_A);
+    with_renderer(RendererOptions::default(), |r| {
+        let frame = camera.frame(
+            vec![
+                object(&glassy_floor, Mat4::IDENTITY, opaque()),
+                object(
+                    &cube,
+                    Mat4::from_translation(Vec3::new(0.0, 0.4, 0.0)),
+                    opaque(),
+                ),
+            ],
+            MIRROR_CLEAR,
+        );
+        let mirror = floor_mirror(true);
+        let peel = DepthPeeling {
+            layers: 4,
+            early_end: true,
+        };
+        let (a, _) = draw_frame(r, &frame, &[&mirror, &peel]);
+        let (b, _) = draw_frame(r, &frame, &[&peel, &mirror]);
+        assert!(a == b, "the order of the techniques changed the image");
+    });
+}
+
+/// A technique that needs the stencil refuses a target without one instead of drawing as if
+/// every stencil test passed.
+#[test]
+fn stencil_techniques_need_a_stencil_buffer() {
+    let camera = Camera::new(Vec3::new(0.3, 1.9, 2.6), Vec3::new(0.1, 0.0, 0.0));
+    let floor = mirror_floor();
+    with_renderer(RendererOptions::default(), |r| {
+        let frame = camera.frame(vec![object(&floor, Mat4::IDENTITY, opaque())], MIRROR_CLEAR);
+        let depth_only = r
+            .create_target_with(ashlar::render::TargetDesc {
+                width: W,
+                height: H,
+                color_format: ashlar::render::target::COLOR_FORMAT,
+                depth_stencil: Some(Some(ash::vk::Format::D32_SFLOAT)),
+                sampled: false,
+            })
+            .expect("depth-only target");
+        let shadow = PlanarShadow {
+            receiver: 0,
+            plane: Vec4::Y,
+            light: Vec4::new(0.0, 3.0, 0.0, 1.0),
+            color: SHADOW,
+            occluders: None,
+            stencil: true,
+        };
+        for (technique, setting) in [
+            (&floor_mirror(true) as &dyn Technique, "reflection.stencil"),
+            (&shadow, "shadow.stencil"),
+        ] {
+            let error = render_frame(
+                r,
+                &depth_only,
+                &frame,
+                &[technique],
+                &mut FrameResources::default(),
+            )
+            .expect_err("no stencil buffer");
+            assert!(error.to_string().contains(setting), "{error}");
+        }
+        // Without the stencil they draw.
+        render_frame(
+            r,
+            &depth_only,
+            &frame,
+            &[&floor_mirror(false)],
+            &mut FrameResources::default(),
+        )
+        .expect("no stencil needed");
+    });
+}
+
+/// An object's own clip plane clips it before the reflection: its mirror image equals that
+/// of the object cut on the CPU. With two planes of its own there is no room for the
+/// mirror's: an error naming the object.
+#[test]
+fn reflected_objects_keep_their_own_clip_planes() {
+    let camera = Camera::new(Vec3::new(0.3, 1.9, 2.6), Vec3::new(0.1, 0.0, 0.0));
+    let floor = mirror_floor();
+    let whole = cuboid(
+        Vec3::new(-0.4, 0.1, -0.2),
+        Vec3::new(0.4, 0.5, 0.2),
+        FACES_A,
+    );
+    let cut = cuboid(Vec3::new(0.0, 0.1, -0.2), Vec3::new(0.4, 0.5, 0.2), FACES_A);
+    with_renderer(RendererOptions::default(), |r| {
+        // World x >= 0 in the eye coordinates of the plain draw.
+        let plane = (camera.view.inverse().transpose() * Vec4::X).to_array();
+        let clipped = RasterState {
+            clip_planes: [Some(plane), None],
+            ..opaque()
+        };
+        fn frame_of<'a>(
+            camera: &Camera,
+            floor: &'a [ColorVertex],
+            vertices: &'a [ColorVertex],
+            state: RasterState,
+        ) -> Frame<'a> {
+            camera.frame(
+                vec![
+                    object(floor, Mat4::IDENTITY, opaque()),
+                    object(vertices, Mat4::IDENTITY, state),
+                ],
+                MIRROR_CLEAR,
+            )
+        }
+        let mirror = floor_mirror(true);
+        let (clipped_image, _) =
+            draw_frame(r, &frame_of(&camera, &floor, &whole, clipped), &[&mirror]);
+        let (cut_image, _) = draw_frame(r, &frame_of(&camera, &floor, &cut, opaque()), &[&mirror]);
+        let off_edge = count(|x, y| {
+            diff(rgb_at(&clipped_image, x, y), rgb_at(&cut_image, x, y)) > MIRROR_TOLERANCE
+                && uniform_3x3(&cut_image, x, y)
+        });
+        assert_eq!(
+            off_edge, 0,
+            "clipped and CPU-cut reflections differ off edges"
+        );
+        let two = RasterState {
+            clip_planes: [Some(plane), Some(plane)],
+            ..opaque()
+        };
+        let target = r.create_target(W, H).expect("target");
+        let error = render_frame(
+            r,
+            &target,
+            &frame_of(&camera, &floor, &whole, two),
+            &[&mirror],
+            &mut FrameResources::default(),
+        )
+        .expect_err("three planes");
+        let message = error.to_string();
+        assert!(
+            message.contains("object[1]") && message.contains("clip plane"),
+            "{message}"
+        );
     });
 }

@@ -266,10 +266,22 @@ pub fn table(report: &TechniqueReport) -> String {
             c.ratio_to_plain
         ));
     }
+    let distinct_layers = {
+        let mut layers = report.options.layers.clone();
+        layers.sort_unstable();
+        layers.dedup();
+        layers.len()
+    };
     for (size, ms) in &report.peel_ms_per_layer {
-        out.push_str(&format!(
-            "{size}²: one more peeling layer costs {ms:.2} ms (slope over the fixed-layer cells)\n"
-        ));
+        if distinct_layers < 2 {
+            out.push_str(&format!(
+                "{size}²: cost per peeling layer: n/a (give two or more --layers)\n"
+            ));
+        } else {
+            out.push_str(&format!(
+                "{size}²: one more peeling layer costs {ms:.2} ms (slope over the fixed-layer cells)\n"
+            ));
+        }
     }
     out
 }

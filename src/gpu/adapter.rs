@@ -69,6 +69,8 @@ pub struct Features {
     pub independent_blend: bool,
     /// `samplerAnisotropy`.
     pub sampler_anisotropy: bool,
+    /// `occlusionQueryPrecise`: occlusion queries count samples exactly.
+    pub occlusion_query_precise: bool,
     /// `shaderClipDistance`: user clip planes (GL: glClipPlane) clipped by the rasterizer;
     /// without it they are tested per fragment.
     pub shader_clip_distance: bool,
@@ -96,7 +98,7 @@ pub struct Features {
 
 impl Features {
     /// Vulkan names of the features that can be switched off, with their fields.
-    const NAMES: [&'static str; 19] = [
+    const NAMES: [&'static str; 20] = [
         "wideLines",
         "largePoints",
         "fillModeNonSolid",
@@ -108,6 +110,7 @@ impl Features {
         "independentBlend",
         "samplerAnisotropy",
         "shaderClipDistance",
+        "occlusionQueryPrecise",
         "provokingVertexLast",
         "indexTypeUint8",
         "stippledRectangularLines",
@@ -131,6 +134,7 @@ impl Features {
             "independentBlend" => &mut self.independent_blend,
             "samplerAnisotropy" => &mut self.sampler_anisotropy,
             "shaderClipDistance" => &mut self.shader_clip_distance,
+            "occlusionQueryPrecise" => &mut self.occlusion_query_precise,
             "provokingVertexLast" => &mut self.provoking_vertex_last,
             "indexTypeUint8" => &mut self.index_type_uint8,
             "stippledRectangularLines" => &mut self.stippled_rectangular_lines,
@@ -350,6 +354,7 @@ fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Resul
         independent_blend: core.independent_blend == vk::TRUE,
         sampler_anisotropy: core.sampler_anisotropy == vk::TRUE,
         shader_clip_distance: core.shader_clip_distance == vk::TRUE,
+        occlusion_query_precise: core.occlusion_query_precise == vk::TRUE,
         provoking_vertex_last: has_provoking && provoking.provoking_vertex_last == vk::TRUE,
         index_type_uint8: has_uint8 && uint8.index_type_uint8 == vk::TRUE,
         stippled_rectangular_lines: has_lines && lines.stippled_rectangular_lines == vk::TRUE,

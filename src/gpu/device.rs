@@ -52,7 +52,8 @@ impl Device {
             .depth_clamp(features.depth_clamp)
             .independent_blend(features.independent_blend)
             .sampler_anisotropy(features.sampler_anisotropy)
-            .shader_clip_distance(features.shader_clip_distance);
+            .shader_clip_distance(features.shader_clip_distance)
+            .occlusion_query_precise(features.occlusion_query_precise);
         let mut extensions: Vec<*const std::ffi::c_char> = Vec::new();
         let mut provoking =
             vk::PhysicalDeviceProvokingVertexFeaturesEXT::default().provoking_vertex_last(true);

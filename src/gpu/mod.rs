@@ -30,8 +30,8 @@ pub use error::{Error, Result};
 pub use image::{Image, ImageDesc};
 pub use instance::{Instance, Validation, ValidationLog};
 pub use pipeline::{
-    CacheStats, ClipMode, DynamicState, LineRasterization, PipelineCache, PipelineDesc, Program,
-    TECHNIQUE_SET,
+    CacheStats, ClipMode, DynamicState, LineRasterization, Peel, PipelineCache, PipelineDesc,
+    Program, TECHNIQUE_SET,
 };
 pub use render_pass::{Framebuffer, Load, RenderPass, RenderPassDesc};
 pub use sampler::Sampler;

@@ -49,10 +49,10 @@ pub enum Program {
         flat: bool,
         /// User clip planes.
         clip: ClipMode,
-        /// One layer of depth peeling: fragments at or in front of the previous layer's depth,
-        /// or at or behind the opaque depth, are discarded (both read from
+        /// Depth peeling: fragments at or behind the opaque depth, and (after the first layer)
+        /// at or in front of the previous layer's depth, are discarded (both read from
         /// [`TECHNIQUE_SET`]).
-        peel: bool,
+        peel: Peel,
     },
     /// Per-vertex colour with the modelview-projection read per instance from vertex binding
     /// 1 (four vec4 columns): draws recorded once into secondary command buffers.
@@ -69,6 +69,19 @@ pub enum Program {
     /// Line segments with per-segment stipple data in vertex binding 1 (`StippleVertex`),
     /// tested per fragment: GL line stipple where the device cannot stipple lines.
     ColorStipple,
+}
+
+/// Which depth-peeling layer a vertex-colour program's fragments belong to.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Peel {
+    /// Not peeling.
+    #[default]
+    Off,
+    /// The first layer: only the opaque depth bounds it (a "previous depth" of 0 would
+    /// discard fragments at depth exactly 0).
+    First,
+    /// A later layer: behind the previous layer's depth, in front of the opaque depth.
+    Next,
 }
 
 /// The descriptor set every pipeline of the cache may read (set 0): the technique inputs.
@@ -93,7 +106,7 @@ impl Program {
         Self::Color {
             flat,
             clip: ClipMode::Off,
-            peel: false,
+            peel: Peel::Off,
         }
     }
 
@@ -110,7 +123,7 @@ impl Program {
                     (false, ClipMode::Fragment) => "color_clip_varying.vert",
                     (true, ClipMode::Fragment) => "color_flat_clip_varying.vert",
                 };
-                let fragment = match (flat, clip == ClipMode::Fragment, peel) {
+                let fragment = match (flat, clip == ClipMode::Fragment, peel != Peel::Off) {
                     (false, false, false) => "color.frag",
                     (true, false, false) => "color_flat.frag",
                     (false, true, false) => "color_clip.frag",
@@ -601,14 +614,22 @@ impl CacheInner {
             .map_entries(std::slice::from_ref(&spec_entry))
             .data(bytemuck::cast_slice(&flat_spec));
         // Fragment stage (shaders/fragment_ops.glsl): constant 1 polygon stipple on, 2 point
-        // smooth on, 3..=34 the stipple rows by framebuffer row mod 32.
-        let mut fragment_spec = [0u32; 35];
+        // smooth on, 3..=34 the stipple rows by framebuffer row mod 32, 35 the first peeled
+        // layer (shaders/color.frag.glsl).
+        let mut fragment_spec = [0u32; 36];
         if let Some(rows) = desc.polygon_stipple {
             fragment_spec[1] = 1;
             fragment_spec[3..].copy_from_slice(&rows);
         }
         fragment_spec[2] = u32::from(desc.point_smooth);
-        let fragment_entries: Vec<vk::SpecializationMapEntry> = (1..35u32)
+        fragment_spec[35] = u32::from(matches!(
+            desc.program,
+            Program::Color {
+                peel: Peel::First,
+                ..
+            }
+        ));
+        let fragment_entries: Vec<vk::SpecializationMapEntry> = (1..36u32)
             .map(|id| vk::SpecializationMapEntry {
                 constant_id: id,
                 offset: 4 * id,
@@ -775,7 +796,7 @@ mod tests {
         ];
         for flat in [false, true] {
             for clip in [ClipMode::Off, ClipMode::Rasterizer, ClipMode::Fragment] {
-                for peel in [false, true] {
+                for peel in [Peel::Off, Peel::First, Peel::Next] {
                     programs.push(Program::Color { flat, clip, peel });
                 }
             }

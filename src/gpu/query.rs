@@ -45,9 +45,9 @@ pub enum QueryKind {
     Timestamp,
     /// The [`STATISTICS`] counters.
     PipelineStatistics,
-    /// Samples passing the depth and stencil tests (GL: GL_SAMPLES_PASSED). Counts may be
-    /// any non-zero value where samples passed unless queried precisely; Ashlar only tests
-    /// them against zero.
+    /// Samples passing the depth and stencil tests (GL: GL_SAMPLES_PASSED): exact where the
+    /// device has `occlusionQueryPrecise` (then enabled), else exact only at zero (any
+    /// non-zero value means some passed).
     Occlusion,
 }
 
@@ -186,15 +186,21 @@ impl QueryPool {
 
     pub(crate) fn begin(&self, cmd: vk::CommandBuffer, index: u32) -> Result<()> {
         self.check_index(index)?;
-        // SAFETY: a pipeline-statistics pool with the query reset; begun and ended in one
-        // subpass by the caller (`Pass`).
+        // Exact sample counts where the device offers them; otherwise only zero is exact.
+        let flags = if self.kind == QueryKind::Occlusion
+            && self.device.features().occlusion_query_precise
+        {
+            vk::QueryControlFlags::PRECISE
+        } else {
+            vk::QueryControlFlags::empty()
+        };
+        // SAFETY: a pipeline-statistics or occlusion pool with the query reset; begun and
+        // ended in one subpass by the caller (`Pass`); PRECISE only with
+        // occlusionQueryPrecise enabled.
         unsafe {
-            self.device.handle().cmd_begin_query(
-                cmd,
-                self.raw,
-                index,
-                vk::QueryControlFlags::empty(),
-            )
+            self.device
+                .handle()
+                .cmd_begin_query(cmd, self.raw, index, flags)
         };
         Ok(())
     }

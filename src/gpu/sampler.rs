@@ -39,6 +39,11 @@ impl Sampler {
     pub fn raw(&self) -> vk::Sampler {
         self.raw
     }
+
+    /// The device it belongs to.
+    pub fn device(&self) -> &Arc<Device> {
+        &self.device
+    }
 }
 
 impl Drop for Sampler {

@@ -57,6 +57,11 @@ pub fn try_shadow_matrix(plane: Vec4, light: Vec4) -> Result<Mat4> {
         return Err(Error::ZeroVector { what: "light" });
     }
     let light = normalize_light(light);
+    if !light.is_finite() {
+        return Err(Error::NotFinite {
+            what: "light / w (w too small)",
+        });
+    }
     // The plane's sign is free; the one facing the light keeps every projected w positive
     // (the GPU discards what has w < 0), so shadows come out whichever way the normal points.
     let mut p = n.extend(d);
@@ -71,7 +76,13 @@ pub fn try_shadow_matrix(plane: Vec4, light: Vec4) -> Result<Mat4> {
         });
     }
     let outer = Mat4::from_cols(light * p.x, light * p.y, light * p.z, light * p.w);
-    Ok(Mat4::from_diagonal(Vec4::splat(dot)) - outer)
+    let matrix = Mat4::from_diagonal(Vec4::splat(dot)) - outer;
+    if !matrix.is_finite() {
+        return Err(Error::NotFinite {
+            what: "shadow matrix (light too far for f32)",
+        });
+    }
+    Ok(matrix)
 }
 
 /// World-space planes that keep exactly the parts of an occluder between the receiver plane
@@ -221,6 +232,8 @@ mod tests {
         assert!(try_reflection_matrix(Vec4::new(0.0, 0.0, 0.0, 1.0)).is_err());
         assert!(try_reflection_matrix(Vec4::new(f32::NAN, 1.0, 0.0, 0.0)).is_err());
         assert!(try_shadow_matrix(Vec4::Y, Vec4::ZERO).is_err());
+        // w so small that the light's position overflows.
+        assert!(try_shadow_matrix(Vec4::Y, Vec4::new(0.0, 1.0, 0.0, 1e-39)).is_err());
         // A point light on the plane, a directional light parallel to it.
         assert!(try_shadow_matrix(Vec4::Y, Vec4::new(1.0, 0.0, 0.0, 1.0)).is_err());
         assert!(try_shadow_matrix(Vec4::Y, Vec4::new(1.0, 0.0, 0.0, 0.0)).is_err());

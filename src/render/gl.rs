@@ -646,7 +646,9 @@ impl GlContext {
         let Some(list) = lists.get(name) else {
             return Ok(None);
         };
-        if !DisplayLists::replayable(list) {
+        // The instanced program of secondaries has no clip planes (and their object-space
+        // planes depend on the call-time modelview): replay into the primary instead.
+        if !DisplayLists::replayable(list) || self.state.clips() {
             return Ok(None);
         }
         let flat = self.state.shade_model == crate::gpu::state::ShadeModel::Flat;

@@ -268,6 +268,10 @@ pub(crate) fn state_key(
     state.blend.hash(&mut h);
     state.color_mask.hash(&mut h);
     state.stencil.hash(&mut h);
+    state
+        .clip_planes
+        .map(|p| p.map(|c| c.map(f32::to_bits)))
+        .hash(&mut h);
     formats.hash(&mut h);
     // The default viewport and scissor are the target's size.
     (width, height).hash(&mut h);

@@ -220,7 +220,7 @@ impl Pass<'_> {
         if draws.is_empty() {
             return Ok(());
         }
-        if self.context().peel {
+        if self.context().peel != crate::gpu::Peel::Off {
             return Err(Error::Usage(
                 "draws of a depth-peeling pass are recorded inline, not on threads".into(),
             ));

@@ -147,11 +147,11 @@ pub struct Pass<'r> {
     bound: BoundState,
     /// What the current render pass instance records: inline commands or secondaries.
     contents: vk::SubpassContents,
-    /// Pipeline-statistics queries begun and not yet ended (they may not span a switch of
-    /// the render pass instance).
-    open_statistics: u32,
-    /// Draws peel a depth layer ([`Pass::set_depth_peeling`]).
-    peel: bool,
+    /// Pipeline-statistics and occlusion queries begun and not yet ended (they may not span
+    /// a switch of the render pass instance).
+    open_queries: u32,
+    /// Which depth-peeling layer draws peel ([`Pass::set_depth_peeling`]).
+    peel: crate::gpu::Peel,
 }
 
 /// VkDrawIndexedIndirectCommand, byte for byte, as a plain-old-data value to stream.
@@ -277,8 +277,8 @@ fn object_clip_planes(state: &RasterState, modelview: Mat4) -> [[f32; 4]; 2] {
 pub(crate) struct DrawContext<'a> {
     pub(crate) renderer: &'a Renderer,
     pub(crate) target: &'a Target,
-    /// Draws peel a depth layer ([`Pass::set_depth_peeling`]).
-    pub(crate) peel: bool,
+    /// Which depth-peeling layer draws peel ([`Pass::set_depth_peeling`]).
+    pub(crate) peel: crate::gpu::Peel,
 }
 
 /// How a buffer-object draw is recorded.
@@ -340,7 +340,7 @@ impl DrawContext<'_> {
                     draw.primitive
                 )));
             }
-            if self.peel {
+            if self.peel != crate::gpu::Peel::Off {
                 return Err(Error::Usage(format!(
                     "depth peeling of {:?} drawn through {path} is not supported",
                     draw.primitive
@@ -705,8 +705,8 @@ impl<'r> Pass<'r> {
             ended: false,
             bound: BoundState::default(),
             contents: vk::SubpassContents::INLINE,
-            open_statistics: 0,
-            peel: false,
+            open_queries: 0,
+            peel: crate::gpu::Peel::Off,
         }
     }
 
@@ -1017,7 +1017,7 @@ impl<'r> Pass<'r> {
         }
         self.ensure_contents(vk::SubpassContents::INLINE)?;
         pool.begin(self.cmd, index)?;
-        self.open_statistics += 1;
+        self.open_queries += 1;
         self.renderer.commands.keep_alive(Arc::clone(pool))
     }
 
@@ -1031,7 +1031,7 @@ impl<'r> Pass<'r> {
         }
         self.ensure_contents(vk::SubpassContents::INLINE)?;
         pool.begin(self.cmd, index)?;
-        self.open_statistics += 1;
+        self.open_queries += 1;
         self.renderer.commands.keep_alive(Arc::clone(pool))
     }
 
@@ -1043,7 +1043,7 @@ impl<'r> Pass<'r> {
     /// Ends pipeline-statistics query `index`.
     pub fn end_statistics(&mut self, pool: &Arc<QueryPool>, index: u32) -> Result<()> {
         pool.end(self.cmd, index)?;
-        self.open_statistics = self.open_statistics.saturating_sub(1);
+        self.open_queries = self.open_queries.saturating_sub(1);
         Ok(())
     }
 
@@ -1173,14 +1173,14 @@ impl<'r> Pass<'r> {
         if self.contents == contents {
             return Ok(());
         }
-        if self.peel {
+        if self.peel != crate::gpu::Peel::Off {
             return Err(Error::Usage(
                 "a depth-peeling pass records its draws inline; secondaries cannot peel".into(),
             ));
         }
-        if self.open_statistics > 0 {
+        if self.open_queries > 0 {
             return Err(Error::Usage(
-                "a pipeline-statistics query cannot span display-list calls replayed from secondary command buffers".into(),
+                "a pipeline-statistics or occlusion query cannot span display-list calls replayed from secondary command buffers (nor a switch to threaded recording)".into(),
             ));
         }
         let device = std::sync::Arc::clone(&self.renderer.device);
@@ -1384,14 +1384,18 @@ impl<'r> Pass<'r> {
     }
 
     /// Makes the following draws peel one depth layer (`Program::Color { peel }`): each
-    /// fragment is kept only behind the depth in binding 0 and in front of the depth in
-    /// binding 1 of `set`, a set of the cache's technique-input layout whose images stay
-    /// alive and sampled until the pass's submission completed (the caller keeps them with
-    /// [`Pass::keep_alive`]). `None` ends peeling.
-    pub(crate) fn set_depth_peeling(&mut self, set: Option<vk::DescriptorSet>) -> Result<()> {
+    /// fragment is kept only in front of the depth in binding 1 of `set` and, for
+    /// `Peel::Next`, behind the depth in binding 0; `set` is a set of the cache's
+    /// technique-input layout whose images stay alive and sampled until the pass's
+    /// submission completed (the caller keeps them with [`Pass::keep_alive`]). `None` (or
+    /// `Peel::Off`) ends peeling.
+    pub(crate) fn set_depth_peeling(
+        &mut self,
+        peel: Option<(vk::DescriptorSet, crate::gpu::Peel)>,
+    ) -> Result<()> {
         self.ensure_contents(vk::SubpassContents::INLINE)?;
-        self.peel = set.is_some();
-        if let Some(set) = set {
+        self.peel = peel.map_or(crate::gpu::Peel::Off, |(_, layer)| layer);
+        if let Some((set, _)) = peel.filter(|(_, layer)| *layer != crate::gpu::Peel::Off) {
             let vkd = self.renderer.device.handle();
             // SAFETY: the set matches set TECHNIQUE_SET of the cache's layout, is fully
             // written, and its images are in SHADER_READ_ONLY_OPTIMAL (the caller's barrier).

@@ -300,7 +300,7 @@ pub fn plan_with_edge_flags(
         Program::Color {
             flat,
             clip,
-            peel: false,
+            peel: crate::gpu::Peel::Off,
         },
         crate::gpu::state::Topology::TriangleList,
         targets,

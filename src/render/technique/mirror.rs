@@ -68,14 +68,22 @@ impl Reflection {
         &self,
         frame: &Frame<'_>,
         state: crate::render::RasterState,
-    ) -> crate::render::RasterState {
+        reflection: glam::Mat4,
+    ) -> crate::gpu::Result<crate::render::RasterState> {
         let mut state = state;
-        let eye = frame.eye();
         let plane = self.plane;
-        let eye_side = plane.truncate().dot(eye) + plane.w;
+        // The viewer's side: the eye for a perspective camera, the direction it looks from
+        // for a parallel one (the view's origin can lie anywhere along it).
+        let eye_side = plane.dot(frame.viewer());
         // Reflected geometry must lie on the side away from the eye.
         let far_side = if eye_side >= 0.0 { -plane } else { plane };
-        state.clip_planes = [Some(frame.eye_plane(far_side)), None];
+        // The object's own planes clip it before the reflection: in the reflected pass's eye
+        // space they are mapped by V M V⁻¹.
+        state.clip_planes = super::compose_clip_planes(
+            &state,
+            &[frame.eye_plane(far_side)],
+            frame.view * reflection * frame.view.inverse(),
+        )?;
         state.stencil = if self.stencil {
             StencilState::both(StencilFace {
                 func: CompareFunc::Equal,
@@ -87,7 +95,7 @@ impl Reflection {
         } else {
             StencilState::default()
         };
-        state
+        Ok(state)
     }
 }
 
@@ -108,6 +116,9 @@ impl Technique for Reflection {
         self.check(frame)?;
         if !owned.contains(&self.mirror) {
             return Ok(());
+        }
+        if self.stencil {
+            super::require_stencil(pass, "reflection.stencil")?;
         }
         let mirror = &frame.objects[self.mirror];
         let mirror_index = self.mirror;
@@ -134,7 +145,14 @@ impl Technique for Reflection {
             let how = ObjectDraw {
                 world: reflection,
                 flip_winding: true,
-                ..ObjectDraw::plain(self.reflected_state(frame, object.state))
+                ..ObjectDraw::plain(
+                    self.reflected_state(frame, object.state, reflection)
+                        .map_err(|source| super::FrameError {
+                            technique: "",
+                            object: Some(index),
+                            source,
+                        })?,
+                )
             };
             draw_object(pass, frame, index, &how)?;
         }

@@ -119,9 +119,19 @@ pub struct Frame<'a> {
 }
 
 impl Frame<'_> {
-    /// The eye position in world coordinates.
-    pub fn eye(&self) -> glam::Vec3 {
-        self.view.inverse().transform_point3(glam::Vec3::ZERO)
+    /// The centre of projection in homogeneous world coordinates: the eye point of a
+    /// perspective projection (w ≠ 0), or for a parallel one the direction towards the viewer
+    /// (w = 0). It is what the projection maps to clip x = y = w = 0.
+    pub fn viewer(&self) -> Vec4 {
+        // P · c = (0, 0, z, 0) for the centre c; GL's projections map the viewer side to
+        // z < 0 there, hence the sign.
+        let eye_space = -(self.projection.inverse() * Vec4::Z);
+        let eye_space = if eye_space.w.abs() > f32::EPSILON * eye_space.abs().max_element() {
+            eye_space / eye_space.w
+        } else {
+            eye_space.truncate().extend(0.0)
+        };
+        self.view.inverse() * eye_space
     }
 
     /// A world-space plane in eye coordinates (what `RasterState::clip_planes` holds).
@@ -307,6 +317,66 @@ fn draw_shapes(
     Ok(())
 }
 
+/// The clip planes of a technique's draw: the technique's own (eye space) followed by the
+/// object's, each of those mapped by `user_transform` (eye space of the object as the scene
+/// draws it → eye space of the technique's draw: identity when the modelview is unchanged).
+/// An error when they do not fit the two planes there are.
+pub(crate) fn compose_clip_planes(
+    state: &RasterState,
+    technique_planes: &[[f32; 4]],
+    user_transform: Mat4,
+) -> crate::gpu::Result<[Option<[f32; 4]>; crate::render::raster::MAX_CLIP_PLANES]> {
+    let inverse_transpose = user_transform.inverse().transpose();
+    let planes: Vec<[f32; 4]> = technique_planes
+        .iter()
+        .copied()
+        .chain(
+            state
+                .clip_planes
+                .iter()
+                .flatten()
+                .map(|&p| (inverse_transpose * Vec4::from(p)).to_array()),
+        )
+        .collect();
+    let mut out = [None; crate::render::raster::MAX_CLIP_PLANES];
+    if planes.len() > out.len() {
+        return Err(crate::gpu::Error::Usage(format!(
+            "the technique needs {} clip plane(s) and the object has {}: more than the {} there are",
+            technique_planes.len(),
+            planes.len() - technique_planes.len(),
+            out.len()
+        )));
+    }
+    for (slot, plane) in out.iter_mut().zip(planes) {
+        *slot = Some(plane);
+    }
+    Ok(out)
+}
+
+/// An error unless `pass`'s target has a stencil aspect (`what` names the setting that needs
+/// it): without one the stencil test always passes and the technique would silently draw
+/// what the stencil was for.
+pub(crate) fn require_stencil(pass: &Pass<'_>, what: &str) -> crate::gpu::Result<()> {
+    let has_stencil = pass
+        .target()
+        .formats()
+        .depth_stencil
+        .is_some_and(|(format, _, _)| {
+            crate::gpu::conv::format_aspect(format).contains(ash::vk::ImageAspectFlags::STENCIL)
+        });
+    if has_stencil {
+        Ok(())
+    } else {
+        Err(crate::gpu::Error::Usage(format!(
+            "{what} = true needs a target with a stencil buffer; this one has {:?}",
+            pass.target()
+                .formats()
+                .depth_stencil
+                .map(|(format, _, _)| format)
+        )))
+    }
+}
+
 /// An error naming the technique and the object index it was given.
 pub(crate) fn object_out_of_range(what: &str, index: usize, count: usize) -> crate::gpu::Error {
     crate::gpu::Error::OutOfRange {
@@ -326,9 +396,10 @@ pub fn render_frame(
     techniques: &[&dyn Technique],
     resources: &mut FrameResources,
 ) -> Result<FrameReport> {
-    // The first technique to claim an object owns it (a transparent mirror polygon stays the
-    // mirror's). Two techniques that both draw an object before the opaque ones (a floor that
-    // is both mirror and shadow receiver) would leave one of them silently undone: an error.
+    // A technique that draws before the opaque objects owns what it claims (a transparent
+    // mirror polygon stays the mirror's, whatever the order of `techniques`), else the first
+    // claimer does. Two techniques that both draw an object before the opaque ones (a floor
+    // that is both mirror and shadow receiver) would leave one of them undone: an error.
     let mut owned: Vec<Vec<usize>> = vec![Vec::new(); techniques.len()];
     let mut plain = Vec::new();
     for index in 0..frame.objects.len() {
@@ -350,7 +421,11 @@ pub fn render_frame(
                 )),
             });
         }
-        match claimers.first() {
+        let owner = claimers
+            .iter()
+            .find(|&&t| techniques[t].stage() == Stage::BeforeOpaque)
+            .or(claimers.first());
+        match owner {
             Some(&t) => owned[t].push(index),
             None => plain.push(index),
         }
@@ -393,4 +468,39 @@ pub fn render_frame(
             .map_err(named(*technique))?;
     }
     Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    fn frame(projection: Mat4) -> Frame<'static> {
+        Frame {
+            objects: Vec::new(),
+            view: crate::math::look_at(Vec3::new(1.0, 2.0, 3.0), Vec3::ZERO, Vec3::Y),
+            projection,
+            clear: Clear::default(),
+        }
+    }
+
+    #[test]
+    fn the_viewer_is_the_eye_or_the_direction_it_looks_from() {
+        let perspective = frame(crate::math::perspective(50.0, 1.5, 0.5, 20.0));
+        let viewer = perspective.viewer();
+        assert!(
+            (viewer - Vec4::new(1.0, 2.0, 3.0, 1.0)).length() < 1e-4,
+            "{viewer}"
+        );
+        // A parallel projection whose near plane lies behind the view's origin: the viewer is
+        // the direction towards the eye, whatever the origin.
+        let ortho = frame(crate::math::ortho(-1.0, 1.0, -1.0, 1.0, -5.0, 5.0));
+        let viewer = ortho.viewer();
+        assert_eq!(viewer.w, 0.0);
+        let towards_eye = Vec3::new(1.0, 2.0, 3.0).normalize();
+        assert!(
+            (viewer.truncate().normalize() - towards_eye).length() < 1e-5,
+            "{viewer}"
+        );
+    }
 }

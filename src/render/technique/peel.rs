@@ -6,9 +6,11 @@
 //!    (`opaque`), in the peeling depth format;
 //! 2. layer k draws every transparent object into `layers[k % 2]` (colour cleared to 0,
 //!    depth to 1, depth test LESS) with `Program::Color { peel }`, which discards fragments at
-//!    or in front of the depth of layer k − 1 (sampled from `layers[(k + 1) % 2]`, cleared to
-//!    0 before layer 0) and at or behind the opaque depth: the test leaves, per pixel, the
-//!    nearest fragment behind the previous layer;
+//!    or in front of the depth of layer k − 1 (sampled from `layers[(k + 1) % 2]`; layer 0
+//!    has no such bound, `Peel::First`) and at or behind the opaque depth: the test leaves,
+//!    per pixel, the nearest fragment behind the previous layer. Layers are drawn with the
+//!    depth test on whatever the object's state says (the test is what orders them); sorted
+//!    transparency keeps the object's own depth test;
 //! 3. the layer is composited under the layers before it into `accumulation` (half-float,
 //!    premultiplied): C += (1 − A) a c, A += (1 − A) a (`shaders/peel_under.frag`);
 //! 4. an occlusion query counts the layer's samples; when it counts none, every fragment
@@ -22,7 +24,8 @@
 //! as sorted transparency blends): `A_acc + (1 − A_acc) A`.
 //!
 //! Fragments of two surfaces at exactly the same depth in one pixel are peeled once (the
-//! second is discarded as "not behind" the first): only pixels on an intersection line.
+//! second is discarded as "not behind" the first): pixels on an intersection line, and all of
+//! a transparent surface coplanar with another (a decal) where they overlap.
 
 use std::sync::Arc;
 
@@ -37,7 +40,7 @@ use crate::gpu::render_pass::{Load, RenderPassDesc};
 use crate::gpu::shader::spirv;
 use crate::gpu::state::{BlendFactor, BlendState, ColorMask, CompareFunc, StencilState};
 use crate::gpu::{
-    Binding, CustomPipeline, CustomPipelineDesc, DescriptorPool, DescriptorSetLayout, Error,
+    Binding, CustomPipeline, CustomPipelineDesc, DescriptorPool, DescriptorSetLayout, Error, Peel,
     Result as GpuResult, Sampler,
 };
 use crate::render::pass::Pass;
@@ -208,8 +211,12 @@ impl PeelResources {
         })
     }
 
-    fn fits(&self, target: &Target) -> bool {
-        self.size == (target.width(), target.height()) && self.target_formats == target.formats()
+    /// Whether these resources serve `target` of `renderer`: same device (sets and pipelines
+    /// belong to one), size and formats.
+    fn fits(&self, renderer: &Renderer, target: &Target) -> bool {
+        Arc::ptr_eq(self.sampler.device(), renderer.device())
+            && self.size == (target.width(), target.height())
+            && self.target_formats == target.formats()
     }
 
     /// Keeps what the recorded commands read alive until their submission completed.
@@ -283,7 +290,11 @@ impl Technique for DepthPeeling {
         if owned.is_empty() {
             return Ok(());
         }
-        if !resources.peel.as_ref().is_some_and(|r| r.fits(target)) {
+        if !resources
+            .peel
+            .as_ref()
+            .is_some_and(|r| r.fits(renderer, target))
+        {
             resources.peel = Some(PeelResources::new(renderer, target)?);
         }
         let Some(res) = resources.peel.as_ref() else {
@@ -341,22 +352,24 @@ impl Technique for DepthPeeling {
             {
                 let mut pass = renderer.begin_pass(&res.layers[current], &layer_clear)?;
                 res.keep_alive(&mut pass)?;
-                pass.set_depth_peeling(Some(res.peel_sets[current]))?;
+                let layer = if k == 0 { Peel::First } else { Peel::Next };
+                pass.set_depth_peeling(Some((res.peel_sets[current], layer)))?;
                 pass.begin_occlusion(&res.queries, k)?;
-                for &index in owned {
-                    let object = &frame.objects[index];
-                    let mut state = object.state;
+                let drawn = owned.iter().try_for_each(|&index| {
+                    let mut state = frame.objects[index].state;
                     state.depth_test = true;
                     state.depth_func = CompareFunc::Less;
                     state.depth_mask = true;
                     state.blend = None;
                     state.color_mask = ColorMask::default();
                     state.stencil = StencilState::default();
-                    draw_object(&mut pass, frame, index, &ObjectDraw::plain(state))?;
-                }
+                    draw_object(&mut pass, frame, index, &ObjectDraw::plain(state))
+                });
+                // The query ends even when a draw failed: the command buffer stays valid.
                 pass.end_occlusion(&res.queries, k)?;
                 pass.set_depth_peeling(None)?;
                 pass.end()?;
+                drawn?;
             }
             renderer.sample_image(res.layers[current].color())?;
             {

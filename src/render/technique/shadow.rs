@@ -112,6 +112,9 @@ impl Technique for PlanarShadow {
         if !owned.contains(&self.receiver) {
             return Ok(());
         }
+        if self.stencil {
+            super::require_stencil(pass, "shadow.stencil")?;
+        }
         let projection = crate::math::try_shadow_matrix(self.plane, self.light)
             .map_err(|e| Error::Usage(format!("shadow: {e}")))?;
         let clip = crate::math::shadow_clip_planes(self.plane, self.light)
@@ -144,10 +147,18 @@ impl Technique for PlanarShadow {
             // Front and back faces both land on the plane; the stencil (or, without it, the
             // double darkening the demo shows) decides what overlaps do.
             state.cull_face = CullFace::None;
-            state.clip_planes = [
-                Some(frame.eye_plane(clip.0)),
-                clip.1.map(|plane| frame.eye_plane(plane)),
-            ];
+            // The shadow's draws keep the object's modelview (the projection is folded into
+            // GL_PROJECTION), so the object's own planes apply as they are.
+            let slab: Vec<[f32; 4]> = std::iter::once(clip.0)
+                .chain(clip.1)
+                .map(|plane| frame.eye_plane(plane))
+                .collect();
+            state.clip_planes = super::compose_clip_planes(&state, &slab, glam::Mat4::IDENTITY)
+                .map_err(|source| super::FrameError {
+                    technique: "",
+                    object: Some(index),
+                    source,
+                })?;
             state.stencil = if self.stencil {
                 StencilState::both(StencilFace {
                     func: CompareFunc::Equal,
