@@ -619,7 +619,7 @@ impl CacheInner {
         let mut fragment_spec = [0u32; 36];
         if let Some(rows) = desc.polygon_stipple {
             fragment_spec[1] = 1;
-            fragment_spec[3..].copy_from_slice(&rows);
+            fragment_spec[3..35].copy_from_slice(&rows);
         }
         fragment_spec[2] = u32::from(desc.point_smooth);
         fragment_spec[35] = u32::from(matches!(
