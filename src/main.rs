@@ -341,29 +341,43 @@ fn render(
     Ok(())
 }
 
+fn io_error(path: &Path, e: std::io::Error) -> ashlar::Error {
+    ashlar::Error::Output {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// The renderer of a benchmark: benchmarks measure the renderer, not the validation layer
+/// (ASHLAR_VALIDATION=1 still turns it on). Creates `out` first.
+fn bench_renderer(device: &Option<String>, out: &Path) -> ashlar::Result<Renderer> {
+    std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
+    Ok(Renderer::new(&RendererOptions {
+        device: device.clone(),
+        validation: Validation::Off,
+        ..RendererOptions::default()
+    })?)
+}
+
+/// Writes a report as pretty JSON to `path`.
+fn write_json(path: &Path, report: &impl serde::Serialize) -> ashlar::Result<()> {
+    let text = serde_json::to_string_pretty(report).map_err(|e| ashlar::Error::Output {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    std::fs::write(path, text).map_err(|e| io_error(path, e))
+}
+
 fn bench_techniques(
     device: &Option<String>,
     options: &ashlar::bench::techniques::TechniqueBenchOptions,
     out: &Path,
 ) -> ashlar::Result<()> {
-    let io_error = |path: &Path, e: std::io::Error| ashlar::Error::Output {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
-    std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
-    let mut renderer = Renderer::new(&RendererOptions {
-        device: device.clone(),
-        validation: Validation::Off,
-        ..RendererOptions::default()
-    })?;
+    let mut renderer = bench_renderer(device, out)?;
     let report = ashlar::bench::techniques::run(&mut renderer, options)?;
     print!("{}", ashlar::bench::techniques::table(&report));
     let json = out.join("techniques.json");
-    let text = serde_json::to_string_pretty(&report).map_err(|e| ashlar::Error::Output {
-        path: json.clone(),
-        message: e.to_string(),
-    })?;
-    std::fs::write(&json, text).map_err(|e| io_error(&json, e))?;
+    write_json(&json, &report)?;
     println!("wrote {}", json.display());
     Ok(())
 }
@@ -373,32 +387,17 @@ fn bench(
     options: &ashlar::bench::BenchOptions,
     out: &Path,
 ) -> ashlar::Result<()> {
-    let io_error = |path: &Path, e: std::io::Error| ashlar::Error::Output {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
     if options.objects.is_empty() || options.strategies.is_empty() {
         return Err(ashlar::Error::Output {
             path: out.to_path_buf(),
             message: "nothing to run: give at least one object count and one strategy".into(),
         });
     }
-    std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
-    let mut renderer = Renderer::new(&RendererOptions {
-        device: device.clone(),
-        // Benchmarks measure the renderer, not the validation layer (ASHLAR_VALIDATION=1 still
-        // turns it on).
-        validation: Validation::Off,
-        ..RendererOptions::default()
-    })?;
+    let mut renderer = bench_renderer(device, out)?;
     let report = ashlar::bench::run(&mut renderer, options)?;
     print!("{}", ashlar::bench::table(&report));
     let json = out.join("bench.json");
-    let text = serde_json::to_string_pretty(&report).map_err(|e| ashlar::Error::Output {
-        path: json.clone(),
-        message: e.to_string(),
-    })?;
-    std::fs::write(&json, text).map_err(|e| io_error(&json, e))?;
+    write_json(&json, &report)?;
     let csv = out.join("bench.csv");
     std::fs::write(&csv, ashlar::bench::csv(&report)).map_err(|e| io_error(&csv, e))?;
     let plot = out.join("bench.png");

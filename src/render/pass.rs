@@ -1340,13 +1340,16 @@ impl<'r> Pass<'r> {
         Ok(())
     }
 
-    /// Records commands of a technique's own pipeline (`gpu::CustomPipeline`): binds it, sets
-    /// the viewport and scissor to the whole target, and hands the command buffer to
-    /// `record`, which must only record commands valid inside this render pass for that
-    /// pipeline. The caller keeps what the commands use alive with [`Pass::keep_alive`].
+    /// Records commands of a technique's own pipeline (`gpu::CustomPipeline`): binds it and
+    /// `sets` (set 0 first; each matching the pipeline's set layout, fully written, its images
+    /// in the layouts it names), sets the viewport and scissor to the whole target, and hands
+    /// the command buffer to `record`, which must only record commands valid inside this
+    /// render pass for that pipeline. The caller keeps what the commands use alive with
+    /// [`Pass::keep_alive`].
     pub(crate) fn record_custom(
         &mut self,
         pipeline: &crate::gpu::CustomPipeline,
+        sets: &[vk::DescriptorSet],
         record: impl FnOnce(&ash::Device, vk::CommandBuffer),
     ) -> Result<()> {
         self.ensure_contents(vk::SubpassContents::INLINE)?;
@@ -1355,6 +1358,20 @@ impl<'r> Pass<'r> {
         // SAFETY: inside a render pass the pipeline's render pass is compatible with (the
         // caller made it from this target's pass).
         unsafe { vkd.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw()) };
+        if !sets.is_empty() {
+            // SAFETY: the caller's contract above: the sets match the pipeline's layout from
+            // set 0 and what they name is alive and in the named layouts.
+            unsafe {
+                vkd.cmd_bind_descriptor_sets(
+                    self.cmd,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    pipeline.layout(),
+                    0,
+                    sets,
+                    &[],
+                )
+            };
+        }
         let viewport = vk::Viewport {
             x: 0.0,
             y: 0.0,

@@ -209,19 +209,8 @@ pub fn skin_positions(
         let push = [width as u32, height as u32];
         let count = vertices.len() as u32;
         let (raw_vertices, layout) = (vertex_buffer.raw(), pipeline.layout());
-        pass.record_custom(&pipeline, |vkd, cmd| {
-            // SAFETY: the set matches set 0 of the pipeline's layout and its buffer is kept
-            // alive below.
-            unsafe {
-                vkd.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::GRAPHICS,
-                    layout,
-                    0,
-                    &[set],
-                    &[],
-                )
-            };
+        // The set matches set 0 of the pipeline's layout and its buffer is kept alive below.
+        pass.record_custom(&pipeline, &[set], |vkd, cmd| {
             // SAFETY: 8 bytes for the layout's vertex+fragment push-constant range.
             unsafe {
                 vkd.cmd_push_constants(

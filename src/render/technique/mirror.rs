@@ -21,7 +21,7 @@ use super::{
     draw_object, object_out_of_range, ColorOverride, Frame, ObjectDraw, Stage, Technique,
     MIRROR_STENCIL_BIT,
 };
-use crate::gpu::state::{BlendState, ColorMask, CompareFunc, StencilFace, StencilOp, StencilState};
+use crate::gpu::state::{BlendState, ColorMask, StencilOp, StencilState};
 use crate::gpu::Error;
 use crate::render::pass::Pass;
 
@@ -85,13 +85,7 @@ impl Reflection {
             frame.view * reflection * frame.view.inverse(),
         )?;
         state.stencil = if self.stencil {
-            StencilState::both(StencilFace {
-                func: CompareFunc::Equal,
-                reference: MIRROR_STENCIL_BIT,
-                value_mask: MIRROR_STENCIL_BIT,
-                write_mask: 0,
-                ..StencilFace::default()
-            })
+            super::stencil_where(MIRROR_STENCIL_BIT, StencilOp::Keep)
         } else {
             StencilState::default()
         };
@@ -129,13 +123,7 @@ impl Technique for Reflection {
             mask.color_mask = ColorMask([false; 4]);
             mask.depth_mask = false;
             mask.blend = None;
-            mask.stencil = StencilState::both(StencilFace {
-                func: CompareFunc::Always,
-                reference: MIRROR_STENCIL_BIT,
-                write_mask: MIRROR_STENCIL_BIT,
-                pass: StencilOp::Replace,
-                ..StencilFace::default()
-            });
+            mask.stencil = super::stencil_mark(MIRROR_STENCIL_BIT);
             draw_object(pass, frame, mirror_index, &ObjectDraw::plain(mask))?;
         }
         for (index, object) in frame.objects.iter().enumerate() {
@@ -147,11 +135,7 @@ impl Technique for Reflection {
                 flip_winding: true,
                 ..ObjectDraw::plain(
                     self.reflected_state(frame, object.state, reflection)
-                        .map_err(|source| super::FrameError {
-                            technique: "",
-                            object: Some(index),
-                            source,
-                        })?,
+                        .map_err(super::FrameError::on_object(index))?,
                 )
             };
             draw_object(pass, frame, index, &how)?;

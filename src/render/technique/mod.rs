@@ -35,6 +35,7 @@ use super::renderer::{Clear, Renderer};
 use super::target::Target;
 use crate::geometry::Primitive;
 use crate::gpu::state::FrontFace;
+use crate::gpu::state::{CompareFunc, StencilFace, StencilOp, StencilState};
 use crate::gpu::ColorVertex;
 
 /// A frame that could not be recorded: which technique (empty for the plain objects) and
@@ -56,6 +57,41 @@ fn technique_prefix(technique: &str) -> String {
     } else {
         format!("{technique}: ")
     }
+}
+
+impl FrameError {
+    /// Maps a device error of drawing object `index` (the technique is named by
+    /// `render_frame`).
+    pub(crate) fn on_object(index: usize) -> impl FnOnce(crate::gpu::Error) -> Self {
+        move |source| Self {
+            technique: "",
+            object: Some(index),
+            source,
+        }
+    }
+}
+
+/// The stencil state that sets `bit` wherever the draw passes the depth test.
+pub(crate) fn stencil_mark(bit: u32) -> StencilState {
+    StencilState::both(StencilFace {
+        func: CompareFunc::Always,
+        reference: bit,
+        write_mask: bit,
+        pass: StencilOp::Replace,
+        ..StencilFace::default()
+    })
+}
+
+/// The stencil state that passes only where `bit` is set, applying `pass` to the bit.
+pub(crate) fn stencil_where(bit: u32, pass: StencilOp) -> StencilState {
+    StencilState::both(StencilFace {
+        func: CompareFunc::Equal,
+        reference: bit,
+        value_mask: bit,
+        write_mask: bit,
+        pass,
+        ..StencilFace::default()
+    })
 }
 
 impl From<crate::gpu::Error> for FrameError {
@@ -255,11 +291,7 @@ pub fn draw_object(
         .objects
         .get(index)
         .ok_or_else(|| object_out_of_range("object", index, frame.objects.len()))?;
-    draw_shapes(pass, frame, object, how).map_err(|source| FrameError {
-        technique: "",
-        object: Some(index),
-        source,
-    })
+    draw_shapes(pass, frame, object, how).map_err(FrameError::on_object(index))
 }
 
 fn draw_shapes(

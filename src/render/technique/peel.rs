@@ -239,21 +239,10 @@ fn composite(
     pipeline: &CustomPipeline,
     set: vk::DescriptorSet,
 ) -> GpuResult<()> {
-    let layout = pipeline.layout();
-    pass.record_custom(pipeline, |vkd, cmd| {
-        // SAFETY: the set matches the pipeline's set 0, its image is in
-        // SHADER_READ_ONLY_OPTIMAL (Renderer::sample_image before the pass) and stays alive
-        // until the submission completed (PeelResources::keep_alive).
-        unsafe {
-            vkd.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                layout,
-                0,
-                &[set],
-                &[],
-            )
-        };
+    // The set matches the pipeline's set 0, its image is in SHADER_READ_ONLY_OPTIMAL
+    // (Renderer::sample_image before the pass) and stays alive until the submission
+    // completed (PeelResources::keep_alive).
+    pass.record_custom(pipeline, &[set], |vkd, cmd| {
         // SAFETY: three vertices of the full-screen triangle, no vertex buffers.
         unsafe { vkd.cmd_draw(cmd, 3, 1, 0, 0) };
     })

@@ -20,7 +20,7 @@ use super::{
     draw_object, object_out_of_range, ColorOverride, Frame, ObjectDraw, Stage, Technique,
     SHADOW_STENCIL_BIT,
 };
-use crate::gpu::state::{BlendState, CompareFunc, CullFace, StencilFace, StencilOp, StencilState};
+use crate::gpu::state::{BlendState, CullFace, StencilOp, StencilState};
 use crate::gpu::Error;
 use crate::render::pass::Pass;
 
@@ -122,13 +122,7 @@ impl Technique for PlanarShadow {
         let receiver = &frame.objects[self.receiver];
         let mut receiver_state = receiver.state;
         if self.stencil {
-            receiver_state.stencil = StencilState::both(StencilFace {
-                func: CompareFunc::Always,
-                reference: SHADOW_STENCIL_BIT,
-                write_mask: SHADOW_STENCIL_BIT,
-                pass: StencilOp::Replace,
-                ..StencilFace::default()
-            });
+            receiver_state.stencil = super::stencil_mark(SHADOW_STENCIL_BIT);
         }
         draw_object(
             pass,
@@ -154,20 +148,9 @@ impl Technique for PlanarShadow {
                 .map(|plane| frame.eye_plane(plane))
                 .collect();
             state.clip_planes = super::compose_clip_planes(&state, &slab, glam::Mat4::IDENTITY)
-                .map_err(|source| super::FrameError {
-                    technique: "",
-                    object: Some(index),
-                    source,
-                })?;
+                .map_err(super::FrameError::on_object(index))?;
             state.stencil = if self.stencil {
-                StencilState::both(StencilFace {
-                    func: CompareFunc::Equal,
-                    reference: SHADOW_STENCIL_BIT,
-                    value_mask: SHADOW_STENCIL_BIT,
-                    write_mask: SHADOW_STENCIL_BIT,
-                    pass: StencilOp::Zero,
-                    ..StencilFace::default()
-                })
+                super::stencil_where(SHADOW_STENCIL_BIT, StencilOp::Zero)
             } else {
                 StencilState::default()
             };
