@@ -30,7 +30,7 @@ use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 use ashlar::geometry::Primitive;
-use ashlar::gpu::{ColorVertex, Validation};
+use ashlar::gpu::{Validation, Vertex};
 use ashlar::render::{Clear, Draw, RasterState, Renderer, RendererOptions, Target};
 use criterion::{BenchmarkId, Criterion, SamplingMode, Throughput};
 use glam::Mat4;
@@ -81,7 +81,7 @@ impl Samples {
 
 /// The N-triangle scene: three vertices per draw.
 struct Scene {
-    triangles: Vec<[ColorVertex; 3]>,
+    triangles: Vec<[Vertex; 3]>,
     projection: Mat4,
     state: RasterState,
 }
@@ -100,9 +100,9 @@ impl Scene {
                 let color = [t, 1.0 - t, (i % 7) as f32 / 6.0, 1.0];
                 // Counter-clockwise in GL window coordinates (front-facing by default).
                 [
-                    ColorVertex::new([x, y, 0.0], color),
-                    ColorVertex::new([x + 3.0, y, 0.0], color),
-                    ColorVertex::new([x, y + 3.0, 0.0], color),
+                    Vertex::new([x, y, 0.0], color),
+                    Vertex::new([x + 3.0, y, 0.0], color),
+                    Vertex::new([x, y + 3.0, 0.0], color),
                 ]
             })
             .collect();

@@ -19,7 +19,7 @@ use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 use ashlar::geometry::Primitive;
-use ashlar::gpu::{ColorVertex, Validation};
+use ashlar::gpu::{Validation, Vertex};
 use ashlar::render::{
     BufferDraw, BufferKind, BufferObject, BufferSource, Clear, ClientArray, DisplayLists,
     GlContext, ListMode, Renderer, RendererOptions, Target, UsageHint, VertexArrays,
@@ -52,14 +52,14 @@ impl Samples {
 }
 
 /// The ring: a quad strip of 2 × (SEGMENTS + 1) vertices.
-fn ring() -> Vec<ColorVertex> {
+fn ring() -> Vec<Vertex> {
     (0..=SEGMENTS)
         .flat_map(|i| {
             let a = i as f32 / SEGMENTS as f32 * std::f32::consts::TAU;
             let c = [i as f32 / SEGMENTS as f32, 0.5, 1.0, 1.0];
             [
-                ColorVertex::new([3.0 * a.cos(), 3.0 * a.sin(), 0.0], c),
-                ColorVertex::new([1.5 * a.cos(), 1.5 * a.sin(), 0.0], c),
+                Vertex::new([3.0 * a.cos(), 3.0 * a.sin(), 0.0], c),
+                Vertex::new([1.5 * a.cos(), 1.5 * a.sin(), 0.0], c),
             ]
         })
         .collect()
@@ -76,7 +76,7 @@ fn place(gl: &mut GlContext, k: usize) {
 struct Fixture {
     renderer: Renderer,
     target: Target,
-    ring: Vec<ColorVertex>,
+    ring: Vec<Vertex>,
     positions: Vec<f32>,
     colors: Vec<f32>,
     vbo: BufferObject,

@@ -12,10 +12,10 @@ layout(constant_id = 1) const float SUB_PIXEL_STEP = 0.00390625;
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec4 in_color;
-layout(location = 3) in vec4 in_mvp0;
-layout(location = 4) in vec4 in_mvp1;
-layout(location = 5) in vec4 in_mvp2;
-layout(location = 6) in vec4 in_mvp3;
+layout(location = 8) in vec4 in_mvp0;
+layout(location = 9) in vec4 in_mvp1;
+layout(location = 10) in vec4 in_mvp2;
+layout(location = 11) in vec4 in_mvp3;
 
 #ifdef FLAT
 layout(location = 0) flat out vec4 v_color;

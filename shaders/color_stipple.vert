@@ -5,7 +5,7 @@
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec4 in_color;
-layout(location = 3) in vec4 in_stipple;
+layout(location = 12) in vec4 in_stipple;
 
 layout(location = 0) out vec4 v_color;
 layout(location = 1) flat out vec4 v_stipple;

@@ -660,13 +660,13 @@ fn terrain(
         .bounds()
         .unwrap_or((glam::Vec3::ZERO, glam::Vec3::ONE));
     let span = (hi.y - lo.y).max(1e-6);
-    let vertices: Vec<ashlar::gpu::ColorVertex> = lod
+    let vertices: Vec<ashlar::gpu::Vertex> = lod
         .mesh
         .positions
         .iter()
         .map(|p| {
             let h = (p.y - lo.y) / span;
-            ashlar::gpu::ColorVertex::new(
+            ashlar::gpu::Vertex::new(
                 p.to_array(),
                 [0.2 + 0.6 * h, 0.5 + 0.3 * h, 0.2 + 0.5 * h, 1.0],
             )

@@ -5,7 +5,7 @@ use std::ops::Range;
 use glam::Mat4;
 
 use crate::geometry::Primitive;
-use crate::gpu::ColorVertex;
+use crate::gpu::Vertex;
 use crate::render::GlContext;
 
 /// A torus as quad strips (one per ring segment) over one vertex array, plus the same
@@ -13,7 +13,7 @@ use crate::render::GlContext;
 #[derive(Clone, Debug)]
 pub struct Torus {
     /// All strips' vertices, strip after strip.
-    pub vertices: Vec<ColorVertex>,
+    pub vertices: Vec<Vertex>,
     /// Each strip's range in `vertices`.
     pub strips: Vec<Range<usize>>,
     /// Each strip's vertex indices (for glMultiDrawElements).
@@ -54,7 +54,7 @@ pub fn torus(sides: usize, rings: usize) -> Torus {
             0.5 + 0.5 * (u + v).sin(),
             1.0,
         ];
-        ColorVertex::new(position, color)
+        Vertex::new(position, color)
     };
     for ring in 0..rings {
         let start = vertices.len();

@@ -24,7 +24,7 @@ use super::state::{
     BlendEquation, BlendFactor, BlendState, ColorMask, CompareFunc, CullFace, F32Bits, FrontFace,
     LineStipple, PolygonMode, StencilState, Topology,
 };
-use super::vertex::{ColorVertex, StippleVertex};
+use super::vertex::{StippleVertex, Vertex};
 
 /// How a program applies user clip planes (GL: glClipPlane).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -688,8 +688,8 @@ impl CacheInner {
             stages.push(info);
         }
 
-        let mut bindings = vec![ColorVertex::binding()];
-        let mut attributes = ColorVertex::attributes(desc.program.reads_flags());
+        let mut bindings = vec![Vertex::binding()];
+        let mut attributes = Vertex::attributes(desc.program.reads_flags());
         if matches!(desc.program, Program::ColorInstanced { .. }) {
             bindings.push(vk::VertexInputBindingDescription {
                 binding: 1,
@@ -697,7 +697,7 @@ impl CacheInner {
                 input_rate: vk::VertexInputRate::INSTANCE,
             });
             attributes.extend((0..4).map(|column| vk::VertexInputAttributeDescription {
-                location: 3 + column,
+                location: 8 + column,
                 binding: 1,
                 format: vk::Format::R32G32B32A32_SFLOAT,
                 offset: 16 * column,

@@ -5,20 +5,38 @@ use std::mem::{offset_of, size_of};
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
 
-/// A vertex of the vertex-colour programs: position, RGBA colour, polygon flags.
+/// Texture units a vertex carries coordinates for (GL_MAX_TEXTURE_UNITS of the vertex
+/// format; the texturing issue binds them).
+pub const MAX_TEXTURE_UNITS: usize = 2;
+
+/// The one vertex format every draw path streams and buffer objects hold: GL's per-vertex
+/// attributes, interleaved.
 ///
-/// `flags` is only read by the polygon-mode path (`shaders/polygon_modes.*`): bit 0 says the
-/// edge from this vertex to the next of its triangle is a polygon boundary edge, bit 1 that
-/// this triangle draws the vertex in point mode.
+/// Each field is what GL attaches to a glVertex call: the current colour, normal, fog
+/// coordinate and texture coordinates. Paths whose source lacks an attribute (a draw
+/// without a normal array) write GL's current value into every vertex, so the shaders read
+/// one layout. `flags` is only read by the polygon-mode path (`shaders/polygon_modes.*`): bit 0
+/// says the edge from this vertex to the next of its triangle is a polygon boundary edge, bit
+/// 1 that this triangle draws the vertex in point mode.
+///
+/// Shader locations: 0 position, 1 colour, 2 flags, 3 normal, 4 fog coordinate, 5 and 6 the
+/// texture coordinates of units 0 and 1.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct ColorVertex {
-    /// Object-space position.
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct Vertex {
+    /// Object-space position (glVertex3f).
     pub position: [f32; 3],
-    /// RGBA colour in [0, 1].
+    /// RGBA colour in [0, 1] (glColor4f).
     pub color: [f32; 4],
     /// Polygon flags (see above).
     pub flags: u32,
+    /// Object-space normal (glNormal3f); GL's initial normal is (0, 0, 1).
+    pub normal: [f32; 3],
+    /// Fog coordinate (glFogCoordf), read when fog takes its distance from it.
+    pub fog_coord: f32,
+    /// Texture coordinates (s, t, r, q) per unit (glMultiTexCoord4f); GL's initial value is
+    /// (0, 0, 0, 1).
+    pub tex_coords: [[f32; 4]; MAX_TEXTURE_UNITS],
 }
 
 /// Flag: the edge starting at this vertex is a boundary edge.
@@ -26,14 +44,40 @@ pub const FLAG_EDGE: u32 = 1;
 /// Flag: draw this vertex in point mode.
 pub const FLAG_POINT: u32 = 2;
 
-impl ColorVertex {
-    /// A vertex with no polygon flags.
+/// GL's initial current normal.
+pub const INITIAL_NORMAL: [f32; 3] = [0.0, 0.0, 1.0];
+/// GL's initial current texture coordinate.
+pub const INITIAL_TEX_COORD: [f32; 4] = [0.0, 0.0, 0.0, 1.0];
+
+impl Default for Vertex {
+    /// GL's initial current attributes (opaque white, normal +z) at the origin.
+    fn default() -> Self {
+        Self::new([0.0; 3], [1.0; 4])
+    }
+}
+
+impl Vertex {
+    /// A vertex with GL's initial normal, fog coordinate and texture coordinates and no
+    /// polygon flags.
     pub fn new(position: [f32; 3], color: [f32; 4]) -> Self {
         Self {
             position,
             color,
             flags: 0,
+            normal: INITIAL_NORMAL,
+            fog_coord: 0.0,
+            tex_coords: [INITIAL_TEX_COORD; MAX_TEXTURE_UNITS],
         }
+    }
+
+    /// The vertex with `normal`.
+    pub fn with_normal(self, normal: [f32; 3]) -> Self {
+        Self { normal, ..self }
+    }
+
+    /// The vertex with fog coordinate `fog_coord`.
+    pub fn with_fog_coord(self, fog_coord: f32) -> Self {
+        Self { fog_coord, ..self }
     }
 
     /// Binding description for binding 0.
@@ -45,38 +89,37 @@ impl ColorVertex {
         }
     }
 
-    /// Attribute descriptions: position, colour and, with `with_flags`, the flags.
+    /// Attribute descriptions: position, colour, normal, fog coordinate, the texture
+    /// coordinates and, with `with_flags`, the flags.
     pub fn attributes(with_flags: bool) -> Vec<vk::VertexInputAttributeDescription> {
+        let attribute = |location, format, offset: usize| vk::VertexInputAttributeDescription {
+            location,
+            binding: 0,
+            format,
+            offset: offset as u32,
+        };
+        let vec4 = vk::Format::R32G32B32A32_SFLOAT;
         let mut attributes = vec![
-            vk::VertexInputAttributeDescription {
-                location: 0,
-                binding: 0,
-                format: vk::Format::R32G32B32_SFLOAT,
-                offset: offset_of!(Self, position) as u32,
-            },
-            vk::VertexInputAttributeDescription {
-                location: 1,
-                binding: 0,
-                format: vk::Format::R32G32B32A32_SFLOAT,
-                offset: offset_of!(Self, color) as u32,
-            },
+            attribute(0, vk::Format::R32G32B32_SFLOAT, offset_of!(Self, position)),
+            attribute(1, vec4, offset_of!(Self, color)),
+            attribute(3, vk::Format::R32G32B32_SFLOAT, offset_of!(Self, normal)),
+            attribute(4, vk::Format::R32_SFLOAT, offset_of!(Self, fog_coord)),
         ];
+        for unit in 0..MAX_TEXTURE_UNITS {
+            let offset = offset_of!(Self, tex_coords) + unit * size_of::<[f32; 4]>();
+            attributes.push(attribute(5 + unit as u32, vec4, offset));
+        }
         if with_flags {
-            attributes.push(vk::VertexInputAttributeDescription {
-                location: 2,
-                binding: 0,
-                format: vk::Format::R32_UINT,
-                offset: offset_of!(Self, flags) as u32,
-            });
+            attributes.push(attribute(2, vk::Format::R32_UINT, offset_of!(Self, flags)));
         }
         attributes
     }
 }
 
-const _: () = assert!(size_of::<ColorVertex>() == 32);
+const _: () = assert!(size_of::<Vertex>() == 80);
 
 /// Per-vertex stipple data of the line-stipple shader path (`Program::ColorStipple`), vertex
-/// binding 1, location 3. Both vertices of a segment carry the same values.
+/// binding 1, location 12. Both vertices of a segment carry the same values.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct StippleVertex {
@@ -98,10 +141,10 @@ impl StippleVertex {
         }
     }
 
-    /// The one attribute, location 3.
+    /// The one attribute, location 12.
     pub fn attribute() -> vk::VertexInputAttributeDescription {
         vk::VertexInputAttributeDescription {
-            location: 3,
+            location: 12,
             binding: 1,
             format: vk::Format::R32G32B32A32_SFLOAT,
             offset: 0,

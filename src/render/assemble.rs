@@ -9,7 +9,7 @@ use super::pass::IndexSize;
 use super::raster::GeometryPath;
 use crate::geometry::primitive::{self, Primitive};
 use crate::gpu::state::Topology;
-use crate::gpu::vertex::{ColorVertex, FLAG_EDGE, FLAG_POINT};
+use crate::gpu::vertex::{Vertex, FLAG_EDGE, FLAG_POINT};
 use crate::gpu::{Error, Result};
 
 /// Element indices of a draw (GL: glDrawElements' type and indices).
@@ -180,7 +180,7 @@ pub struct Assembled<'a> {
     /// Native topology.
     pub topology: Topology,
     /// Vertices to stream (the caller's, a range of them, or expanded copies).
-    pub vertices: Cow<'a, [ColorVertex]>,
+    pub vertices: Cow<'a, [Vertex]>,
     /// Added to every index (vkCmdDrawIndexed's vertexOffset): minus the first streamed
     /// vertex's index, so element values stay as given.
     pub vertex_offset: i32,
@@ -203,7 +203,7 @@ pub struct AssemblyInput<'a, 'e> {
     /// GL primitive.
     pub primitive: Primitive,
     /// The vertex array.
-    pub vertices: &'a [ColorVertex],
+    pub vertices: &'a [Vertex],
     /// Element indices into `vertices`, if indexed.
     pub elements: Option<Elements<'e>>,
     /// glDrawRangeElements' [start, end], if given: every element must lie in it, and only
@@ -297,7 +297,7 @@ pub fn assemble<'a>(
                 let provoking = vertices[element(s[1] as usize) as usize].color;
                 for &i in s {
                     let v = vertices[element(i as usize) as usize];
-                    out.push(ColorVertex {
+                    out.push(Vertex {
                         color: if input.flat { provoking } else { v.color },
                         ..v
                     });
@@ -307,8 +307,7 @@ pub fn assemble<'a>(
         }
         GeometryPath::PolygonModes | GeometryPath::FlatExpanded => {
             if input.primitive == Primitive::Points {
-                let out: Vec<ColorVertex> =
-                    (0..count).map(|i| vertices[element(i) as usize]).collect();
+                let out: Vec<Vertex> = (0..count).map(|i| vertices[element(i) as usize]).collect();
                 Some(expanded(Topology::PointList, out))
             } else {
                 let segments = primitive::to_segments(input.primitive, count);
@@ -316,7 +315,7 @@ pub fn assemble<'a>(
                 for s in &segments {
                     let provoking = vertices[element(s[1] as usize) as usize].color;
                     for &i in s {
-                        out.push(ColorVertex {
+                        out.push(Vertex {
                             color: provoking,
                             ..vertices[element(i as usize) as usize]
                         });
@@ -350,7 +349,7 @@ pub(crate) fn is_identity(indices: &[u32]) -> bool {
     indices.iter().enumerate().all(|(i, &v)| v as usize == i)
 }
 
-fn expanded(topology: Topology, vertices: Vec<ColorVertex>) -> Assembled<'static> {
+fn expanded(topology: Topology, vertices: Vec<Vertex>) -> Assembled<'static> {
     Assembled {
         topology,
         vertices: Cow::Owned(vertices),
@@ -445,15 +444,15 @@ fn native<'a>(
 mod tests {
     use super::*;
 
-    fn verts(n: usize) -> Vec<ColorVertex> {
+    fn verts(n: usize) -> Vec<Vertex> {
         (0..n)
-            .map(|i| ColorVertex::new([i as f32, 0.0, 0.0], [1.0; 4]))
+            .map(|i| Vertex::new([i as f32, 0.0, 0.0], [1.0; 4]))
             .collect()
     }
 
     fn input<'a, 'e>(
         primitive: Primitive,
-        vertices: &'a [ColorVertex],
+        vertices: &'a [Vertex],
         elements: Option<Elements<'e>>,
     ) -> AssemblyInput<'a, 'e> {
         AssemblyInput {

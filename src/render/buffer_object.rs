@@ -39,7 +39,7 @@ pub enum UsageHint {
 /// What the buffer holds (GL: the binding target).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum BufferKind {
-    /// GL_ARRAY_BUFFER: vertices in the renderer's vertex format (`ColorVertex`).
+    /// GL_ARRAY_BUFFER: vertices in the renderer's vertex format (`Vertex`).
     Vertices,
     /// GL_ELEMENT_ARRAY_BUFFER: indices.
     Indices,

@@ -22,7 +22,7 @@ use super::gl::MatrixMode;
 use super::raster::StatePatch;
 use crate::geometry::Primitive;
 use crate::gpu::command::Commands;
-use crate::gpu::vertex::ColorVertex;
+use crate::gpu::vertex::Vertex;
 use crate::gpu::{Error, Result};
 
 /// GL_MAX_LIST_NESTING's minimum.
@@ -80,7 +80,7 @@ pub(crate) struct Recording {
     pub(crate) name: u32,
     pub(crate) mode: ListMode,
     pub(crate) ops: Vec<ListOp>,
-    pub(crate) vertices: Vec<ColorVertex>,
+    pub(crate) vertices: Vec<Vertex>,
     pub(crate) edge_flags: Vec<bool>,
     /// The context's current colour when compiling began, restored at glEndList.
     pub(crate) color_before: [f32; 4],

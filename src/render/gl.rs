@@ -22,7 +22,7 @@ use super::raster::RasterState;
 use super::raster::StatePatch;
 use super::renderer::Renderer;
 use crate::geometry::Primitive;
-use crate::gpu::vertex::ColorVertex;
+use crate::gpu::vertex::Vertex;
 use crate::gpu::{Error, Result};
 use crate::math::stack::{MatrixStack, MODELVIEW_DEPTH, PROJECTION_DEPTH};
 
@@ -225,12 +225,7 @@ impl<'a> VertexArrays<'a> {
     }
 
     /// Vertices `first..first + count` as the renderer's vertex format, read now.
-    fn gather(
-        &self,
-        first: usize,
-        count: usize,
-        current_color: [f32; 4],
-    ) -> Result<Vec<ColorVertex>> {
+    fn gather(&self, first: usize, count: usize, current_color: [f32; 4]) -> Result<Vec<Vertex>> {
         let position = self.position.ok_or_else(|| {
             Error::Usage("drawing vertex arrays needs a position array (GL_VERTEX_ARRAY)".into())
         })?;
@@ -267,7 +262,7 @@ impl<'a> VertexArrays<'a> {
                 color[3] = 1.0;
                 c.read(i, &mut color);
             }
-            out.push(ColorVertex::new([p[0] / w, p[1] / w, p[2] / w], color));
+            out.push(Vertex::new([p[0] / w, p[1] / w, p[2] / w], color));
         }
         Ok(out)
     }
@@ -276,7 +271,7 @@ impl<'a> VertexArrays<'a> {
 #[derive(Clone, Debug)]
 struct Immediate {
     primitive: Primitive,
-    vertices: Vec<ColorVertex>,
+    vertices: Vec<Vertex>,
     normals: Vec<[f32; 3]>,
     tex_coords: Vec<[f32; 4]>,
     edge_flags: Vec<bool>,
@@ -425,7 +420,7 @@ impl GlContext {
     pub fn vertex3(&mut self, x: f32, y: f32, z: f32) {
         match &mut self.immediate {
             Some(batch) => {
-                batch.vertices.push(ColorVertex::new([x, y, z], self.color));
+                batch.vertices.push(Vertex::new([x, y, z], self.color));
                 batch.normals.push(self.normal);
                 batch.tex_coords.push(self.tex_coord);
                 batch.edge_flags.push(self.edge_flag);
@@ -446,7 +441,7 @@ impl GlContext {
     fn draw_of<'a>(
         &'a self,
         primitive: Primitive,
-        vertices: &'a [ColorVertex],
+        vertices: &'a [Vertex],
         edge_flags: Option<&'a [bool]>,
     ) -> Draw<'a> {
         Draw {

@@ -18,7 +18,7 @@ use crate::gpu::query::{QueryKind, QueryPool};
 use crate::gpu::render_pass::Load;
 use crate::gpu::shader::PushConstants;
 use crate::gpu::state::{PolygonMode, ShadeModel, Topology};
-use crate::gpu::vertex::{ColorVertex, StippleVertex};
+use crate::gpu::vertex::{StippleVertex, Vertex};
 use crate::gpu::{Error, Result};
 use crate::math::projection::{gl_to_vulkan_clip, viewport_to_vulkan};
 
@@ -28,7 +28,7 @@ pub struct Draw<'a> {
     /// GL primitive type.
     pub primitive: Primitive,
     /// Vertices in GL order (or the vertex array an element draw indexes).
-    pub vertices: &'a [ColorVertex],
+    pub vertices: &'a [Vertex],
     /// GL: glEdgeFlag per vertex; `None` is all true.
     pub edge_flags: Option<&'a [bool]>,
     /// GL_MODELVIEW.
@@ -112,7 +112,7 @@ pub enum BufferSource<'a> {
 pub struct BufferDraw<'a> {
     /// GL primitive type.
     pub primitive: Primitive,
-    /// The vertex buffer (GL_ARRAY_BUFFER), holding `ColorVertex`es.
+    /// The vertex buffer (GL_ARRAY_BUFFER), holding `Vertex`es.
     pub vertices: &'a BufferObject,
     /// Which vertices.
     pub source: BufferSource<'a>,
@@ -150,15 +150,15 @@ pub enum SubDraw<'e> {
 ///
 /// ```
 /// use ashlar::geometry::Primitive;
-/// use ashlar::gpu::ColorVertex;
+/// use ashlar::gpu::Vertex;
 /// use ashlar::render::{Clear, Draw, RasterState, Renderer, RendererOptions};
 /// use glam::Mat4;
 ///
 /// // A square over all of NDC x, y at depth `z` (GL's NDC z: -1 near, +1 far).
-/// fn square(z: f32, color: [f32; 4]) -> Vec<ColorVertex> {
+/// fn square(z: f32, color: [f32; 4]) -> Vec<Vertex> {
 ///     [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
 ///         .iter()
-///         .map(|&[x, y]| ColorVertex::new([x, y, z], color))
+///         .map(|&[x, y]| Vertex::new([x, y, z], color))
 ///         .collect()
 /// }
 ///
@@ -508,7 +508,7 @@ impl DrawContext<'_> {
         d: &BufferDraw<'_>,
         edge_flags: Option<&[bool]>,
     ) -> Result<BufferPlan> {
-        let stride = std::mem::size_of::<ColorVertex>();
+        let stride = std::mem::size_of::<Vertex>();
         let vbo = d.vertices;
         if vbo.kind() != BufferKind::Vertices || !vbo.size().is_multiple_of(stride) {
             return Err(Error::Usage(format!(
@@ -1006,7 +1006,7 @@ impl<'r> Pass<'r> {
             projection: d.projection,
             state: d.state,
         };
-        let vertices: Vec<ColorVertex> = bytemuck::pod_collect_to_vec(d.vertices.contents());
+        let vertices: Vec<Vertex> = bytemuck::pod_collect_to_vec(d.vertices.contents());
         match d.source {
             BufferSource::Arrays { first, count } => {
                 let range = first as usize..first as usize + count as usize;
@@ -1178,7 +1178,7 @@ impl<'r> Pass<'r> {
         let setup = self.setup(plan, geometry.topology, draw, [vx, vy, vw, vh])?;
         let stipple = (path == raster::GeometryPath::StippledLines).then(|| {
             let mvp = Mat4::from_cols_array(&setup.push.mvp);
-            let clip = |v: &ColorVertex| mvp * glam::Vec3::from(v.position).extend(1.0);
+            let clip = |v: &Vertex| mvp * glam::Vec3::from(v.position).extend(1.0);
             let segments: Vec<[glam::Vec4; 2]> = geometry
                 .vertices
                 .chunks_exact(2)

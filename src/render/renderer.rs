@@ -89,7 +89,7 @@ pub struct RenderStats {
 ///
 /// ```
 /// use ashlar::geometry::Primitive;
-/// use ashlar::gpu::ColorVertex;
+/// use ashlar::gpu::Vertex;
 /// use ashlar::render::{Clear, Draw, RasterState, Renderer, RendererOptions};
 /// use glam::Mat4;
 ///
@@ -98,9 +98,9 @@ pub struct RenderStats {
 /// let red = [1.0, 0.0, 0.0, 1.0];
 /// // One triangle in normalised device coordinates that contains the whole square.
 /// let covering = [
-///     ColorVertex::new([-1.0, -1.0, 0.0], red),
-///     ColorVertex::new([3.0, -1.0, 0.0], red),
-///     ColorVertex::new([-1.0, 3.0, 0.0], red),
+///     Vertex::new([-1.0, -1.0, 0.0], red),
+///     Vertex::new([3.0, -1.0, 0.0], red),
+///     Vertex::new([-1.0, 3.0, 0.0], red),
 /// ];
 /// let mut pass = renderer.begin_pass(&target, &Clear::default())?;
 /// pass.draw(&Draw {

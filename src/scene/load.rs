@@ -16,7 +16,7 @@ use crate::geometry::Primitive;
 use crate::gpu::state::{
     BlendState, ColorMask, LineStipple, PolygonStipple, StencilFace, StencilState,
 };
-use crate::gpu::ColorVertex;
+use crate::gpu::Vertex;
 use crate::math;
 use crate::render::{technique, Clear, FacePolygonModes, RasterState};
 
@@ -1084,7 +1084,7 @@ fn shape_draws(
                     } else {
                         [1.0; 4]
                     };
-                    ColorVertex::new(v.position.to_array(), color)
+                    Vertex::new(v.position.to_array(), color)
                 })
                 .collect();
             SceneDraw {
@@ -1129,7 +1129,7 @@ fn listed_vertices(
     primitive: Primitive,
     vertices: &toml::Spanned<Vec<[f32; 3]>>,
     key: &str,
-) -> Result<Vec<ColorVertex>, Error> {
+) -> Result<Vec<Vertex>, Error> {
     let positions = vertices.get_ref();
     let vspan = Some(vertices.span());
     for (i, p) in positions.iter().enumerate() {
@@ -1169,7 +1169,7 @@ fn listed_vertices(
     Ok(positions
         .iter()
         .enumerate()
-        .map(|(i, &p)| ColorVertex::new(p, colors[if colors.len() == 1 { 0 } else { i }]))
+        .map(|(i, &p)| Vertex::new(p, colors[if colors.len() == 1 { 0 } else { i }]))
         .collect())
 }
 
@@ -1265,7 +1265,7 @@ fn blend(
     ctx: &Ctx<'_>,
     skin: &toml::Spanned<SkinSpec>,
     key: &str,
-    vertices: &mut [ColorVertex],
+    vertices: &mut [Vertex],
 ) -> Result<(), Error> {
     let span = skin.span();
     let spec = skin.get_ref();

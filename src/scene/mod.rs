@@ -11,7 +11,7 @@ use glam::Mat4;
 
 use crate::geometry::Primitive;
 use crate::gpu::state::FrontFace;
-use crate::gpu::ColorVertex;
+use crate::gpu::Vertex;
 use crate::render::technique::{self, Frame, FrameReport, FrameResources, Technique};
 use crate::render::{Clear, RasterState, Renderer, Target};
 
@@ -71,7 +71,7 @@ pub struct SceneDraw {
     /// GL primitive.
     pub primitive: Primitive,
     /// Vertices with colours.
-    pub vertices: Vec<ColorVertex>,
+    pub vertices: Vec<Vertex>,
     /// glEdgeFlag per vertex, when the shape sets them (the textbook's gear).
     pub edge_flags: Option<Vec<bool>>,
     /// glFrontFace the generator draws under (GLUT's teapot, the glass's inner wall).

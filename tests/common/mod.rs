@@ -6,7 +6,7 @@ pub mod oracle;
 use std::sync::{Arc, Weak};
 
 use ashlar::geometry::Primitive;
-use ashlar::gpu::{ColorVertex, Device, ValidationLog};
+use ashlar::gpu::{Device, ValidationLog, Vertex};
 use ashlar::render::{Clear, Draw, PathOverrides, RasterState, Renderer, RendererOptions, Target};
 use glam::Mat4;
 
@@ -73,8 +73,8 @@ pub fn gpu(body: impl FnOnce(&mut Renderer)) {
 }
 
 /// A vertex with a colour.
-pub fn v(x: f32, y: f32, z: f32, color: [f32; 4]) -> ColorVertex {
-    ColorVertex::new([x, y, z], color)
+pub fn v(x: f32, y: f32, z: f32, color: [f32; 4]) -> Vertex {
+    Vertex::new([x, y, z], color)
 }
 
 /// Opaque colours.
@@ -92,7 +92,7 @@ pub fn pixel_ortho(width: u32, height: u32) -> Mat4 {
 /// One object to draw: primitive, vertices, state.
 pub struct Object<'a> {
     pub primitive: Primitive,
-    pub vertices: &'a [ColorVertex],
+    pub vertices: &'a [Vertex],
     pub state: RasterState,
 }
 
@@ -150,7 +150,7 @@ pub fn with_overrides(overrides: PathOverrides, body: impl FnOnce(&mut Renderer)
 
 /// Two counter-clockwise triangles (GL_TRIANGLES) covering the window rectangle
 /// [x0, x1] × [y0, y1] at object z `z`, in one colour.
-pub fn rect(x0: f32, y0: f32, x1: f32, y1: f32, z: f32, color: [f32; 4]) -> Vec<ColorVertex> {
+pub fn rect(x0: f32, y0: f32, x1: f32, y1: f32, z: f32, color: [f32; 4]) -> Vec<Vertex> {
     vec![
         v(x0, y0, z, color),
         v(x1, y0, z, color),

@@ -22,7 +22,7 @@ fn without(features: &[&str]) -> RendererOptions {
 fn try_draw(
     r: &mut Renderer,
     primitive: Primitive,
-    vertices: &[ashlar::gpu::ColorVertex],
+    vertices: &[ashlar::gpu::Vertex],
     state: RasterState,
 ) -> Result<image::RgbaImage, String> {
     let target = r.create_target(48, 48).expect("target");
@@ -55,7 +55,7 @@ fn try_draw(
     }
 }
 
-fn triangle() -> Vec<ashlar::gpu::ColorVertex> {
+fn triangle() -> Vec<ashlar::gpu::Vertex> {
     vec![
         v(6.0, 6.0, 0.0, WHITE),
         v(42.0, 8.0, 0.0, WHITE),
@@ -222,7 +222,7 @@ fn the_cli_names_the_scene_line_and_feature() {
 /// Renders `draws` into a fresh 48×48 target after a black clear.
 fn picture(
     r: &mut Renderer,
-    draws: &[(Primitive, &[ashlar::gpu::ColorVertex], RasterState)],
+    draws: &[(Primitive, &[ashlar::gpu::Vertex], RasterState)],
 ) -> image::RgbaImage {
     let objects: Vec<Object> = draws
         .iter()
@@ -258,7 +258,7 @@ const VERTEX_COLOURS: [[f32; 4]; 7] = [
 
 /// A triangle fan and convex polygons of 5 to 7 vertices at several rotations, every vertex
 /// with its own colour.
-fn fan_fixtures() -> Vec<(Primitive, Vec<ashlar::gpu::ColorVertex>)> {
+fn fan_fixtures() -> Vec<(Primitive, Vec<ashlar::gpu::Vertex>)> {
     let fan_points = [
         [24.3, 23.1],
         [44.2, 20.4],

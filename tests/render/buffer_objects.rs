@@ -6,7 +6,7 @@ use crate::common;
 
 use ashlar::geometry::Primitive;
 use ashlar::gpu::state::{PolygonMode, ShadeModel};
-use ashlar::gpu::ColorVertex;
+use ashlar::gpu::Vertex;
 use ashlar::render::{
     BufferDraw, BufferKind, BufferObject, BufferSource, Clear, Draw, Elements, FacePolygonModes,
     IndexSize, RasterState, Renderer, RendererOptions, Target, UsageHint,
@@ -19,7 +19,7 @@ const H: u32 = 32;
 const HINTS: [UsageHint; 3] = [UsageHint::Static, UsageHint::Dynamic, UsageHint::Stream];
 
 /// Two quads (GL_QUADS, 8 vertices) with per-vertex colours k/255.
-fn quads(color: [f32; 4]) -> Vec<ColorVertex> {
+fn quads(color: [f32; 4]) -> Vec<Vertex> {
     let c2 = [color[2], color[0], color[1], 1.0];
     vec![
         v(2.0, 2.0, 0.0, color),
@@ -43,7 +43,7 @@ fn clear() -> Clear {
 fn client_image(
     r: &mut Renderer,
     target: &Target,
-    vertices: &[ColorVertex],
+    vertices: &[Vertex],
     state: &RasterState,
 ) -> image::RgbaImage {
     {
@@ -71,7 +71,7 @@ fn buffer_image(r: &mut Renderer, target: &Target, draw: &BufferDraw<'_>) -> ima
     r.read_color(target).expect("readback")
 }
 
-fn bytes(vertices: &[ColorVertex]) -> &[u8] {
+fn bytes(vertices: &[Vertex]) -> &[u8] {
     bytemuck::cast_slice(vertices)
 }
 
@@ -148,7 +148,7 @@ fn every_hint_and_source_renders_what_client_arrays_render() {
             }
         }
         // A native primitive straight from the buffers: GL_TRIANGLES, indexed, no conversion.
-        let tris: Vec<ColorVertex> = vec![
+        let tris: Vec<Vertex> = vec![
             v(2.0, 2.0, 0.0, RED),
             v(30.0, 4.0, 0.0, GREEN),
             v(10.0, 28.0, 0.0, BLUE),
@@ -307,7 +307,7 @@ fn sub_data_updates_a_range_between_passes_of_one_frame() {
             }
             // Only vertex 7 (the right quad's provoking vertex) changes, mid-frame.
             vertices[7].color = GREEN;
-            let offset = 7 * std::mem::size_of::<ColorVertex>();
+            let offset = 7 * std::mem::size_of::<Vertex>();
             r.buffer_sub_data(&mut vbo, offset, bytemuck::bytes_of(&vertices[7]))
                 .expect("sub data");
             {

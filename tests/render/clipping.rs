@@ -29,7 +29,7 @@ use crate::polygon::PALETTE;
 
 use ashlar::geometry::Primitive;
 use ashlar::gpu::state::{PolygonMode, ShadeModel};
-use ashlar::gpu::ColorVertex;
+use ashlar::gpu::Vertex;
 use ashlar::render::{
     Clear, Draw, FacePolygonModes, PathOverrides, RasterState, Renderer, RendererOptions,
 };
@@ -166,7 +166,7 @@ fn side(plane: &[f64; 4], p: P3) -> f64 {
 }
 
 /// Eye-space position of a vertex (every draw here has the identity modelview).
-fn eye(v: &ColorVertex) -> P3 {
+fn eye(v: &Vertex) -> P3 {
     v.position.map(f64::from)
 }
 
@@ -599,7 +599,7 @@ fn draw(
     r: &mut Renderer,
     camera: &Camera,
     primitive: Primitive,
-    vertices: &[ColorVertex],
+    vertices: &[Vertex],
     state: RasterState,
 ) -> Picture {
     draw_flagged(r, camera, primitive, vertices, None, state)
@@ -610,7 +610,7 @@ fn draw_flagged(
     r: &mut Renderer,
     camera: &Camera,
     primitive: Primitive,
-    vertices: &[ColorVertex],
+    vertices: &[Vertex],
     edge_flags: Option<&[bool]>,
     state: RasterState,
 ) -> Picture {
@@ -657,7 +657,7 @@ struct Fixture {
 }
 
 impl Fixture {
-    fn vertices(&self, colors: &[[f32; 4]]) -> Vec<ColorVertex> {
+    fn vertices(&self, colors: &[[f32; 4]]) -> Vec<Vertex> {
         self.polygon
             .iter()
             .zip(colors.iter().cycle())
@@ -665,7 +665,7 @@ impl Fixture {
             .collect()
     }
 
-    fn one_color(&self, color: [f32; 4]) -> Vec<ColorVertex> {
+    fn one_color(&self, color: [f32; 4]) -> Vec<Vertex> {
         self.vertices(&[color])
     }
 
@@ -1370,7 +1370,7 @@ const LINES: [[P3; 2]; 5] = [
 fn lines_crossing_the_near_and_far_planes_are_cut_at_them() {
     gpu(|r| {
         let tolerance = DepthTolerance::of(r);
-        let vertices: Vec<ColorVertex> = LINES
+        let vertices: Vec<Vertex> = LINES
             .iter()
             .zip(PALETTE)
             .flat_map(|(line, color)| line.map(|p| v(p[0] as f32, p[1] as f32, p[2] as f32, color)))
@@ -1480,7 +1480,7 @@ fn points_are_drawn_whole_or_not_at_all_by_the_depth_of_their_centre() {
             1.0
         };
         let tolerance = DepthTolerance::of(r);
-        let vertices: Vec<ColorVertex> = points
+        let vertices: Vec<Vertex> = points
             .iter()
             .zip(PALETTE.iter().cycle())
             .map(|(p, &c)| v(p[0] as f32, p[1] as f32, p[2] as f32, c))

@@ -12,7 +12,7 @@ use crate::polygon::gl_polygons;
 
 use ashlar::geometry::Primitive;
 use ashlar::gpu::state::{BlendFactor, BlendState, PolygonMode};
-use ashlar::gpu::ColorVertex;
+use ashlar::gpu::Vertex;
 use ashlar::render::{
     Clear, DisplayLists, FacePolygonModes, GlContext, ListMode, PathOverrides, RasterState,
     Renderer, RendererOptions,
@@ -39,7 +39,7 @@ fn clear_transparent() -> Clear {
 fn draw_one(
     r: &mut Renderer,
     primitive: Primitive,
-    vertices: &[ColorVertex],
+    vertices: &[Vertex],
     projection: Mat4,
     state: RasterState,
 ) -> image::RgbaImage {
@@ -125,7 +125,7 @@ fn eye_at(window: P2, eye_z: f64) -> [f64; 3] {
 }
 
 /// A vertex of colour `color` drawn at `window` from eye depth `eye_z`.
-fn vertex_at(window: P2, eye_z: f64, color: [f32; 4]) -> ColorVertex {
+fn vertex_at(window: P2, eye_z: f64, color: [f32; 4]) -> Vertex {
     let [x, y, z] = eye_at(window, eye_z);
     v(x as f32, y as f32, z as f32, color)
 }
@@ -388,7 +388,7 @@ fn filled_primitives_cover_each_pixel_exactly_once() {
                     // The geometry shader fills front faces only (back faces are lines).
                     assert!(twice_signed_area(poly) > 0.0, "{what}: {poly:?} is CCW");
                 }
-                let vertices: Vec<ColorVertex> = window
+                let vertices: Vec<Vertex> = window
                     .iter()
                     .enumerate()
                     .map(|(i, &p)| vertex_at(p, eye_depth(i), QUARTER))
@@ -479,7 +479,7 @@ fn smooth_colours_are_interpolated_perspective_correctly() {
     let colors = [RED, GREEN, BLUE];
     gpu(|r| {
         for (path, state) in fill_paths(r, RasterState::default()) {
-            let vertices: Vec<ColorVertex> = (0..3)
+            let vertices: Vec<Vertex> = (0..3)
                 .map(|i| vertex_at(window[i], eye_z[i], colors[i]))
                 .collect();
             let image = draw_one(
@@ -617,7 +617,7 @@ fn aliased_points_snap_to_gls_pixel_grid() {
             })
         })
     }));
-    let white = |points: &[P2]| -> Vec<ColorVertex> {
+    let white = |points: &[P2]| -> Vec<Vertex> {
         points
             .iter()
             .map(|p| v(p[0] as f32, p[1] as f32, 0.0, WHITE))
@@ -686,7 +686,7 @@ fn point_mode_with_a_clip_plane_stays_native() {
         .filter(|p| p.iter().all(|c| c.fract() != 0.0))
         .collect();
     assert_eq!(untied.len(), 9);
-    let vertices: Vec<ColorVertex> = untied
+    let vertices: Vec<Vertex> = untied
         .iter()
         .map(|p| v(p[0] as f32, p[1] as f32, 0.0, WHITE))
         .collect();

@@ -308,8 +308,14 @@ fn names_misuse_and_deletion() {
         gl.end_list(r, &mut lists).expect("compile");
         r.finish().expect("upload done");
         assert!(lists.is_list(a));
-        assert_eq!(lists.gpu_bytes(), 2000 * 32);
-        assert!(r.device().memory_usage().allocated_bytes >= before + 2000 * 32);
+        assert_eq!(
+            lists.gpu_bytes(),
+            2000 * std::mem::size_of::<ashlar::gpu::Vertex>() as u64
+        );
+        assert!(
+            r.device().memory_usage().allocated_bytes
+                >= before + 2000 * std::mem::size_of::<ashlar::gpu::Vertex>() as u64
+        );
         lists.delete_lists(a, 3);
         assert!(!lists.is_list(a));
         assert_eq!(lists.gpu_bytes(), 0);

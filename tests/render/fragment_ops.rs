@@ -24,7 +24,7 @@ fn clear(color: [f32; 4], depth: f32, stencil: u32) -> Clear {
     }
 }
 
-fn tris<'a>(vertices: &'a [ashlar::gpu::ColorVertex], state: RasterState) -> Object<'a> {
+fn tris<'a>(vertices: &'a [ashlar::gpu::Vertex], state: RasterState) -> Object<'a> {
     Object {
         primitive: Primitive::Triangles,
         vertices,

@@ -6,7 +6,7 @@
 use crate::common;
 
 use ashlar::geometry::Primitive;
-use ashlar::gpu::ColorVertex;
+use ashlar::gpu::Vertex;
 use ashlar::mesh::{cache, simplify, strip, LoadOptions, TriMesh};
 use ashlar::render::{Clear, Draw, Elements, RasterState, Renderer, Target};
 use common::*;
@@ -22,12 +22,12 @@ fn bunny() -> TriMesh {
 }
 
 /// Vertices coloured by their normal (n/2 + 1/2), so any change of geometry shows.
-fn vertices(mesh: &TriMesh) -> Vec<ColorVertex> {
+fn vertices(mesh: &TriMesh) -> Vec<Vertex> {
     mesh.positions
         .iter()
         .zip(mesh.compute_normals())
         .map(|(p, n)| {
-            ColorVertex::new(
+            Vertex::new(
                 p.to_array(),
                 (n * 0.5 + Vec3::splat(0.5)).extend(1.0).to_array(),
             )
@@ -39,7 +39,7 @@ fn draw(
     r: &mut Renderer,
     target: &Target,
     mesh: &TriMesh,
-    vertices: &[ColorVertex],
+    vertices: &[Vertex],
     primitive: Primitive,
     indices: &[u32],
 ) -> image::RgbaImage {

@@ -7,7 +7,7 @@ use crate::common;
 
 use ashlar::geometry::Primitive;
 use ashlar::gpu::state::ShadeModel;
-use ashlar::gpu::{ColorVertex, CommandRecycle};
+use ashlar::gpu::{CommandRecycle, Vertex};
 use ashlar::render::{
     BufferDraw, BufferKind, BufferObject, BufferSource, Clear, ParallelRecorder, RasterState,
     Renderer, Target, UsageHint,
@@ -42,7 +42,7 @@ fn color_of(i: usize, frame: usize) -> [f32; 4] {
 }
 
 /// Every rectangle as a 4-vertex triangle strip with its frame's colour.
-fn vertices(frame: usize) -> Vec<ColorVertex> {
+fn vertices(frame: usize) -> Vec<Vertex> {
     (0..RECTS)
         .flat_map(|i| {
             let [x0, y0, x1, y1] = rect_of(i).map(|c| c as f32);
@@ -284,8 +284,7 @@ fn point_mode_polygons_record_natively_on_threads() {
             .enumerate()
             .map(|(i, &y)| [3.3 + 7.0 * i as f32, y])
             .collect();
-        let vertices: Vec<ColorVertex> =
-            corners.iter().map(|&[x, y]| v(x, y, 0.0, WHITE)).collect();
+        let vertices: Vec<Vertex> = corners.iter().map(|&[x, y]| v(x, y, 0.0, WHITE)).collect();
         let vbo = r
             .create_buffer(
                 "point-mode triangles",

@@ -7,7 +7,7 @@ use crate::common;
 
 use ashlar::geometry::Primitive;
 use ashlar::gpu::state::{CullFace, FrontFace, PolygonMode, ShadeModel};
-use ashlar::gpu::ColorVertex;
+use ashlar::gpu::Vertex;
 use ashlar::render::{
     Clear, Draw, FacePolygonModes, PathOverrides, RasterState, Renderer, RendererOptions,
 };
@@ -20,12 +20,7 @@ use common::*;
 type P2 = [f64; 2];
 
 /// One draw: primitive, vertices, edge flags, state.
-type FlaggedDraw<'a> = (
-    Primitive,
-    &'a [ColorVertex],
-    Option<&'a [bool]>,
-    RasterState,
-);
+type FlaggedDraw<'a> = (Primitive, &'a [Vertex], Option<&'a [bool]>, RasterState);
 
 fn clear_black() -> Clear {
     Clear {
@@ -63,20 +58,20 @@ fn draw_with_flags(
 fn draw(
     r: &mut Renderer,
     size: (u32, u32),
-    draws: &[(Primitive, &[ColorVertex], RasterState)],
+    draws: &[(Primitive, &[Vertex], RasterState)],
 ) -> image::RgbaImage {
     let with_flags: Vec<_> = draws.iter().map(|&(p, v, s)| (p, v, None, s)).collect();
     draw_with_flags(r, size, &with_flags)
 }
 
-fn verts(points: &[P2], color: [f32; 4]) -> Vec<ColorVertex> {
+fn verts(points: &[P2], color: [f32; 4]) -> Vec<Vertex> {
     points
         .iter()
         .map(|p| v(p[0] as f32, p[1] as f32, 0.0, color))
         .collect()
 }
 
-fn colored(points: &[P2], colors: &[[f32; 4]]) -> Vec<ColorVertex> {
+fn colored(points: &[P2], colors: &[[f32; 4]]) -> Vec<Vertex> {
     points
         .iter()
         .zip(colors)

@@ -19,7 +19,7 @@ use crate::common;
 
 use ashlar::geometry::Primitive;
 use ashlar::gpu::state::{BlendState, CullFace};
-use ashlar::gpu::ColorVertex;
+use ashlar::gpu::Vertex;
 use ashlar::math::{look_at, perspective};
 use ashlar::render::technique::{
     render_frame, DepthPeeling, Frame, FrameReport, FrameResources, Object, PlanarShadow,
@@ -109,7 +109,7 @@ fn count(mut predicate: impl FnMut(u32, u32) -> bool) -> usize {
 
 /// Two triangles of the planar convex loop `corners`, counter-clockwise seen from the side
 /// `front` points to.
-fn quad(corners: [Vec3; 4], front: Vec3, color: [f32; 4]) -> Vec<ColorVertex> {
+fn quad(corners: [Vec3; 4], front: Vec3, color: [f32; 4]) -> Vec<Vertex> {
     let [a, b, c, d] = corners;
     let [a, b, c, d] = if (b - a).cross(c - a).dot(front) > 0.0 {
         [a, b, c, d]
@@ -118,13 +118,13 @@ fn quad(corners: [Vec3; 4], front: Vec3, color: [f32; 4]) -> Vec<ColorVertex> {
     };
     [a, b, c, a, c, d]
         .iter()
-        .map(|p| ColorVertex::new(p.to_array(), color))
+        .map(|p| Vertex::new(p.to_array(), color))
         .collect()
 }
 
 /// An axis-aligned box: 12 triangles counter-clockwise seen from outside, one colour per face
 /// (−x, +x, −y, +y, −z, +z).
-fn cuboid(min: Vec3, max: Vec3, colors: [[f32; 4]; 6]) -> Vec<ColorVertex> {
+fn cuboid(min: Vec3, max: Vec3, colors: [[f32; 4]; 6]) -> Vec<Vertex> {
     let c = |i: usize, j: usize, k: usize| {
         Vec3::new([min.x, max.x][i], [min.y, max.y][j], [min.z, max.z][k])
     };
@@ -144,7 +144,7 @@ fn cuboid(min: Vec3, max: Vec3, colors: [[f32; 4]; 6]) -> Vec<ColorVertex> {
 }
 
 /// The triangles of a GL_TRIANGLES vertex list in world space.
-fn world_triangles(vertices: &[ColorVertex], model: Mat4) -> Vec<[DVec3; 3]> {
+fn world_triangles(vertices: &[Vertex], model: Mat4) -> Vec<[DVec3; 3]> {
     let model = model.as_dmat4();
     vertices
         .chunks_exact(3)
@@ -152,7 +152,7 @@ fn world_triangles(vertices: &[ColorVertex], model: Mat4) -> Vec<[DVec3; 3]> {
         .collect()
 }
 
-fn tris(vertices: &[ColorVertex]) -> Shape<'_> {
+fn tris(vertices: &[Vertex]) -> Shape<'_> {
     Shape {
         primitive: Primitive::Triangles,
         vertices,
@@ -161,7 +161,7 @@ fn tris(vertices: &[ColorVertex]) -> Shape<'_> {
     }
 }
 
-fn object(vertices: &[ColorVertex], model: Mat4, state: RasterState) -> Object<'_> {
+fn object(vertices: &[Vertex], model: Mat4, state: RasterState) -> Object<'_> {
     Object {
         shapes: vec![tris(vertices)],
         model,
@@ -483,7 +483,7 @@ const FACES_B: [[f32; 4]; 6] = [
 
 /// The Householder reflection p' = p − 2(n·p + d)n of every vertex, each triangle's winding
 /// reversed (a reflection turns counter-clockwise faces clockwise), in world space.
-fn reflected_on_cpu(vertices: &[ColorVertex], model: Mat4, plane: Vec4) -> Vec<ColorVertex> {
+fn reflected_on_cpu(vertices: &[Vertex], model: Mat4, plane: Vec4) -> Vec<Vertex> {
     let (n, d) = unit_plane(plane);
     let model = model.as_dmat4();
     vertices
@@ -492,7 +492,7 @@ fn reflected_on_cpu(vertices: &[ColorVertex], model: Mat4, plane: Vec4) -> Vec<C
         .map(|v| {
             let p = model.transform_point3(Vec3::from(v.position).as_dvec3());
             let p = p - 2.0 * (n.dot(p) + d) * n;
-            ColorVertex::new(p.as_vec3().to_array(), v.color)
+            Vertex::new(p.as_vec3().to_array(), v.color)
         })
         .collect()
 }
@@ -536,7 +536,7 @@ fn check_reflection(name: &str, frame: Mat4, up: Vec3) {
     let mirror_state = opaque();
 
     let above = [(&cube_a, model_a), (&cube_b, model_b)];
-    let reflected: Vec<Vec<ColorVertex>> = above
+    let reflected: Vec<Vec<Vertex>> = above
         .iter()
         .map(|(v, m)| reflected_on_cpu(v, *m, plane))
         .collect();
@@ -812,7 +812,7 @@ impl Receiver {
     }
 
     /// The receiver's vertices, grey, front face up.
-    fn quad(&self) -> Vec<ColorVertex> {
+    fn quad(&self) -> Vec<Vertex> {
         let up = self.frame.transform_vector3(Vec3::Y);
         quad(self.corners(), up, GREY)
     }
@@ -904,8 +904,8 @@ fn shadowed(base: Rgb8) -> Rgb8 {
 
 /// A frame of the receiver (object 0) and occluders, all opaque.
 fn shadow_scene<'a>(
-    receiver: &'a [ColorVertex],
-    occluders: &'a [(Vec<ColorVertex>, Mat4)],
+    receiver: &'a [Vertex],
+    occluders: &'a [(Vec<Vertex>, Mat4)],
 ) -> Vec<Object<'a>> {
     let mut objects = vec![object(receiver, Mat4::IDENTITY, opaque())];
     objects.extend(occluders.iter().map(|(v, m)| object(v, *m, opaque())));
@@ -957,7 +957,7 @@ fn check_shadow(
 
 /// The cube near the receiver's +x edge (local coordinates), so that its shadow falls partly
 /// off the receiver.
-fn edge_cube(receiver: &Receiver) -> Vec<(Vec<ColorVertex>, Mat4)> {
+fn edge_cube(receiver: &Receiver) -> Vec<(Vec<Vertex>, Mat4)> {
     vec![(
         cuboid(Vec3::splat(-0.2), Vec3::splat(0.2), FACES_A),
         receiver.frame * Mat4::from_translation(Vec3::new(0.65, 0.6, 0.0)),
@@ -1346,11 +1346,11 @@ struct Surface {
 }
 
 impl Surface {
-    fn vertices(&self) -> Vec<ColorVertex> {
+    fn vertices(&self) -> Vec<Vertex> {
         let [a, b, c, d] = self.corners;
         [a, b, c, a, c, d]
             .iter()
-            .map(|p| ColorVertex::new(p.to_array(), self.color))
+            .map(|p| Vertex::new(p.to_array(), self.color))
             .collect()
     }
 
@@ -1494,8 +1494,8 @@ impl TransparentScene {
         techniques: &[&dyn Technique],
         resources: &mut FrameResources,
     ) -> (RgbaImage, FrameReport) {
-        let opaque: Vec<Vec<ColorVertex>> = self.opaque.iter().map(Surface::vertices).collect();
-        let transparent: Vec<Vec<ColorVertex>> =
+        let opaque: Vec<Vec<Vertex>> = self.opaque.iter().map(Surface::vertices).collect();
+        let transparent: Vec<Vec<Vertex>> =
             self.transparent.iter().map(Surface::vertices).collect();
         let opaque_state = RasterState {
             depth_test: true,
@@ -2066,8 +2066,8 @@ fn depth_peeling_honours_clip_planes_on_every_path() {
     // World x >= 0, in eye coordinates for RasterState.
     let eye_plane = (camera.view.inverse().transpose() * Vec4::X).to_array();
     let wall_vertices = back.vertices();
-    let full_vertices: Vec<Vec<ColorVertex>> = full.iter().map(Surface::vertices).collect();
-    let cut_vertices: Vec<Vec<ColorVertex>> = cut.iter().map(Surface::vertices).collect();
+    let full_vertices: Vec<Vec<Vertex>> = full.iter().map(Surface::vertices).collect();
+    let cut_vertices: Vec<Vec<Vertex>> = cut.iter().map(Surface::vertices).collect();
     let opaque = RasterState {
         depth_test: true,
         ..RasterState::default()
@@ -2078,8 +2078,8 @@ fn depth_peeling_honours_clip_planes_on_every_path() {
     };
     fn frame_of<'a>(
         camera: &Camera,
-        wall: &'a [ColorVertex],
-        vertices: &'a [Vec<ColorVertex>],
+        wall: &'a [Vertex],
+        vertices: &'a [Vec<Vertex>],
         state: RasterState,
     ) -> Frame<'a> {
         let mut objects = vec![object(
@@ -2162,7 +2162,7 @@ colors = [[1, 1, 1]]
 // ---------------------------------------------------------------------------------------------
 // Review follow-ups: each of these failed before its fix.
 
-fn mirror_floor() -> Vec<ColorVertex> {
+fn mirror_floor() -> Vec<Vertex> {
     quad(
         [
             Vec3::new(-1.0, 0.0, -1.0),
@@ -2320,9 +2320,9 @@ fn an_orthographic_mirror_clips_to_the_viewer_s_far_side() {
 #[test]
 fn technique_order_does_not_change_who_owns_the_mirror() {
     let camera = Camera::new(Vec3::new(0.3, 1.9, 2.6), Vec3::new(0.1, 0.0, 0.0));
-    let glassy_floor: Vec<ColorVertex> = mirror_floor()
+    let glassy_floor: Vec<Vertex> = mirror_floor()
         .into_iter()
-        .map(|v| ColorVertex::new(v.position, c8(51, 77, 230, 200)))
+        .map(|v| Vertex::new(v.position, c8(51, 77, 230, 200)))
         .collect();
     let cube = cuboid(Vec3::splat(-0.2), Vec3::splat(0.2), FACES_A);
     with_renderer(RendererOptions::default(), |r| {
@@ -2421,8 +2421,8 @@ fn reflected_objects_keep_their_own_clip_planes() {
         };
         fn frame_of<'a>(
             camera: &Camera,
-            floor: &'a [ColorVertex],
-            vertices: &'a [ColorVertex],
+            floor: &'a [Vertex],
+            vertices: &'a [Vertex],
             state: RasterState,
         ) -> Frame<'a> {
             camera.frame(

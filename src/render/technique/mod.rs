@@ -36,7 +36,7 @@ use super::target::Target;
 use crate::geometry::Primitive;
 use crate::gpu::state::FrontFace;
 use crate::gpu::state::{CompareFunc, StencilFace, StencilOp, StencilState};
-use crate::gpu::ColorVertex;
+use crate::gpu::Vertex;
 
 /// A frame that could not be recorded: which technique (empty for the plain objects) and
 /// which object it was drawing, and the device's complaint.
@@ -123,7 +123,7 @@ pub struct Shape<'a> {
     /// GL primitive.
     pub primitive: Primitive,
     /// Vertices with colours.
-    pub vertices: &'a [ColorVertex],
+    pub vertices: &'a [Vertex],
     /// glEdgeFlag per vertex.
     pub edge_flags: Option<&'a [bool]>,
     /// glFrontFace the shape is drawn under, when it differs from the object's state.
@@ -314,13 +314,13 @@ fn draw_shapes(
         if how.flip_winding {
             state.front_face = flipped(state.front_face);
         }
-        let vertices: Cow<'_, [ColorVertex]> = match how.color {
+        let vertices: Cow<'_, [Vertex]> = match how.color {
             ColorOverride::Keep => Cow::Borrowed(shape.vertices),
             ColorOverride::All(color) => Cow::Owned(
                 shape
                     .vertices
                     .iter()
-                    .map(|v| ColorVertex { color, ..*v })
+                    .map(|v| Vertex { color, ..*v })
                     .collect(),
             ),
             ColorOverride::Alpha(alpha) => Cow::Owned(
@@ -329,7 +329,7 @@ fn draw_shapes(
                     .iter()
                     .map(|v| {
                         let [r, g, b, _] = v.color;
-                        ColorVertex {
+                        Vertex {
                             color: [r, g, b, alpha],
                             ..*v
                         }
