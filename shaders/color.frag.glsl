@@ -1,19 +1,14 @@
-// Vertex-colour fragment shader, with GL's polygon stipple and smooth points. Included by
-// color.frag, color_flat.frag (FLAT), polygon_modes.frag (POLYGON_MODES: the geometry
-// shader says which kind of primitive each fragment belongs to), color*_clip.frag
-// (CLIP_VARYING: user clip planes tested per fragment) and color*_peel.frag (PEEL: one layer
-// of depth peeling).
+// Vertex-colour fragment shader: lighting per fragment (the phong shade model), the face's
+// colour (two-sided lighting), the colour sum, fog, and GL's polygon stipple and smooth
+// points. Included by color.frag, color_flat.frag (FLAT), polygon_modes.frag (POLYGON_MODES:
+// the geometry shader says which kind of primitive each fragment belongs to; unlit),
+// color*_clip.frag (CLIP_VARYING: user clip planes tested per fragment) and color*_peel.frag
+// (PEEL: one layer of depth peeling).
 #include "common.glsl"
+#include "shading.glsl"
 #include "fragment_ops.glsl"
+#include "color_varyings.glsl"
 
-#ifdef FLAT
-layout(location = 0) flat in vec4 v_color;
-#else
-layout(location = 0) in vec4 v_color;
-#endif
-#ifdef CLIP_VARYING
-layout(location = 1) in vec2 v_clip;
-#endif
 #ifdef PEEL
 // The technique-input set (gpu::pipeline::TECHNIQUE_SET): window-space depth of the layer
 // peeled before this one (0 before the first) and of the opaque surfaces.
@@ -32,11 +27,35 @@ layout(location = 2) in vec2 v_point;
 
 layout(location = 0) out vec4 out_color;
 
+// The colour sum and fog: what GL's per-fragment stages hand on to the fragment tests.
+vec4 shaded_color() {
+#ifdef POLYGON_MODES
+    return v_color;
+#else
+    // Facing as the rasterizer decided it for culling (window space); points and lines are
+    // front-facing.
+    bool back = !gl_FrontFacing && lighting.model.y != 0u;
+    vec4 color = back ? v_back_color : v_color;
+    vec4 secondary = back ? v_back_secondary : v_secondary;
+    if (LIGHTING && PER_FRAGMENT_LIGHTING) {
+        vec3 n = draw.normal_params.y != 0.0 ? normalize(v_normal) : v_normal;
+        Lit lit = light_point(v_eye, back ? -n : n, face_material(back ? 1 : 0, v_color));
+        color = lit.primary;
+        secondary = lit.secondary;
+    }
+    color.rgb = min(color.rgb + secondary.rgb, vec3(1.0));
+    if (FOG_MODE != 0u) {
+        float f = PER_FRAGMENT_FOG ? fog_factor(v_fog) : v_fog;
+        color.rgb = mix(draw.fog_color.rgb, color.rgb, f);
+    }
+    return color;
+#endif
+}
+
 void main() {
-    vec4 color = v_color;
 #ifdef CLIP_VARYING
     // GL keeps the points where the distance is >= 0.
-    if (v_clip.x < 0.0 || v_clip.y < 0.0) {
+    if (any(lessThan(v_clip0, vec4(0.0))) || any(lessThan(v_clip1, vec2(0.0)))) {
         discard;
     }
 #endif
@@ -52,6 +71,7 @@ void main() {
         discard;
     }
 #endif
+    vec4 color = shaded_color();
 #ifdef POLYGON_MODES
     bool fill = v_kind == MODE_FILL;
     bool point = v_kind == MODE_POINT;

@@ -1,8 +1,13 @@
-// Vertex-colour program: position and colour straight through the modelview-projection.
-// Included by the color*.vert stages, which differ in FLAT (the provoking vertex's colour),
-// CLIP_DISTANCE (user clip planes clipped by the rasterizer, shaderClipDistance) and
-// CLIP_VARYING (the plane distances handed to the fragment shader, which discards).
+// Vertex-colour program: position through the modelview-projection; the colour straight
+// through, or lit per vertex (GL_LIGHTING with smooth or flat shading); with the phong shade
+// model the eye-space position and normal go to the fragment stage, which lights. Included by
+// the color*.vert stages, which differ in FLAT (the provoking vertex's colour), CLIP_DISTANCE
+// (user clip planes clipped by the rasterizer, shaderClipDistance) and CLIP_VARYING (the
+// plane distances handed to the fragment shader, which discards).
+#define VERTEX_STAGE
 #include "common.glsl"
+#include "shading.glsl"
+#include "color_varyings.glsl"
 
 // Aliased GL_POINTS: the pipeline draws points without GL_POINT_SMOOTH, whose centres move to
 // GL's pixel grid (aliased_point_centre).
@@ -12,16 +17,16 @@ layout(constant_id = 1) const float SUB_PIXEL_STEP = 0.00390625;
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec4 in_color;
+layout(location = 3) in vec3 in_normal;
+layout(location = 4) in float in_fog_coord;
 
-#ifdef FLAT
-layout(location = 0) flat out vec4 v_color;
-#else
-layout(location = 0) out vec4 v_color;
-#endif
-#ifdef CLIP_VARYING
-// Signed distances to the two clip planes; linear in object space, so interpolating them
-// perspective-correctly gives each fragment's exact distance.
-layout(location = 1) out vec2 v_clip;
+#ifdef CLIP_DISTANCE
+// GL's six user clip planes.
+out gl_PerVertex {
+    vec4 gl_Position;
+    float gl_PointSize;
+    float gl_ClipDistance[6];
+};
 #endif
 
 void main() {
@@ -31,11 +36,48 @@ void main() {
                                      : clip;
     gl_PointSize = pc.point_size;
     v_color = in_color;
+    v_back_color = in_color;
+    v_secondary = vec4(0.0);
+    v_back_secondary = vec4(0.0);
+    v_eye = vec3(0.0);
+    v_normal = vec3(0.0);
+    v_fog = 1.0;
+    if (LIGHTING || FOG_MODE != 0u) {
+        vec4 eye = draw.modelview * position;
+        vec3 eye_point = eye.xyz / eye.w;
+        if (LIGHTING) {
+            vec3 n = eye_normal(in_normal);
+            if (PER_FRAGMENT_LIGHTING) {
+                v_eye = eye_point;
+                v_normal = n;
+            } else {
+                Lit front = light_point(eye_point, n, face_material(0, in_color));
+                v_color = front.primary;
+                v_secondary = front.secondary;
+                if (lighting.model.y != 0u) {
+                    // Two-sided lighting: back faces take the back material and -n.
+                    Lit back = light_point(eye_point, -n, face_material(1, in_color));
+                    v_back_color = back.primary;
+                    v_back_secondary = back.secondary;
+                } else {
+                    v_back_color = front.primary;
+                    v_back_secondary = front.secondary;
+                }
+            }
+        }
+        if (FOG_MODE != 0u) {
+            float c = fog_distance(eye, in_fog_coord);
+            v_fog = PER_FRAGMENT_FOG ? c : fog_factor(c);
+        }
+    }
 #ifdef CLIP_DISTANCE
-    gl_ClipDistance[0] = dot(pc.clip_planes[0], position);
-    gl_ClipDistance[1] = dot(pc.clip_planes[1], position);
+    for (int i = 0; i < 6; i++) {
+        gl_ClipDistance[i] = dot(draw.clip_planes[i], position);
+    }
 #endif
 #ifdef CLIP_VARYING
-    v_clip = vec2(dot(pc.clip_planes[0], position), dot(pc.clip_planes[1], position));
+    v_clip0 = vec4(dot(draw.clip_planes[0], position), dot(draw.clip_planes[1], position),
+                   dot(draw.clip_planes[2], position), dot(draw.clip_planes[3], position));
+    v_clip1 = vec2(dot(draw.clip_planes[4], position), dot(draw.clip_planes[5], position));
 #endif
 }

@@ -13,10 +13,26 @@ layout(push_constant) uniform PushConstants {
     uint face_modes;
     // Line stipple of the stipple shader path: bits 0-15 the pattern, 16-24 the factor.
     uint line_stipple;
+} pc;
+
+// Per-draw data beyond the push constants (gpu::shader::DrawBlock, set 1, a dynamic uniform
+// buffer): eye-space transforms for lighting and fog, GL's six user clip planes, fog
+// parameters.
+layout(set = 1, binding = 0, std140) uniform DrawBlock {
+    mat4 modelview;
+    // Inverse transpose of the modelview's upper 3x3.
+    mat3 normal_matrix;
     // User clip planes (GL: glClipPlane) in object coordinates: a vertex is kept where
     // dot(plane, position) >= 0. A disabled plane is (0, 0, 0, 1).
-    vec4 clip_planes[2];
-} pc;
+    vec4 clip_planes[6];
+    vec4 fog_color;
+    // start, end, density, 1 / (end - start)
+    vec4 fog_params;
+    // x: GL_RESCALE_NORMAL's factor (1 when off), y: 1 with GL_NORMALIZE.
+    vec4 normal_params;
+    // x: fog distance source (FOG_COORD_*).
+    uvec4 codes;
+} draw;
 
 const uint MODE_FILL = 0u;
 const uint MODE_LINE = 1u;

@@ -207,6 +207,10 @@ pub struct Limits {
     pub max_memory_allocation_count: u32,
     /// `nonCoherentAtomSize`.
     pub non_coherent_atom_size: u64,
+    /// `minUniformBufferOffsetAlignment`: where dynamic uniform offsets may start.
+    pub min_uniform_buffer_offset_alignment: u64,
+    /// `maxClipDistances`.
+    pub max_clip_distances: u32,
 }
 
 impl Limits {
@@ -409,6 +413,8 @@ fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Resul
             timestamp_period: limits.timestamp_period,
             max_memory_allocation_count: limits.max_memory_allocation_count,
             non_coherent_atom_size: limits.non_coherent_atom_size,
+            min_uniform_buffer_offset_alignment: limits.min_uniform_buffer_offset_alignment,
+            max_clip_distances: limits.max_clip_distances,
         },
         depth_stencil_vk: depth_stencil,
     };

@@ -117,6 +117,30 @@ impl DescriptorPool {
         })
     }
 
+    /// A pool for one set of each of `layouts`.
+    pub fn for_layouts(device: &Arc<Device>, layouts: &[&DescriptorSetLayout]) -> Result<Self> {
+        let mut sizes: Vec<vk::DescriptorPoolSize> = Vec::new();
+        for b in layouts.iter().flat_map(|l| l.bindings()) {
+            match sizes.iter_mut().find(|s| s.ty == b.kind) {
+                Some(size) => size.descriptor_count += 1,
+                None => sizes.push(vk::DescriptorPoolSize {
+                    ty: b.kind,
+                    descriptor_count: 1,
+                }),
+            }
+        }
+        let info = vk::DescriptorPoolCreateInfo::default()
+            .max_sets(layouts.len() as u32)
+            .pool_sizes(&sizes);
+        // SAFETY: valid device and create info; destroyed in Drop.
+        let raw = unsafe { device.handle().create_descriptor_pool(&info, None) }
+            .vk("vkCreateDescriptorPool")?;
+        Ok(Self {
+            device: Arc::clone(device),
+            raw,
+        })
+    }
+
     /// Allocates one set of `layout`.
     pub fn allocate(&self, layout: &DescriptorSetLayout) -> Result<vk::DescriptorSet> {
         let layouts = [layout.raw()];
@@ -139,10 +163,23 @@ impl DescriptorPool {
         kind: vk::DescriptorType,
         buffer: &Buffer,
     ) {
+        self.write_buffer_range(set, binding, kind, buffer, vk::WHOLE_SIZE);
+    }
+
+    /// Points binding `binding` of `set` at the first `range` bytes of `buffer` (for dynamic
+    /// buffers: the window a dynamic offset moves).
+    pub fn write_buffer_range(
+        &self,
+        set: vk::DescriptorSet,
+        binding: u32,
+        kind: vk::DescriptorType,
+        buffer: &Buffer,
+        range: u64,
+    ) {
         let info = vk::DescriptorBufferInfo {
             buffer: buffer.raw(),
             offset: 0,
-            range: vk::WHOLE_SIZE,
+            range,
         };
         let write = vk::WriteDescriptorSet::default()
             .dst_set(set)

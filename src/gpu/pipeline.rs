@@ -19,7 +19,7 @@ use super::descriptor::{Binding, DescriptorSetLayout};
 use super::device::Device;
 use super::error::{Error, Result, VkResultExt};
 use super::render_pass::{RenderPass, RenderPassDesc};
-use super::shader::{spirv, PushConstants, ShaderModule};
+use super::shader::{spirv, PushConstants, ShaderModule, DRAW_SET, LIGHTING_SET};
 use super::state::{
     BlendEquation, BlendFactor, BlendState, ColorMask, CompareFunc, CullFace, F32Bits, FrontFace,
     LineStipple, PolygonMode, StencilState, Topology,
@@ -215,8 +215,26 @@ pub struct PipelineDesc {
     /// GL_POINT_SMOOTH: point fragments outside the inscribed disc are discarded and the
     /// coverage of the rim scales alpha.
     pub point_smooth: bool,
+    /// Lighting and fog variant of the vertex-colour programs.
+    pub shading: ShadingKey,
     /// Attachment formats (load operations ignored).
     pub targets: RenderPassDesc,
+}
+
+/// The fixed-function lighting and fog state a pipeline specializes its shaders to
+/// (specialization constants 40–43 of `shaders/shading.glsl`), as Mesa builds a program from
+/// a state key: only what changes the code is here; lights, materials and fog parameters are
+/// uniforms ([`super::shader::LightingBlock`], [`super::shader::DrawBlock`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct ShadingKey {
+    /// GL_LIGHTING.
+    pub lighting: bool,
+    /// Lighting per fragment (Ashlar's phong shade model) instead of per vertex.
+    pub per_fragment: bool,
+    /// GL_FOG's mode: 0 off, 1 linear, 2 exp, 3 exp².
+    pub fog_mode: u32,
+    /// The fog factor per fragment (GL_NICEST / GL_DONT_CARE) instead of per vertex.
+    pub fog_per_fragment: bool,
 }
 
 /// How native lines are rasterized.
@@ -278,6 +296,7 @@ impl PipelineDesc {
             line_stipple: None,
             polygon_stipple: None,
             point_smooth: false,
+            shading: ShadingKey::default(),
             targets: targets.compatible(),
         }
     }
@@ -340,6 +359,8 @@ pub struct PipelineCache {
     device: Arc<Device>,
     layout: vk::PipelineLayout,
     technique_set: Arc<DescriptorSetLayout>,
+    draw_set: DescriptorSetLayout,
+    lighting_set: DescriptorSetLayout,
     inner: RwLock<CacheInner>,
     hits: AtomicU64,
     created: AtomicU64,
@@ -374,12 +395,27 @@ impl PipelineCache {
         if device.features().geometry_shader {
             stages |= vk::ShaderStageFlags::GEOMETRY;
         }
+        let block = |name| {
+            DescriptorSetLayout::new(
+                device,
+                name,
+                &[Binding {
+                    binding: 0,
+                    kind: vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC,
+                    stages,
+                }],
+            )
+        };
+        let draw_set = block("draw block")?;
+        let lighting_set = block("lighting block")?;
         let range = vk::PushConstantRange {
             stage_flags: stages,
             offset: 0,
             size: std::mem::size_of::<PushConstants>() as u32,
         };
-        let set_layouts = [technique_set.raw()];
+        // Set numbers: TECHNIQUE_SET, DRAW_SET, LIGHTING_SET.
+        const _: () = assert!(TECHNIQUE_SET == 0 && DRAW_SET == 1 && LIGHTING_SET == 2);
+        let set_layouts = [technique_set.raw(), draw_set.raw(), lighting_set.raw()];
         let info = vk::PipelineLayoutCreateInfo::default()
             .set_layouts(&set_layouts)
             .push_constant_ranges(std::slice::from_ref(&range));
@@ -405,6 +441,8 @@ impl PipelineCache {
             device: Arc::clone(device),
             layout,
             technique_set,
+            draw_set,
+            lighting_set,
             inner: RwLock::new(CacheInner {
                 device: Arc::clone(device),
                 layout,
@@ -426,6 +464,12 @@ impl PipelineCache {
     /// The layout of set [`TECHNIQUE_SET`], for techniques that allocate sets of it.
     pub fn technique_set_layout(&self) -> &Arc<DescriptorSetLayout> {
         &self.technique_set
+    }
+
+    /// The layouts of sets [`DRAW_SET`] and [`LIGHTING_SET`] (one dynamic uniform buffer
+    /// each).
+    pub fn block_set_layouts(&self) -> [&DescriptorSetLayout; 2] {
+        [&self.draw_set, &self.lighting_set]
     }
 
     /// Push-constant stages of the layout.
@@ -630,18 +674,38 @@ impl CacheInner {
         // Vertex stage (shaders/color*.vert): constant 0 moves aliased points' centres to GL's
         // pixel grid. Only point lists: polygons in point mode keep their vertices, on which
         // their facing depends. Constant 1 the sub-pixel step (f32).
+        // Shading (shaders/shading.glsl, vertex and fragment stage): 40 lighting, 41 lighting
+        // per fragment, 42 the fog mode, 43 fog per fragment.
+        let shading = [
+            u32::from(desc.shading.lighting),
+            u32::from(desc.shading.per_fragment),
+            desc.shading.fog_mode,
+            u32::from(desc.shading.fog_per_fragment),
+        ];
         let vertex_spec = [
             u32::from(desc.topology == Topology::PointList && !desc.point_smooth),
             sub_pixel_step.to_bits(),
+            shading[0],
+            shading[1],
+            shading[2],
+            shading[3],
         ];
-        let vertex_entries = [entry(0, 0), entry(1, 4)];
+        let vertex_entries = [
+            entry(0, 0),
+            entry(1, 4),
+            entry(40, 8),
+            entry(41, 12),
+            entry(42, 16),
+            entry(43, 20),
+        ];
         let vertex_spec_info = vk::SpecializationInfo::default()
             .map_entries(&vertex_entries)
             .data(bytemuck::cast_slice(&vertex_spec));
         // Fragment stage (shaders/fragment_ops.glsl): constant 1 polygon stipple on, 2 point
         // smooth on, 3..=34 the stipple rows by framebuffer row mod 32, 35 the first peeled
         // layer (shaders/color.frag.glsl).
-        let mut fragment_spec = [0u32; 36];
+        let mut fragment_spec = [0u32; 44];
+        fragment_spec[40..44].copy_from_slice(&shading);
         if let Some(rows) = desc.polygon_stipple {
             fragment_spec[1] = 1;
             fragment_spec[3..35].copy_from_slice(&rows);
@@ -655,6 +719,7 @@ impl CacheInner {
             }
         ));
         let fragment_entries: Vec<vk::SpecializationMapEntry> = (1..36u32)
+            .chain(40..44)
             .map(|id| vk::SpecializationMapEntry {
                 constant_id: id,
                 offset: 4 * id,

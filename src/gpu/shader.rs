@@ -68,15 +68,14 @@ pub struct PushConstants {
     /// Line stipple for `shaders/color_stipple.frag` ([`super::state::LineStipple::packed`]),
     /// 0 otherwise.
     pub line_stipple: u32,
-    /// User clip planes in object coordinates ([`NO_CLIP_PLANE`] when disabled).
-    pub clip_planes: [[f32; 4]; 2],
 }
 
 /// A clip plane that keeps every vertex of finite w = 1 (distance 1).
 pub const NO_CLIP_PLANE: [f32; 4] = [0.0, 0.0, 0.0, 1.0];
 
-// 128 bytes is the maxPushConstantsSize every Vulkan device offers.
-const _: () = assert!(std::mem::size_of::<PushConstants>() == 128);
+// Within the 128 bytes of maxPushConstantsSize every Vulkan device offers; what does not fit
+// lives in the per-draw uniform blocks.
+const _: () = assert!(std::mem::size_of::<PushConstants>() == 96);
 
 /// Mode codes of `shaders/common.glsl` (MODE_*).
 pub mod face_mode {
@@ -94,3 +93,86 @@ pub mod face_mode {
 pub fn face_modes(front: u32, back: u32, front_is_ccw: bool) -> u32 {
     (front & 3) | ((back & 3) << 2) | (u32::from(front_is_ccw) << 4)
 }
+
+/// Descriptor set of the per-draw block ([`DrawBlock`], one dynamic uniform buffer).
+pub const DRAW_SET: u32 = 1;
+/// Descriptor set of the lighting block ([`LightingBlock`], one dynamic uniform buffer).
+pub const LIGHTING_SET: u32 = 2;
+
+/// `DrawBlock` of `shaders/common.glsl` (std140, set [`DRAW_SET`]): what a draw needs beyond
+/// the push constants: the eye-space transforms that lighting and fog use, GL's six user clip
+/// planes, fog parameters. Streamed per draw into a uniform ring and bound with a dynamic
+/// offset, so changing it never costs a pipeline; draws with nothing to say share one.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct DrawBlock {
+    /// GL_MODELVIEW, column-major.
+    pub modelview: [f32; 16],
+    /// Inverse transpose of the modelview's upper 3×3, as three std140 columns.
+    pub normal_matrix: [[f32; 4]; 3],
+    /// User clip planes in object coordinates ([`NO_CLIP_PLANE`] when disabled).
+    pub clip_planes: [[f32; 4]; 6],
+    /// GL_FOG_COLOR.
+    pub fog_color: [f32; 4],
+    /// GL_FOG_START, GL_FOG_END, GL_FOG_DENSITY, 1 / (end − start).
+    pub fog_params: [f32; 4],
+    /// x: GL_RESCALE_NORMAL's factor (1 when off), y: 1 with GL_NORMALIZE.
+    pub normal_params: [f32; 4],
+    /// x: where fog takes its distance ([`crate::render::shading::FogCoord::code`]).
+    pub codes: [u32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<DrawBlock>() == 272);
+
+/// One light of [`LightingBlock`] (std140).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct LightBlock {
+    /// GL_AMBIENT.
+    pub ambient: [f32; 4],
+    /// GL_DIFFUSE.
+    pub diffuse: [f32; 4],
+    /// GL_SPECULAR.
+    pub specular: [f32; 4],
+    /// GL_POSITION, eye coordinates.
+    pub position: [f32; 4],
+    /// GL_SPOT_DIRECTION (eye coordinates, normalized) and GL_SPOT_EXPONENT.
+    pub spot: [f32; 4],
+    /// Constant, linear, quadratic attenuation and cos(GL_SPOT_CUTOFF) (−2 for 180: no spot).
+    pub attenuation: [f32; 4],
+}
+
+/// One face's material of [`LightingBlock`] (std140).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct MaterialBlock {
+    /// GL_AMBIENT.
+    pub ambient: [f32; 4],
+    /// GL_DIFFUSE.
+    pub diffuse: [f32; 4],
+    /// GL_SPECULAR.
+    pub specular: [f32; 4],
+    /// GL_EMISSION.
+    pub emission: [f32; 4],
+    /// x: GL_SHININESS, y: the specular model's code.
+    pub params: [f32; 4],
+}
+
+/// `LightingBlock` of `shaders/lighting.glsl` (std140, set [`LIGHTING_SET`]): GL's lights,
+/// light model and the two materials. Streamed only when it changes between draws.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct LightingBlock {
+    /// GL_LIGHT0 …
+    pub lights: [LightBlock; 8],
+    /// Front and back material.
+    pub materials: [MaterialBlock; 2],
+    /// GL_LIGHT_MODEL_AMBIENT.
+    pub global_ambient: [f32; 4],
+    /// x: enabled-light mask, y: two-sided, z: local viewer, w: separate specular colour.
+    pub model: [u32; 4],
+    /// x: glColorMaterial's mode code (0: off), y: its faces (bit 0 front, bit 1 back).
+    pub color_material: [u32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<LightingBlock>() == 8 * 96 + 2 * 80 + 48);

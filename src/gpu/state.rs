@@ -142,7 +142,12 @@ pub enum ShadeModel {
     #[default]
     Smooth,
     /// GL_FLAT: the provoking vertex's colour (the last vertex; the first for GL_POLYGON).
+    /// Lit draws light every vertex and take the provoking vertex's lit colour.
     Flat,
+    /// Ashlar's per-fragment (Phong) shading: lit draws evaluate the lighting equation per
+    /// fragment with interpolated normals and eye positions; unlit colours interpolate as
+    /// with GL_SMOOTH.
+    Phong,
 }
 
 /// Blend factors (GL: glBlendFunc / glBlendFuncSeparate).

@@ -676,7 +676,7 @@ impl GlContext {
         };
         // The instanced program of secondaries has no clip planes (and their object-space
         // planes depend on the call-time modelview): replay into the primary instead.
-        if !DisplayLists::replayable(list) || self.state.clips() {
+        if !DisplayLists::replayable(list) || self.state.clips() || self.state.shading.is_active() {
             return Ok(None);
         }
         let flat = self.state.shade_model == crate::gpu::state::ShadeModel::Flat;

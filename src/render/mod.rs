@@ -9,10 +9,12 @@ pub mod parallel;
 pub mod pass;
 pub mod raster;
 pub mod renderer;
+pub mod shading;
 pub mod skinning;
 pub mod stream;
 pub mod target;
 pub mod technique;
+pub(crate) mod uniforms;
 
 pub use assemble::Elements;
 pub use buffer_object::{BufferKind, BufferObject, UsageHint};

@@ -21,11 +21,13 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::pass::{draw_blocks, NativeBufferDraw, Pass};
 use super::pass::{record_bound_buffer_draw, BoundState, BufferDraw, BufferPlan, DrawContext};
-use super::pass::{NativeBufferDraw, Pass};
+use super::uniforms::BlockSlice;
 use crate::gpu::buffer::Buffer;
 use crate::gpu::error::VkResultExt;
 use crate::gpu::render_pass::Load;
+use crate::gpu::state::ShadeModel;
 use crate::gpu::{Device, Error, Result, Serial};
 
 /// One command pool and one secondary command buffer per thread.
@@ -162,6 +164,7 @@ fn record_chunk(
     cmd: vk::CommandBuffer,
     inheritance: &vk::CommandBufferInheritanceInfo<'_>,
     draws: &[BufferDraw<'_>],
+    blocks: &[Option<[BlockSlice; 2]>],
     first_index: usize,
     serial: Serial,
 ) -> Result<ChunkRecord> {
@@ -188,7 +191,7 @@ fn record_chunk(
                 setup,
                 native: NativeBufferDraw::Bound { count },
             } => {
-                bound.record(vkd, cmd, &renderer.pipelines, &setup);
+                bound.record(vkd, cmd, &renderer.pipelines, &setup, blocks[i]);
                 record_bound_buffer_draw(vkd, cmd, d, count, serial, &mut out.keep);
                 out.draws += 1;
                 continue;
@@ -243,8 +246,16 @@ impl Pass<'_> {
         let inheritance = vk::CommandBufferInheritanceInfo::default()
             .render_pass(render_pass.raw())
             .subpass(0);
+        // The threads cannot stream: each draw's uniform blocks are streamed here first (they
+        // depend on its state and matrices only, not on its plan).
+        let mut blocks = Vec::with_capacity(draws.len());
+        for d in draws {
+            let program = crate::gpu::Program::color(d.state.shade_model == ShadeModel::Flat);
+            blocks.push(self.block_slices(&draw_blocks(program, d.state, d.modelview))?);
+        }
         let per_thread = draws.len().div_ceil(recorder.threads);
         let chunks: Vec<&[BufferDraw<'_>]> = draws.chunks(per_thread).collect();
+        let block_chunks: Vec<&[Option<[BlockSlice; 2]>]> = blocks.chunks(per_thread).collect();
         let context = DrawContext {
             can_stream: false,
             ..self.context()
@@ -255,6 +266,7 @@ impl Pass<'_> {
                 set.buffers[0],
                 &inheritance,
                 chunks[0],
+                block_chunks[0],
                 0,
                 serial,
             )]
@@ -262,7 +274,7 @@ impl Pass<'_> {
             use rayon::prelude::*;
             // Chunk t always records into pool t's buffer, whichever worker runs it, so no
             // pool is used by two threads at once.
-            let (buffers, inheritance) = (&set.buffers, &inheritance);
+            let (buffers, inheritance, block_chunks) = (&set.buffers, &inheritance, &block_chunks);
             recorder.workers.install(|| {
                 chunks
                     .par_iter()
@@ -273,6 +285,7 @@ impl Pass<'_> {
                             buffers[t],
                             inheritance,
                             chunk,
+                            block_chunks[t],
                             t * per_thread,
                             serial,
                         )

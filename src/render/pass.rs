@@ -9,14 +9,15 @@ use super::assemble::{self, Assembled, AssemblyCaps, AssemblyInput, Elements, In
 use std::sync::Arc;
 
 use super::buffer_object::{BufferKind, BufferObject};
-use super::raster::{self, RasterState};
+use super::raster::{self, RasterState, MAX_CLIP_PLANES};
 use super::renderer::Renderer;
 use super::target::Target;
+use super::uniforms::{BlockKind, BlockSlice};
 use crate::geometry::Primitive;
 use crate::gpu::pipeline::{DynamicState, LineRasterization, PipelineCache};
 use crate::gpu::query::{QueryKind, QueryPool};
 use crate::gpu::render_pass::Load;
-use crate::gpu::shader::PushConstants;
+use crate::gpu::shader::{DrawBlock, LightingBlock, PushConstants, DRAW_SET};
 use crate::gpu::state::{PolygonMode, ShadeModel, Topology};
 use crate::gpu::vertex::{StippleVertex, Vertex};
 use crate::gpu::{Error, Result};
@@ -222,6 +223,25 @@ pub(crate) struct Setup {
     viewport: vk::Viewport,
     scissor: vk::Rect2D,
     push: PushConstants,
+    pub(crate) blocks: DrawBlocks,
+}
+
+/// The uniform blocks a draw's shaders read (sets `DRAW_SET` and `LIGHTING_SET`).
+#[derive(Clone, Copy)]
+pub(crate) struct DrawBlocks {
+    /// Whether the program reads them at all.
+    pub(crate) read: bool,
+    /// The draw's own draw block (lighting, fog or clip planes), else the default one.
+    pub(crate) draw: Option<DrawBlock>,
+    /// The draw's lighting block (lighting), else the default one.
+    pub(crate) lighting: Option<LightingBlock>,
+}
+
+impl DrawBlocks {
+    /// Whether the blocks must be streamed (the default copies need not).
+    pub(crate) fn streamed(&self) -> bool {
+        self.read && (self.draw.is_some() || self.lighting.is_some())
+    }
 }
 
 /// A draw ready to record: its setup and its geometry.
@@ -292,6 +312,7 @@ fn check_state(state: &RasterState) -> Result<()> {
             }
         }
     }
+    super::shading::check(&state.shading).map_err(Error::Usage)?;
     for (name, rect) in [("scissor", state.scissor), ("viewport", state.viewport)] {
         if let Some([_, _, w, h]) = rect {
             if w < 0 || h < 0 {
@@ -308,12 +329,33 @@ fn check_state(state: &RasterState) -> Result<()> {
 
 /// The eye-space clip planes of `state` in the object coordinates of a draw under
 /// `modelview`: `plane · (M v) = (Mᵀ plane) · v`.
-fn object_clip_planes(state: &RasterState, modelview: Mat4) -> [[f32; 4]; 2] {
+fn object_clip_planes(state: &RasterState, modelview: Mat4) -> [[f32; 4]; 6] {
     let transpose = modelview.transpose();
     state.clip_planes.map(|plane| match plane {
         Some(plane) => (transpose * glam::Vec4::from(plane)).to_array(),
         None => crate::gpu::shader::NO_CLIP_PLANE,
     })
+}
+
+/// The blocks a draw of `program` under `state` and `modelview` reads.
+pub(crate) fn draw_blocks(
+    program: crate::gpu::Program,
+    state: &RasterState,
+    modelview: Mat4,
+) -> DrawBlocks {
+    let read = matches!(
+        program,
+        crate::gpu::Program::Color { .. } | crate::gpu::Program::ColorInstanced { .. }
+    );
+    let shading = &state.shading;
+    let own_draw = read && (shading.is_active() || state.clips());
+    DrawBlocks {
+        read,
+        draw: own_draw.then(|| {
+            super::shading::draw_block(shading, modelview, object_clip_planes(state, modelview))
+        }),
+        lighting: (read && shading.lighting).then(|| super::shading::lighting_block(shading)),
+    }
 }
 
 /// What recording a draw reads: the renderer (device, pipeline cache, overrides) and the
@@ -373,6 +415,10 @@ impl DrawContext<'_> {
             // unsnapped points; those that need it are refused (below, or by the caller).
             features.geometry_shader = false;
         }
+        if self.renderer.device.info().limits.max_clip_distances < MAX_CLIP_PLANES as u32 {
+            // The rasterizer cannot clip GL's six planes: test them per fragment.
+            features.shader_clip_distance = false;
+        }
         let Some(mut plan) = raster::plan_with_edge_flags(
             draw.primitive,
             hides_edges,
@@ -389,6 +435,12 @@ impl DrawContext<'_> {
             _ => None,
         };
         if let Some(path) = special_path {
+            if draw.state.shading.is_active() {
+                return Err(Error::Usage(format!(
+                    "lighting or fog on {:?} drawn through {path} is not supported yet",
+                    draw.primitive
+                )));
+            }
             if draw.state.clips() {
                 return Err(Error::Usage(format!(
                     "clip planes on {:?} drawn through {path} are not supported",
@@ -488,8 +540,8 @@ impl DrawContext<'_> {
                     (crate::gpu::Program::ColorStipple, Some(stipple)) => stipple.packed(),
                     _ => 0,
                 },
-                clip_planes: object_clip_planes(state, draw.modelview),
             },
+            blocks: draw_blocks(plan.pipeline.program, state, draw.modelview),
         })
     }
 
@@ -656,6 +708,7 @@ pub(crate) struct BoundState {
     scissor: Option<[i32; 4]>,
     push: Option<PushConstants>,
     dynamic: Option<DynamicState>,
+    blocks: Option<[BlockSlice; 2]>,
 }
 
 impl BoundState {
@@ -666,7 +719,27 @@ impl BoundState {
         cmd: vk::CommandBuffer,
         pipelines: &PipelineCache,
         p: &Setup,
+        blocks: Option<[BlockSlice; 2]>,
     ) {
+        if let Some(slices) = blocks.filter(|b| self.blocks != Some(*b)) {
+            let sets = slices.map(|s| s.set);
+            let offsets = slices.map(|s| s.offset);
+            // SAFETY: the sets are of the layout's DRAW_SET and LIGHTING_SET layouts, their
+            // buffers alive until the submission completes (arena chunks by serial, the default
+            // blocks for the renderer's life); each offset is aligned to
+            // minUniformBufferOffsetAlignment and leaves the block inside its buffer.
+            unsafe {
+                vkd.cmd_bind_descriptor_sets(
+                    cmd,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    pipelines.layout(),
+                    DRAW_SET,
+                    &sets,
+                    &offsets,
+                )
+            };
+            self.blocks = Some(slices);
+        }
         if p.pipeline != self.pipeline {
             // SAFETY: `cmd` is inside a render pass compatible with the pipeline's.
             unsafe { vkd.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, p.pipeline) };
@@ -1215,10 +1288,51 @@ impl<'r> Pass<'r> {
     /// Binds the pipeline and records the per-draw state that changed since the last draw.
     pub(crate) fn bind_state(&mut self, p: &Setup) -> Result<()> {
         self.ensure_contents(vk::SubpassContents::INLINE)?;
+        let blocks = self.block_slices(&p.blocks)?;
         let renderer = &*self.renderer;
-        self.bound
-            .record(renderer.device.handle(), self.cmd, &renderer.pipelines, p);
+        self.bound.record(
+            renderer.device.handle(),
+            self.cmd,
+            &renderer.pipelines,
+            p,
+            blocks,
+        );
         Ok(())
+    }
+
+    /// Streams a draw's uniform blocks (a block equal to the last one of its kind in this
+    /// submission is bound again, not copied) and returns where they are; `None` when the
+    /// program reads none.
+    pub(crate) fn block_slices(&mut self, blocks: &DrawBlocks) -> Result<Option<[BlockSlice; 2]>> {
+        if !blocks.read {
+            return Ok(None);
+        }
+        let renderer = &mut *self.renderer;
+        let [mut draw, mut lighting] = renderer.default_blocks.slices;
+        if blocks.streamed() {
+            let serial = renderer.commands.open_serial()?;
+            let completed = renderer.commands.completed_serial();
+            let layouts = renderer.pipelines.block_set_layouts();
+            if let Some(block) = &blocks.draw {
+                draw = renderer.uniforms.push(
+                    BlockKind::Draw,
+                    bytemuck::bytes_of(block),
+                    serial,
+                    completed,
+                    layouts,
+                )?;
+            }
+            if let Some(block) = &blocks.lighting {
+                lighting = renderer.uniforms.push(
+                    BlockKind::Lighting,
+                    bytemuck::bytes_of(block),
+                    serial,
+                    completed,
+                    layouts,
+                )?;
+            }
+        }
+        Ok(Some([draw, lighting]))
     }
 
     /// Makes the current render pass instance record `contents`. Vulkan 1.0 cannot mix inline
@@ -1341,6 +1455,21 @@ impl<'r> Pass<'r> {
             call: "vkBeginCommandBuffer",
             result,
         })?;
+        // Lists that light, fog or clip are replayed into the primary (the caller checks):
+        // these draws read the default blocks.
+        let defaults = self.renderer.default_blocks.slices;
+        // SAFETY: the default blocks live as long as the renderer, which outlives every
+        // submission executing this secondary; offsets are the blocks' own.
+        unsafe {
+            vkd.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                self.renderer.pipelines.layout(),
+                DRAW_SET,
+                &defaults.map(|s| s.set),
+                &defaults.map(|s| s.offset),
+            )
+        };
         for (setup, first, count) in &setups {
             // SAFETY: recording state of `cmd`, inside the inherited render pass; every
             // pipeline was made for a compatible pass and declares these dynamic states.

@@ -2,7 +2,7 @@
 //! pipeline state. Pure: no device, unit-tested.
 
 use crate::geometry::Primitive;
-use crate::gpu::pipeline::{ClipMode, PipelineDesc, Program};
+use crate::gpu::pipeline::{ClipMode, PipelineDesc, Program, ShadingKey};
 use crate::gpu::render_pass::RenderPassDesc;
 use crate::gpu::shader::{face_mode, face_modes};
 use crate::gpu::state::{
@@ -10,6 +10,7 @@ use crate::gpu::state::{
     PolygonStipple, ShadeModel, StencilState,
 };
 use crate::gpu::Features;
+use crate::render::shading::Shading;
 
 /// Polygon mode of each face (GL: glPolygonMode(GL_FRONT / GL_BACK, mode)).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -71,12 +72,15 @@ pub struct RasterState {
     pub point_smooth: bool,
     /// glEnable(GL_CLIP_PLANEi) + glClipPlane, in eye coordinates (GL transforms the plane
     /// by the inverse of the modelview current at glClipPlane; this is the result): a
-    /// point is kept where `plane · eye_position >= 0`. Two planes (see [`MAX_CLIP_PLANES`]).
+    /// point is kept where `plane · eye_position >= 0`. GL's six planes (see
+    /// [`MAX_CLIP_PLANES`]).
     pub clip_planes: [Option<[f32; 4]>; MAX_CLIP_PLANES],
+    /// Lighting and fog (glLight, glMaterial, glFog, …).
+    pub shading: Shading,
 }
 
-/// GL_MAX_CLIP_PLANES here: what fits the 128-byte push-constant block beside the matrix.
-pub const MAX_CLIP_PLANES: usize = 2;
+/// GL_MAX_CLIP_PLANES: GL 1.x's minimum, six; the planes live in the per-draw uniform block.
+pub const MAX_CLIP_PLANES: usize = 6;
 
 impl RasterState {
     /// Whether any user clip plane is enabled.
@@ -117,6 +121,7 @@ impl Default for RasterState {
             polygon_stipple: None,
             point_smooth: false,
             clip_planes: [None; MAX_CLIP_PLANES],
+            shading: Shading::default(),
         }
     }
 }
@@ -274,6 +279,18 @@ fn mode_code(mode: PolygonMode) -> u32 {
     }
 }
 
+/// The shader variant of `state`'s lighting and fog.
+pub fn shading_key(state: &RasterState) -> ShadingKey {
+    let shading = &state.shading;
+    let fog = shading.active_fog();
+    ShadingKey {
+        lighting: shading.lighting,
+        per_fragment: shading.lighting && state.shade_model == ShadeModel::Phong,
+        fog_mode: fog.map_or(0, |f| f.mode.code()),
+        fog_per_fragment: fog.is_some_and(|f| !f.per_vertex()),
+    }
+}
+
 /// Plans a GL draw of `primitive` under `state`. Returns `None` when GL would draw nothing
 /// (polygons with both faces culled).
 pub fn plan(
@@ -322,6 +339,7 @@ pub fn plan_with_edge_flags(
     pipeline.blend = state.blend;
     pipeline.color_mask = state.color_mask;
     pipeline.line_width = F32Bits::new(state.line_width);
+    pipeline.shading = shading_key(state);
 
     let mut path = if flat && !provoking_ext {
         GeometryPath::FlatExpanded
@@ -546,7 +564,7 @@ mod tests {
         assert_eq!(native.path, GeometryPath::Native);
         assert_eq!(native.pipeline.polygon_mode, PolygonMode::Point);
         let clipped = RasterState {
-            clip_planes: [Some([1.0, 0.0, 0.0, 0.0]), None],
+            clip_planes: [Some([1.0, 0.0, 0.0, 0.0]), None, None, None, None, None],
             ..state
         };
         let clipped = plan(

@@ -10,6 +10,7 @@ use super::pass::Pass;
 use super::raster::PathOverrides;
 use super::stream::StreamArena;
 use super::target::{Target, TargetDesc};
+use super::uniforms::{DefaultBlocks, UniformArena};
 use crate::gpu::command::{CommandRecycle, Commands, Serial};
 use crate::gpu::pipeline::{CacheStats, PipelineCache};
 use crate::gpu::query::{QueryKind, QueryPool};
@@ -123,6 +124,8 @@ pub struct Renderer {
     pub(crate) commands: Commands,
     pub(crate) pipelines: PipelineCache,
     pub(crate) stream: StreamArena,
+    pub(crate) uniforms: UniformArena,
+    pub(crate) default_blocks: DefaultBlocks,
     pub(crate) overrides: PathOverrides,
     pub(crate) frames_in_flight: usize,
     pub(crate) draws: u64,
@@ -143,10 +146,14 @@ impl Renderer {
 
     /// A renderer on an existing device.
     pub fn with_device(device: Arc<Device>, overrides: PathOverrides) -> Result<Self> {
+        let pipelines = PipelineCache::new(&device)?;
+        let default_blocks = DefaultBlocks::new(&device, pipelines.block_set_layouts())?;
         Ok(Self {
             commands: Commands::new(Arc::clone(&device))?,
-            pipelines: PipelineCache::new(&device)?,
+            pipelines,
             stream: StreamArena::new(&device),
+            uniforms: UniformArena::new(&device),
+            default_blocks,
             overrides,
             frames_in_flight: 2,
             draws: 0,
@@ -171,7 +178,7 @@ impl Renderer {
             draws: self.draws,
             skipped_draws: self.skipped_draws,
             pipelines: self.pipelines.stats(),
-            bytes_streamed: self.stream.bytes_streamed(),
+            bytes_streamed: self.stream.bytes_streamed() + self.uniforms.bytes_streamed(),
             submissions: self.commands.submissions(),
         }
     }

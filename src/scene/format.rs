@@ -264,7 +264,7 @@ pub struct StateSpec {
     pub polygon_stipple: Option<Spanned<Vec<i64>>>,
     /// glEnable(GL_POINT_SMOOTH).
     pub point_smooth: Option<bool>,
-    /// glClipPlane + GL_CLIP_PLANEi: up to two `[a, b, c, d]` in world space.
+    /// glClipPlane + GL_CLIP_PLANEi: up to six `[a, b, c, d]` in world space.
     pub clip_planes: Option<Spanned<Vec<[f32; 4]>>>,
 }
 

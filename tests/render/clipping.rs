@@ -1522,7 +1522,10 @@ const USER_PLANES: [[f64; 4]; 2] = [[1.0, 0.5, 0.0, 0.5], [-0.3, 1.0, 0.2, 1.0]]
 /// could go wrong: they are interpolated in clip space, after the near-plane clip.
 #[test]
 fn user_clip_planes_clip_together_with_the_near_and_far_planes_on_every_path() {
-    let clip_planes = USER_PLANES.map(|p| Some(p.map(|c| c as f32)));
+    let mut clip_planes = [None; 6];
+    for (slot, p) in clip_planes.iter_mut().zip(USER_PLANES) {
+        *slot = Some(p.map(|c| c as f32));
+    }
     let state = RasterState {
         clip_planes,
         ..RasterState::default()

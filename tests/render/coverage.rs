@@ -694,7 +694,7 @@ fn point_mode_with_a_clip_plane_stays_native() {
         let state = RasterState {
             polygon_mode: FacePolygonModes::both(PolygonMode::Point),
             // Keeps everything: 0·x + 0·y + 0·z + 1 ≥ 0.
-            clip_planes: [Some([0.0, 0.0, 0.0, 1.0]), None],
+            clip_planes: [Some([0.0, 0.0, 0.0, 1.0]), None, None, None, None, None],
             ..RasterState::default()
         };
         let image = draw_one(

@@ -62,7 +62,7 @@ const FRONT_FACE_FLIPPED: Wrong = Wrong::State("front face flipped", |s| {
 const SHADE_MODEL_FLIPPED: Wrong = Wrong::State("shade model flipped", |s| {
     s.shade_model = match s.shade_model {
         ShadeModel::Smooth => ShadeModel::Flat,
-        ShadeModel::Flat => ShadeModel::Smooth,
+        ShadeModel::Flat | ShadeModel::Phong => ShadeModel::Smooth,
     }
 });
 const BACK_MODE_SWAPPED: Wrong = Wrong::State("back faces filled/lines swapped", |s| {

@@ -457,7 +457,7 @@ fn clip_planes_apply_to_replayed_list_calls() {
         gl.end_recorded().expect("end");
         gl.end_list(r, &mut lists).expect("compile");
         // Eye x >= 20 (the modelview is the identity, so eye = window coordinates).
-        gl.state.clip_planes = [Some([1.0, 0.0, 0.0, -20.0]), None];
+        gl.state.clip_planes = [Some([1.0, 0.0, 0.0, -20.0]), None, None, None, None, None];
         let mut images = Vec::new();
         for replayed in [false, true] {
             lists.begin_frame(r).expect("begin frame");

@@ -295,6 +295,7 @@ fn state_calls(state: &RasterState, width: u32, height: u32) -> String {
         match state.shade_model {
             ShadeModel::Smooth => "GL_SMOOTH",
             ShadeModel::Flat => "GL_FLAT",
+            ShadeModel::Phong => panic!("the phong shade model is Ashlar's: no GL equivalent"),
         },
         c_float(state.line_width),
         c_float(state.point_size)

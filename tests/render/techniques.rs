@@ -382,7 +382,7 @@ fn clip_planes_keep_the_analytic_half_planes_on_every_path() {
         let quad = rect(0.0, 0.0, W as f32, H as f32, 0.0, WHITE);
         let mut out = Vec::new();
         for planes in [&one[..], &two[..]] {
-            let mut clip_planes = [None; 2];
+            let mut clip_planes = [None; 6];
             for (slot, plane) in clip_planes.iter_mut().zip(planes) {
                 *slot = Some(*plane);
             }
@@ -420,7 +420,7 @@ fn clip_planes_keep_the_analytic_half_planes_on_every_path() {
                 shapes: vec![tris(&moved)],
                 model: Mat4::from_translation(Vec3::new(5.0, 2.0, 0.0)),
                 state: RasterState {
-                    clip_planes: [Some(one[0]), None],
+                    clip_planes: [Some(one[0]), None, None, None, None, None],
                     ..RasterState::default()
                 },
             }],
@@ -2073,7 +2073,7 @@ fn depth_peeling_honours_clip_planes_on_every_path() {
         ..RasterState::default()
     };
     let clipped = RasterState {
-        clip_planes: [Some(eye_plane), None],
+        clip_planes: [Some(eye_plane), None, None, None, None, None],
         ..opaque
     };
     fn frame_of<'a>(
@@ -2086,7 +2086,7 @@ fn depth_peeling_honours_clip_planes_on_every_path() {
             wall,
             Mat4::IDENTITY,
             RasterState {
-                clip_planes: [None; 2],
+                clip_planes: [None; 6],
                 ..state
             },
         )];
@@ -2416,7 +2416,7 @@ fn reflected_objects_keep_their_own_clip_planes() {
         // World x >= 0 in the eye coordinates of the plain draw.
         let plane = (camera.view.inverse().transpose() * Vec4::X).to_array();
         let clipped = RasterState {
-            clip_planes: [Some(plane), None],
+            clip_planes: [Some(plane), None, None, None, None, None],
             ..opaque()
         };
         fn frame_of<'a>(
@@ -2445,19 +2445,19 @@ fn reflected_objects_keep_their_own_clip_planes() {
             off_edge, 0,
             "clipped and CPU-cut reflections differ off edges"
         );
-        let two = RasterState {
-            clip_planes: [Some(plane), Some(plane)],
+        let six = RasterState {
+            clip_planes: [Some(plane); 6],
             ..opaque()
         };
         let target = r.create_target(W, H).expect("target");
         let error = render_frame(
             r,
             &target,
-            &frame_of(&camera, &floor, &whole, two),
+            &frame_of(&camera, &floor, &whole, six),
             &[&mirror],
             &mut FrameResources::default(),
         )
-        .expect_err("three planes");
+        .expect_err("seven planes");
         let message = error.to_string();
         assert!(
             message.contains("object[1]") && message.contains("clip plane"),

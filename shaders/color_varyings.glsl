@@ -1,0 +1,36 @@
+// What the vertex-colour vertex stage hands the fragment stage (declared once for both: the
+// including stage defines VERTEX_STAGE or not). Under FLAT the colours are the provoking
+// vertex's.
+#ifdef VERTEX_STAGE
+#define VARYING out
+#else
+#define VARYING in
+#endif
+#ifdef FLAT
+#define COLOR_VARYING flat VARYING
+#else
+#define COLOR_VARYING VARYING
+#endif
+
+// The colour: unlit, the front face's lit colour, or (lighting per fragment) the current
+// colour that glColorMaterial reads.
+layout(location = 0) COLOR_VARYING vec4 v_color;
+#ifndef POLYGON_MODES
+// (The polygon-mode geometry shader hands on the colour alone: that path is unlit.)
+// The back face's lit colour (two-sided lighting).
+layout(location = 1) COLOR_VARYING vec4 v_back_color;
+// GL_SEPARATE_SPECULAR_COLOR's secondary colours, front and back.
+layout(location = 2) COLOR_VARYING vec4 v_secondary;
+layout(location = 3) COLOR_VARYING vec4 v_back_secondary;
+// Fog: the factor (per vertex) or the distance (per fragment).
+layout(location = 4) VARYING float v_fog;
+// Lighting per fragment: eye-space position and normal.
+layout(location = 5) VARYING vec3 v_eye;
+layout(location = 6) VARYING vec3 v_normal;
+#ifdef CLIP_VARYING
+// Signed distances to the six clip planes; linear in object space, so interpolating them
+// perspective-correctly gives each fragment's exact distance.
+layout(location = 7) VARYING vec4 v_clip0;
+layout(location = 8) VARYING vec2 v_clip1;
+#endif
+#endif
