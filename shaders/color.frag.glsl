@@ -38,14 +38,16 @@ vec4 shaded_color() {
     vec4 color = back ? v_back_color : v_color;
     vec4 secondary = back ? v_back_secondary : v_secondary;
     if (LIGHTING && PER_FRAGMENT_LIGHTING) {
-        vec3 n = draw.normal_params.y != 0.0 ? normalize(v_normal) : v_normal;
+        // The interpolated normal is made unit again: Phong shading's definition (and what
+        // GL_NORMALIZE would have given at the vertices is lost by interpolation anyway).
+        vec3 n = normalize(v_normal);
         Lit lit = light_point(v_eye, back ? -n : n, face_material(back ? 1 : 0, v_color));
         color = lit.primary;
         secondary = lit.secondary;
     }
     color.rgb = min(color.rgb + secondary.rgb, vec3(1.0));
     if (FOG_MODE != 0u) {
-        float f = PER_FRAGMENT_FOG ? fog_factor(v_fog) : v_fog;
+        float f = PER_FRAGMENT_FOG ? fog_factor(fog_distance(v_eye, v_fog)) : v_fog;
         color.rgb = mix(draw.fog_color.rgb, color.rgb, f);
     }
     return color;

@@ -66,8 +66,13 @@ void main() {
             }
         }
         if (FOG_MODE != 0u) {
-            float c = fog_distance(eye, in_fog_coord);
-            v_fog = PER_FRAGMENT_FOG ? c : fog_factor(c);
+            if (PER_FRAGMENT_FOG) {
+                // The fragment stage measures the distance at its own eye-space point.
+                v_eye = eye_point;
+                v_fog = in_fog_coord;
+            } else {
+                v_fog = fog_factor(fog_distance(eye_point, in_fog_coord));
+            }
         }
     }
 #ifdef CLIP_DISTANCE

@@ -22,9 +22,9 @@ layout(location = 1) COLOR_VARYING vec4 v_back_color;
 // GL_SEPARATE_SPECULAR_COLOR's secondary colours, front and back.
 layout(location = 2) COLOR_VARYING vec4 v_secondary;
 layout(location = 3) COLOR_VARYING vec4 v_back_secondary;
-// Fog: the factor (per vertex) or the distance (per fragment).
+// Fog: the factor (per vertex) or the fog coordinate (per fragment).
 layout(location = 4) VARYING float v_fog;
-// Lighting per fragment: eye-space position and normal.
+// Lighting or fog per fragment: eye-space position; lighting per fragment: the normal.
 layout(location = 5) VARYING vec3 v_eye;
 layout(location = 6) VARYING vec3 v_normal;
 #ifdef CLIP_VARYING

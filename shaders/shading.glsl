@@ -172,16 +172,18 @@ vec3 eye_normal(vec3 normal) {
     return draw.normal_params.y != 0.0 ? normalize(n) : n;
 }
 
-// The distance fog uses at eye-space `eye` (fog coordinate `coord`).
-float fog_distance(vec4 eye, float coord) {
+// The distance fog uses at eye-space point `eye` (fog coordinate `coord`). Per fragment
+// `eye` is the interpolated eye position, exact at the fragment (it is linear in object
+// space), so the radial distance is exact too, not an interpolation of vertex distances.
+float fog_distance(vec3 eye, float coord) {
     uint source = draw.codes.x;
     if (source == FOG_COORD_RADIAL) {
-        return length(eye.xyz / eye.w);
+        return length(eye);
     }
     if (source == FOG_COORD_ATTRIBUTE) {
         return coord;
     }
-    return abs(eye.z / eye.w);
+    return abs(eye.z);
 }
 
 // GL's fog factor at distance c, clamped to [0, 1] (1: no fog).

@@ -16,6 +16,8 @@ mod demo;
 mod display_lists;
 mod fragment_ops;
 mod image_diff;
+mod lighting;
+mod lighting_oracle;
 mod mesh_render;
 mod painter;
 mod parallel_recording;

@@ -1,0 +1,543 @@
+//! GL lighting and fog (SPEC L1–L3, L6) rendered headless and checked pixel by pixel against
+//! the f64 CPU evaluation of `lighting_oracle`: each light type, attenuation, the spot cone,
+//! two-sided lighting, colour material, the local viewer, separate specular, the three
+//! specular models, GL_NORMALIZE / GL_RESCALE_NORMAL, for each shading frequency (flat: the
+//! provoking vertex's lit colour), and the fog factor of the three modes per vertex and per
+//! fragment.
+
+use ashlar::geometry::Primitive;
+use ashlar::gpu::state::ShadeModel;
+use ashlar::gpu::Vertex;
+use ashlar::render::shading::{
+    ColorMaterial, ColorMaterialMode, Faces, Fog, FogCoord, FogMode, Hint, Light, Material,
+    Shading, SpecularModel,
+};
+use ashlar::render::{Clear, Draw, RasterState, Renderer};
+use glam::{DVec4, Mat4, Vec3};
+use image::RgbaImage;
+
+use crate::common::gpu;
+use crate::lighting_oracle::{Frequency, OracleVertex, PixelOracle};
+
+const W: u32 = 64;
+const H: u32 = 64;
+
+/// 8-bit units a pixel may differ from the oracle: rounding to 8 bits (half a unit) plus f32
+/// arithmetic and interpolation in the rasterizer (the oracle is f64 and exact). On lavapipe
+/// every case here stays within 0.5.
+const TOLERANCE: f64 = 1.0;
+
+/// A surface in front of the camera: a 3×3 grid of quads on a bent slope receding upwards
+/// (z = −3 − 0.6 (y + 2.5) + 0.1 x², z from −3 to about −7), each vertex's normal the analytic
+/// normal of the surface, so per-vertex and per-fragment lighting differ and normals vary
+/// across each triangle. `ccw`: counter-clockwise on screen (front-facing) or clockwise.
+fn surface(ccw: bool) -> Vec<Vertex> {
+    let n = 3;
+    let point = |i: usize, j: usize| {
+        let x = -2.5 + 5.0 * i as f32 / n as f32;
+        let y = -2.5 + 6.5 * j as f32 / n as f32;
+        let z = -3.0 - 0.6 * (y + 2.5) + 0.1 * x * x;
+        let normal = Vec3::new(-0.2 * x, 0.6, 1.0).normalize();
+        let color = [0.3 + 0.2 * i as f32, 0.8 - 0.2 * j as f32, 0.5, 1.0];
+        Vertex::new([x, y, z], color).with_normal(normal.to_array())
+    };
+    let mut out = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let (a, b, c, d) = (
+                point(i, j),
+                point(i + 1, j),
+                point(i + 1, j + 1),
+                point(i, j + 1),
+            );
+            if ccw {
+                out.extend([a, b, c, a, c, d]);
+            } else {
+                out.extend([a, c, b, a, d, c]);
+            }
+        }
+    }
+    out
+}
+
+fn floor() -> Vec<Vertex> {
+    surface(true)
+}
+
+fn projection() -> Mat4 {
+    ashlar::math::frustum(-1.0, 1.0, -1.0, 1.0, 1.0, 20.0)
+}
+
+fn white_light() -> Light {
+    Light {
+        enabled: true,
+        ..Light::gl_default(0)
+    }
+}
+
+fn shiny() -> Material {
+    Material {
+        ambient: [0.2, 0.25, 0.3, 1.0],
+        diffuse: [0.7, 0.6, 0.5, 0.8],
+        specular: [0.9, 0.9, 0.9, 1.0],
+        emission: [0.02, 0.0, 0.05, 1.0],
+        shininess: 24.0,
+        specular_model: SpecularModel::Blinn,
+    }
+}
+
+fn lit_state(shading: Shading, shade_model: ShadeModel) -> RasterState {
+    RasterState {
+        shade_model,
+        shading: Shading {
+            lighting: true,
+            ..shading
+        },
+        ..RasterState::default()
+    }
+}
+
+fn draw_triangles(
+    r: &mut Renderer,
+    vertices: &[Vertex],
+    modelview: Mat4,
+    state: &RasterState,
+) -> RgbaImage {
+    let target = r.create_target(W, H).expect("target");
+    {
+        let mut pass = r.begin_pass(&target, &Clear::default()).expect("pass");
+        pass.draw(&Draw {
+            primitive: Primitive::Triangles,
+            vertices,
+            edge_flags: None,
+            modelview,
+            projection: projection(),
+            state,
+        })
+        .expect("draw");
+        pass.end().expect("end");
+    }
+    r.read_color(&target).expect("read")
+}
+
+/// What comparing an image with the oracle found.
+#[derive(Debug, Default)]
+struct Comparison {
+    /// Pixels whose expected value is known (interior, away from edges).
+    checked: usize,
+    /// The largest difference among them, in 8-bit units.
+    max_error: f64,
+    /// Of those, pixels where the expected value jumps by more than 4 units between
+    /// neighbours (compared with a wider tolerance).
+    steep: usize,
+    /// Pixels outside the tolerance, and the first of them.
+    failures: usize,
+    first_failure: Option<String>,
+}
+
+fn frequency_of(shade_model: ShadeModel) -> Frequency {
+    match shade_model {
+        ShadeModel::Smooth => Frequency::Gouraud,
+        ShadeModel::Flat => Frequency::Flat,
+        ShadeModel::Phong => Frequency::Phong,
+    }
+}
+
+/// Compares every interior pixel of every triangle of `vertices` with the oracle.
+fn compare(
+    image: &RgbaImage,
+    vertices: &[Vertex],
+    modelview: Mat4,
+    state: &RasterState,
+) -> Comparison {
+    let fog_per_vertex = state.shading.fog.hint == Hint::Fastest;
+    let oracle = PixelOracle {
+        shading: &state.shading,
+        modelview,
+        projection: projection(),
+        width: W,
+        height: H,
+        frequency: frequency_of(state.shade_model),
+        fog_per_vertex,
+        margin: 1.0,
+    };
+    let mut result = Comparison::default();
+    for triangle in vertices.chunks_exact(3) {
+        let t = [0, 1, 2].map(|i| OracleVertex::of(&triangle[i]));
+        for row in 0..H {
+            for column in 0..W {
+                let Some(expected) = oracle.pixel(&t, column, row) else {
+                    continue;
+                };
+                let to8 = |c: DVec4| c * 255.0;
+                let neighbours = [(1i32, 0i32), (-1, 0), (0, 1), (0, -1)]
+                    .into_iter()
+                    .filter_map(|(dx, dy)| {
+                        let (x, y) = (column as i32 + dx, row as i32 + dy);
+                        if x < 0 || y < 0 || x >= W as i32 || y >= H as i32 {
+                            return None;
+                        }
+                        oracle.pixel(&t, x as u32, y as u32)
+                    });
+                let jump = neighbours
+                    .map(|n| (to8(n) - to8(expected)).abs().max_element())
+                    .fold(0.0, f64::max);
+                let got = image.get_pixel(column, row).0.map(f64::from);
+                let error = (DVec4::from_array(got) - to8(expected)).abs().max_element();
+                // Where the expected value changes fast between neighbours (a Gouraud
+                // highlight's flank, the spot cone's rim per fragment), a twentieth of the change
+                // is allowed on top: sub-pixel differences of where f32 interpolation lands.
+                let tolerance = TOLERANCE + 0.05 * jump;
+                if jump > 4.0 {
+                    result.steep += 1;
+                }
+                result.checked += 1;
+                if error > result.max_error {
+                    result.max_error = error;
+                }
+                if error > tolerance {
+                    result.failures += 1;
+                    result.first_failure.get_or_insert_with(|| {
+                        format!(
+                            "pixel ({column}, {row}): got {got:?}, expected {:?} (error {error:.2}, neighbours differ by {jump:.1})",
+                            to8(expected)
+                        )
+                    });
+                }
+            }
+        }
+    }
+    result
+}
+
+/// Renders and compares; the comparison must have covered most of the floor.
+fn check(
+    r: &mut Renderer,
+    what: &str,
+    vertices: &[Vertex],
+    modelview: Mat4,
+    state: &RasterState,
+) -> Comparison {
+    let image = draw_triangles(r, vertices, modelview, state);
+    let comparison = compare(&image, vertices, modelview, state);
+    assert!(
+        comparison.checked > 1200,
+        "{what}: only {} pixels checked",
+        comparison.checked
+    );
+    assert_eq!(
+        comparison.failures, 0,
+        "{what}: {:?}",
+        comparison.first_failure
+    );
+    eprintln!("{what}: {comparison:?}");
+    comparison
+}
+
+const FREQUENCIES: [ShadeModel; 3] = [ShadeModel::Smooth, ShadeModel::Flat, ShadeModel::Phong];
+
+#[test]
+fn each_light_type_follows_equation_5_17_at_every_shading_frequency() {
+    let directional = Light {
+        position: [0.3, 1.0, 0.6, 0.0],
+        ..white_light()
+    };
+    let positional = Light {
+        position: [0.5, 1.0, -3.0, 1.0],
+        ambient: [0.1, 0.1, 0.05, 1.0],
+        diffuse: [1.0, 0.9, 0.8, 1.0],
+        attenuation: [0.6, 0.15, 0.05],
+        ..white_light()
+    };
+    let spot = Light {
+        position: [0.0, 0.5, -2.0, 1.0],
+        spot_direction: [0.1, -0.3, -1.0],
+        spot_exponent: 6.0,
+        spot_cutoff: 35.0,
+        attenuation: [1.0, 0.05, 0.0],
+        ..white_light()
+    };
+    // Light 1 is black by GL's defaults; give it colours.
+    let second = Light {
+        diffuse: [0.2, 0.3, 0.9, 1.0],
+        specular: [0.5, 0.5, 1.0, 1.0],
+        position: [-1.0, 0.5, 0.2, 0.0],
+        ..Light::gl_default(1)
+    };
+    let cases: [(&str, Vec<Light>); 4] = [
+        ("directional", vec![directional]),
+        ("positional with attenuation", vec![positional]),
+        ("spot", vec![spot]),
+        (
+            "three lights",
+            vec![
+                directional,
+                positional,
+                Light {
+                    enabled: true,
+                    ..second
+                },
+            ],
+        ),
+    ];
+    gpu(|r| {
+        for (name, lights) in &cases {
+            let mut shading = Shading {
+                materials: [shiny(); 2],
+                ..Shading::default()
+            };
+            for (i, light) in lights.iter().enumerate() {
+                shading.lights[i] = *light;
+            }
+            for shade_model in FREQUENCIES {
+                let state = lit_state(shading, shade_model);
+                check(
+                    r,
+                    &format!("{name}, {shade_model:?}"),
+                    &floor(),
+                    Mat4::IDENTITY,
+                    &state,
+                );
+            }
+        }
+    });
+}
+
+/// The oracle itself can tell GL's equation from near misses: the textbook's 5.13 (ambient
+/// not attenuated) and the specular highlight on unlit sides would both be rejected.
+#[test]
+fn the_comparison_rejects_a_light_that_is_not_gls() {
+    gpu(|r| {
+        let positional = Light {
+            position: [0.5, 1.0, -3.0, 1.0],
+            ambient: [0.4, 0.4, 0.4, 1.0],
+            attenuation: [0.3, 0.3, 0.1],
+            ..white_light()
+        };
+        let mut shading = Shading {
+            materials: [shiny(); 2],
+            ..Shading::default()
+        };
+        shading.lights[0] = positional;
+        let state = lit_state(shading, ShadeModel::Phong);
+        let image = draw_triangles(r, &floor(), Mat4::IDENTITY, &state);
+        // Drawn with a different light, judged as if it were the first: must fail.
+        let mut other = state;
+        other.shading.lights[0].attenuation = [1.0, 0.0, 0.0];
+        let comparison = compare(&image, &floor(), Mat4::IDENTITY, &other);
+        assert!(
+            comparison.failures > comparison.checked / 2,
+            "a light without attenuation passed as the attenuated one: {comparison:?}"
+        );
+        // The textbook's 5.13 leaves the light's ambient term unattenuated; GL does not.
+        other.shading.lights[0].attenuation = positional.attenuation;
+        other.shading.lights[0].ambient = [0.0, 0.0, 0.0, 1.0];
+        let mut textbook = other;
+        let unattenuated = positional.ambient;
+        textbook.shading.model.global_ambient = [
+            0.2 + unattenuated[0],
+            0.2 + unattenuated[1],
+            0.2 + unattenuated[2],
+            1.0,
+        ];
+        let comparison = compare(&image, &floor(), Mat4::IDENTITY, &textbook);
+        assert!(
+            comparison.failures > comparison.checked / 2,
+            "5.13's unattenuated ambient passed as GL's: {comparison:?}"
+        );
+    });
+}
+
+#[test]
+fn two_sided_lighting_uses_the_back_material_and_the_negated_normal() {
+    // Clockwise on screen: every triangle is back-facing.
+    let below = surface(false);
+    let back = Material {
+        diffuse: [0.1, 0.8, 0.3, 1.0],
+        ambient: [0.3, 0.1, 0.1, 1.0],
+        ..shiny()
+    };
+    gpu(|r| {
+        for two_side in [false, true] {
+            let mut shading = Shading {
+                materials: [shiny(), back],
+                ..Shading::default()
+            };
+            shading.model.two_side = two_side;
+            // Light from behind the surface, so that the negated normal is the lit side.
+            shading.lights[0] = Light {
+                position: [0.2, -0.3, -1.0, 0.0],
+                ..white_light()
+            };
+            for shade_model in FREQUENCIES {
+                let state = lit_state(shading, shade_model);
+                check(
+                    r,
+                    &format!("two_side {two_side}, {shade_model:?}"),
+                    &below,
+                    Mat4::IDENTITY,
+                    &state,
+                );
+            }
+        }
+    });
+}
+
+#[test]
+fn color_material_replaces_each_selected_colour() {
+    let modes = [
+        ColorMaterialMode::Ambient,
+        ColorMaterialMode::Diffuse,
+        ColorMaterialMode::Specular,
+        ColorMaterialMode::Emission,
+        ColorMaterialMode::AmbientAndDiffuse,
+    ];
+    gpu(|r| {
+        for mode in modes {
+            let mut shading = Shading {
+                materials: [shiny(); 2],
+                color_material: Some(ColorMaterial {
+                    faces: Faces::FrontAndBack,
+                    mode,
+                }),
+                ..Shading::default()
+            };
+            shading.lights[0] = Light {
+                position: [0.3, 1.0, 0.6, 0.0],
+                ..white_light()
+            };
+            for shade_model in [ShadeModel::Smooth, ShadeModel::Phong] {
+                let state = lit_state(shading, shade_model);
+                check(
+                    r,
+                    &format!("{mode:?}, {shade_model:?}"),
+                    &floor(),
+                    Mat4::IDENTITY,
+                    &state,
+                );
+            }
+        }
+    });
+}
+
+#[test]
+fn specular_models_local_viewer_and_separate_specular() {
+    gpu(|r| {
+        let mut images = Vec::new();
+        for model in [
+            SpecularModel::Blinn,
+            SpecularModel::Phong,
+            SpecularModel::Schlick,
+        ] {
+            for local_viewer in [false, true] {
+                for separate_specular in [false, true] {
+                    let material = Material {
+                        specular_model: model,
+                        shininess: 40.0,
+                        ..shiny()
+                    };
+                    let mut shading = Shading {
+                        materials: [material; 2],
+                        ..Shading::default()
+                    };
+                    shading.model.local_viewer = local_viewer;
+                    shading.model.separate_specular = separate_specular;
+                    shading.lights[0] = Light {
+                        position: [0.0, 1.5, -3.5, 1.0],
+                        ..white_light()
+                    };
+                    let state = lit_state(shading, ShadeModel::Phong);
+                    let what =
+                        format!("{model:?}, local {local_viewer}, separate {separate_specular}");
+                    check(r, &what, &floor(), Mat4::IDENTITY, &state);
+                    if local_viewer && !separate_specular {
+                        images.push(draw_triangles(r, &floor(), Mat4::IDENTITY, &state));
+                    }
+                }
+            }
+        }
+        // The three terms give three different highlights.
+        assert!(images[0] != images[1] && images[1] != images[2] && images[0] != images[2]);
+    });
+}
+
+#[test]
+fn normals_are_transformed_rescaled_and_normalized_as_gl_does() {
+    // A modelview that scales by 2 (and moves the floor back into view): transformed normals
+    // have length 1/2 unless GL_NORMALIZE or GL_RESCALE_NORMAL.
+    let modelview = Mat4::from_translation(glam::Vec3::new(0.0, 0.0, -3.0))
+        * Mat4::from_scale(glam::Vec3::splat(2.0))
+        * Mat4::from_translation(glam::Vec3::new(0.0, 0.0, 1.5));
+    gpu(|r| {
+        for (normalize, rescale_normal) in [(false, false), (true, false), (false, true)] {
+            let mut shading = Shading {
+                materials: [shiny(); 2],
+                normalize,
+                rescale_normal,
+                ..Shading::default()
+            };
+            shading.lights[0] = Light {
+                position: [0.3, 1.0, 0.6, 0.0],
+                ..white_light()
+            };
+            // The oracle's GL_RESCALE_NORMAL: a uniform scale makes it GL_NORMALIZE.
+            let mut judged = lit_state(shading, ShadeModel::Smooth);
+            if rescale_normal {
+                judged.shading.normalize = true;
+            }
+            let state = lit_state(shading, ShadeModel::Smooth);
+            let image = draw_triangles(r, &floor(), modelview, &state);
+            let comparison = compare(&image, &floor(), modelview, &judged);
+            assert!(
+                comparison.checked > 300 && comparison.failures == 0,
+                "{comparison:?}"
+            );
+        }
+    });
+}
+
+#[test]
+fn fog_factors_follow_the_three_formulas_per_vertex_and_per_fragment() {
+    let fogs = [
+        (FogMode::Linear, 1.0, 2.0, 9.0),
+        (FogMode::Exp, 0.25, 0.0, 1.0),
+        (FogMode::Exp2, 0.2, 0.0, 1.0),
+    ];
+    // Fog coordinates that vary differently from depth.
+    let vertices: Vec<Vertex> = floor()
+        .into_iter()
+        .map(|v| v.with_fog_coord(2.0 + 2.0 * v.position[0]))
+        .collect();
+    gpu(|r| {
+        for (mode, density, start, end) in fogs {
+            for hint in [Hint::Fastest, Hint::Nicest] {
+                for coord in [FogCoord::Depth, FogCoord::Radial, FogCoord::FogCoord] {
+                    for lighting in [false, true] {
+                        let mut shading = Shading {
+                            materials: [shiny(); 2],
+                            fog_enabled: true,
+                            fog: Fog {
+                                mode,
+                                color: [0.6, 0.7, 0.9, 1.0],
+                                start,
+                                end,
+                                density,
+                                coord,
+                                hint,
+                            },
+                            ..Shading::default()
+                        };
+                        shading.lights[0] = Light {
+                            position: [0.3, 1.0, 0.6, 0.0],
+                            ..white_light()
+                        };
+                        let mut state = lit_state(shading, ShadeModel::Smooth);
+                        state.shading.lighting = lighting;
+                        let what = format!("{mode:?} {hint:?} {coord:?} lit {lighting}");
+                        check(r, &what, &vertices, Mat4::IDENTITY, &state);
+                    }
+                }
+            }
+        }
+    });
+}
