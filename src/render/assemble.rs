@@ -276,9 +276,18 @@ pub fn assemble<'a>(
             let tris =
                 primitive::to_triangles(input.primitive, count, flags_by_position.as_deref());
             let mut out = Vec::with_capacity(tris.len() * 3);
+            // Flat expansion draws each triangle from its provoking vertex (a rotation keeps
+            // the winding): Vulkan's default provoking vertex is the first, so flat
+            // interpolation hands on what the shader computed there, as GL lights the
+            // provoking vertex itself. The colour is copied too, for the unlit case's sake.
+            let order: [usize; 3] = if input.path == GeometryPath::FlatExpanded {
+                [2, 0, 1]
+            } else {
+                [0, 1, 2]
+            };
             for t in &tris {
                 let provoking = vertices[element(t.vertices[2] as usize) as usize].color;
-                for k in 0..3 {
+                for k in order {
                     let mut v = vertices[element(t.vertices[k] as usize) as usize];
                     if input.path == GeometryPath::FlatExpanded {
                         v.color = provoking;
@@ -313,10 +322,15 @@ pub fn assemble<'a>(
                 let segments = primitive::to_segments(input.primitive, count);
                 let mut out = Vec::with_capacity(segments.len() * 2);
                 for s in &segments {
-                    let provoking = vertices[element(s[1] as usize) as usize].color;
+                    // A segment keeps its direction (GL's line rule is not symmetric), so the
+                    // provoking vertex's colour, normal and fog coordinate are copied; lit
+                    // lines are lit at each end's own position (exact for directional lights).
+                    let provoking = vertices[element(s[1] as usize) as usize];
                     for &i in s {
                         out.push(Vertex {
-                            color: provoking,
+                            color: provoking.color,
+                            normal: provoking.normal,
+                            fog_coord: provoking.fog_coord,
                             ..vertices[element(i as usize) as usize]
                         });
                     }

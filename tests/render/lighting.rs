@@ -541,3 +541,27 @@ fn fog_factors_follow_the_three_formulas_per_vertex_and_per_fragment() {
         }
     });
 }
+
+/// Flat shading on devices without VK_EXT_provoking_vertex (forced here): expanded triangles
+/// drawn from GL's provoking vertex, so the lit colour is the one computed at it.
+#[test]
+fn flat_lighting_without_the_provoking_vertex_extension_is_the_provoking_vertexs() {
+    let overrides = ashlar::render::PathOverrides {
+        force_flat_expansion: true,
+        ..Default::default()
+    };
+    crate::common::with_overrides(overrides, |r| {
+        let mut shading = Shading {
+            materials: [shiny(); 2],
+            ..Shading::default()
+        };
+        shading.lights[0] = Light {
+            position: [0.5, 1.0, -3.0, 1.0],
+            attenuation: [0.6, 0.15, 0.05],
+            ..white_light()
+        };
+        shading.model.local_viewer = true;
+        let state = lit_state(shading, ShadeModel::Flat);
+        check(r, "flat, expanded", &floor(), Mat4::IDENTITY, &state);
+    });
+}
