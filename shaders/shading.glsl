@@ -113,7 +113,7 @@ float specular_factor(uint model, vec3 n, vec3 l, vec3 v, float s) {
 // emission + global ambient x material ambient + for each enabled light
 // attenuation x spot x (ambient + diffuse + specular), clamped to [0, 1]. GL attenuates the
 // light's ambient term too (the textbook's 5.13 attenuates only diffuse and specular); a
-// directional light is neither attenuated nor a spot light (as Mesa evaluates it).
+// directional light is not attenuated.
 Lit light_point(vec3 eye, vec3 n, Material m) {
     vec3 v = lighting.model.z != 0u ? normalize(-eye) : vec3(0.0, 0.0, 1.0);
     vec3 sum = m.emission.rgb + m.ambient.rgb * lighting.global_ambient.rgb;
@@ -134,11 +134,12 @@ Lit light_point(vec3 eye, vec3 n, Material m) {
             l = to_light / d;
             vec3 k = light.attenuation.xyz;
             factor = 1.0 / (k.x + k.y * d + k.z * d * d);
-            float cos_cutoff = light.attenuation.w;
-            if (cos_cutoff >= -1.0) {
-                float cos_angle = dot(-l, light.spot.xyz);
-                factor *= cos_angle >= cos_cutoff ? power(max(cos_angle, 0.0), light.spot.w) : 0.0;
-            }
+        }
+        // The spot cone (5.14) applies to directional lights too, as in GL (and Mesa).
+        float cos_cutoff = light.attenuation.w;
+        if (cos_cutoff >= -1.0) {
+            float cos_angle = dot(-l, light.spot.xyz);
+            factor *= cos_angle >= cos_cutoff ? power(max(cos_angle, 0.0), light.spot.w) : 0.0;
         }
         float n_dot_l = dot(n, l);
         vec3 term = m.ambient.rgb * light.ambient.rgb

@@ -264,8 +264,17 @@ fn each_light_type_follows_equation_5_17_at_every_shading_frequency() {
         position: [-1.0, 0.5, 0.2, 0.0],
         ..Light::gl_default(1)
     };
-    let cases: [(&str, Vec<Light>); 4] = [
+    // GL's spot cone applies to directional lights too: a cone that the direction to the
+    // light falls into near the top of the surface only.
+    let directional_spot = Light {
+        spot_direction: [-0.3, -1.0, -0.6],
+        spot_cutoff: 8.0,
+        spot_exponent: 2.0,
+        ..directional
+    };
+    let cases: [(&str, Vec<Light>); 5] = [
         ("directional", vec![directional]),
+        ("directional spot", vec![directional_spot]),
         ("positional with attenuation", vec![positional]),
         ("spot", vec![spot]),
         (
@@ -563,5 +572,263 @@ fn flat_lighting_without_the_provoking_vertex_extension_is_the_provoking_vertexs
         shading.model.local_viewer = true;
         let state = lit_state(shading, ShadeModel::Flat);
         check(r, "flat, expanded", &floor(), Mat4::IDENTITY, &state);
+    });
+}
+
+/// A C literal of an f32 array.
+fn c_array(values: &[f32]) -> String {
+    let items: Vec<String> = values.iter().map(|v| format!("{v:?}f")).collect();
+    format!("{{{}}}", items.join(", "))
+}
+
+/// The GL calls that set up `shading` (lights in eye space: set under an identity modelview,
+/// as the stored positions are) and draw `vertices` as GL_TRIANGLES under glFrustum.
+fn gl_program(vertices: &[Vertex], state: &RasterState) -> String {
+    let shading = &state.shading;
+    let mut c = String::new();
+    let mut line = |s: String| {
+        c.push_str("    ");
+        c.push_str(&s);
+        c.push('\n');
+    };
+    line("glMatrixMode(GL_PROJECTION); glLoadIdentity(); glFrustum(-1, 1, -1, 1, 1, 20);".into());
+    line("glMatrixMode(GL_MODELVIEW); glLoadIdentity();".into());
+    line("glClearColor(0, 0, 0, 0); glClear(GL_COLOR_BUFFER_BIT);".into());
+    line(format!(
+        "glShadeModel({});",
+        if state.shade_model == ShadeModel::Flat {
+            "GL_FLAT"
+        } else {
+            "GL_SMOOTH"
+        }
+    ));
+    if shading.lighting {
+        line("glEnable(GL_LIGHTING);".into());
+    }
+    for (i, light) in shading.lights.iter().enumerate().filter(|(_, l)| l.enabled) {
+        let id = format!("GL_LIGHT0 + {i}");
+        line(format!("glEnable({id});"));
+        for (name, value) in [
+            ("GL_AMBIENT", light.ambient),
+            ("GL_DIFFUSE", light.diffuse),
+            ("GL_SPECULAR", light.specular),
+            ("GL_POSITION", light.position),
+        ] {
+            line(format!(
+                "{{ GLfloat v[] = {}; glLightfv({id}, {name}, v); }}",
+                c_array(&value)
+            ));
+        }
+        line(format!(
+            "{{ GLfloat v[] = {}; glLightfv({id}, GL_SPOT_DIRECTION, v); }}",
+            c_array(&light.spot_direction)
+        ));
+        for (name, value) in [
+            ("GL_SPOT_EXPONENT", light.spot_exponent),
+            ("GL_SPOT_CUTOFF", light.spot_cutoff),
+            ("GL_CONSTANT_ATTENUATION", light.attenuation[0]),
+            ("GL_LINEAR_ATTENUATION", light.attenuation[1]),
+            ("GL_QUADRATIC_ATTENUATION", light.attenuation[2]),
+        ] {
+            line(format!("glLightf({id}, {name}, {value:?}f);"));
+        }
+    }
+    let model = &shading.model;
+    line(format!(
+        "{{ GLfloat v[] = {}; glLightModelfv(GL_LIGHT_MODEL_AMBIENT, v); }}",
+        c_array(&model.global_ambient)
+    ));
+    line(format!(
+        "glLightModeli(GL_LIGHT_MODEL_TWO_SIDE, {});",
+        u8::from(model.two_side)
+    ));
+    line(format!(
+        "glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, {});",
+        u8::from(model.local_viewer)
+    ));
+    line(format!(
+        "glLightModeli(GL_LIGHT_MODEL_COLOR_CONTROL, {});",
+        if model.separate_specular {
+            "GL_SEPARATE_SPECULAR_COLOR"
+        } else {
+            "GL_SINGLE_COLOR"
+        }
+    ));
+    for (face, m) in ["GL_FRONT", "GL_BACK"].iter().zip(&shading.materials) {
+        assert_eq!(
+            m.specular_model,
+            SpecularModel::Blinn,
+            "GL has only Blinn's term"
+        );
+        for (name, value) in [
+            ("GL_AMBIENT", m.ambient),
+            ("GL_DIFFUSE", m.diffuse),
+            ("GL_SPECULAR", m.specular),
+            ("GL_EMISSION", m.emission),
+        ] {
+            line(format!(
+                "{{ GLfloat v[] = {}; glMaterialfv({face}, {name}, v); }}",
+                c_array(&value)
+            ));
+        }
+        line(format!(
+            "glMaterialf({face}, GL_SHININESS, {:?}f);",
+            m.shininess
+        ));
+    }
+    if let Some(cm) = shading.color_material {
+        let face = match cm.faces {
+            Faces::Front => "GL_FRONT",
+            Faces::Back => "GL_BACK",
+            Faces::FrontAndBack => "GL_FRONT_AND_BACK",
+        };
+        let mode = match cm.mode {
+            ColorMaterialMode::Ambient => "GL_AMBIENT",
+            ColorMaterialMode::Diffuse => "GL_DIFFUSE",
+            ColorMaterialMode::Specular => "GL_SPECULAR",
+            ColorMaterialMode::Emission => "GL_EMISSION",
+            ColorMaterialMode::AmbientAndDiffuse => "GL_AMBIENT_AND_DIFFUSE",
+        };
+        line(format!(
+            "glColorMaterial({face}, {mode}); glEnable(GL_COLOR_MATERIAL);"
+        ));
+    }
+    if shading.normalize {
+        line("glEnable(GL_NORMALIZE);".into());
+    }
+    if let Some(fog) = shading.active_fog() {
+        let mode = match fog.mode {
+            FogMode::Linear => "GL_LINEAR",
+            FogMode::Exp => "GL_EXP",
+            FogMode::Exp2 => "GL_EXP2",
+        };
+        line(format!("glEnable(GL_FOG); glFogi(GL_FOG_MODE, {mode});"));
+        line(format!(
+            "{{ GLfloat v[] = {}; glFogfv(GL_FOG_COLOR, v); }}",
+            c_array(&fog.color)
+        ));
+        line(format!(
+            "glFogf(GL_FOG_START, {:?}f); glFogf(GL_FOG_END, {:?}f); glFogf(GL_FOG_DENSITY, {:?}f);",
+            fog.start, fog.end, fog.density
+        ));
+        let hint = match fog.hint {
+            Hint::Fastest => "GL_FASTEST",
+            Hint::Nicest => "GL_NICEST",
+            Hint::DontCare => "GL_DONT_CARE",
+        };
+        line(format!("glHint(GL_FOG_HINT, {hint});"));
+        assert_eq!(
+            fog.coord,
+            FogCoord::Depth,
+            "the program sets no fog coordinates"
+        );
+    }
+    line("glBegin(GL_TRIANGLES);".into());
+    for v in vertices {
+        line(format!(
+            "glColor4fv((GLfloat[]){}); glNormal3fv((GLfloat[]){}); glVertex3fv((GLfloat[]){});",
+            c_array(&v.color),
+            c_array(&v.normal),
+            c_array(&v.position)
+        ));
+    }
+    line("glEnd();".into());
+    c
+}
+
+/// The same lit surfaces through Mesa's fixed-function GL (OSMesa): the GL semantics the
+/// oracle encodes — the light's ambient attenuated, no spot cone for directional lights,
+/// specular only where n·l > 0, two-sided back material with −n, colour material, separate
+/// specular, fog — are real GL's. Interior pixels (outside a 1-px edge band) within 2 units:
+/// Mesa lights in f32 too, in its own order of operations.
+#[test]
+fn lighting_matches_real_gl() {
+    let spot = Light {
+        position: [0.0, 0.5, -2.0, 1.0],
+        spot_direction: [0.1, -0.3, -1.0],
+        spot_exponent: 6.0,
+        spot_cutoff: 35.0,
+        attenuation: [1.0, 0.05, 0.0],
+        ..white_light()
+    };
+    let directional_spot = Light {
+        position: [0.3, 1.0, 0.6, 0.0],
+        spot_direction: [0.0, 0.0, -1.0],
+        spot_cutoff: 10.0,
+        ..white_light()
+    };
+    let positional = Light {
+        position: [0.5, 1.0, -3.0, 1.0],
+        ambient: [0.3, 0.2, 0.1, 1.0],
+        attenuation: [0.6, 0.15, 0.05],
+        ..Light::gl_default(1)
+    };
+    let positional = Light {
+        enabled: true,
+        diffuse: [0.8, 0.7, 0.2, 1.0],
+        specular: [1.0, 1.0, 1.0, 1.0],
+        ..positional
+    };
+    let back = Material {
+        diffuse: [0.1, 0.8, 0.3, 1.0],
+        ..shiny()
+    };
+    let mut cases: Vec<(&str, bool, RasterState)> = Vec::new();
+    for shade_model in [ShadeModel::Smooth, ShadeModel::Flat] {
+        let mut shading = Shading {
+            materials: [shiny(), back],
+            ..Shading::default()
+        };
+        shading.lights[0] = spot;
+        shading.lights[1] = positional;
+        cases.push(("spot and attenuated", true, lit_state(shading, shade_model)));
+        let mut directional = shading;
+        directional.lights = Shading::default().lights;
+        directional.lights[0] = directional_spot;
+        cases.push((
+            "directional with a cutoff",
+            true,
+            lit_state(directional, shade_model),
+        ));
+        let mut two = shading;
+        two.model.two_side = true;
+        two.model.local_viewer = true;
+        two.model.separate_specular = true;
+        cases.push(("two-sided from behind", false, lit_state(two, shade_model)));
+        let mut material = shading;
+        material.color_material = Some(ColorMaterial {
+            faces: Faces::FrontAndBack,
+            mode: ColorMaterialMode::AmbientAndDiffuse,
+        });
+        material.fog_enabled = true;
+        material.fog = Fog {
+            mode: FogMode::Exp2,
+            color: [0.5, 0.6, 0.7, 1.0],
+            density: 0.15,
+            hint: Hint::Fastest,
+            ..Fog::default()
+        };
+        cases.push((
+            "colour material, fogged",
+            true,
+            lit_state(material, shade_model),
+        ));
+    }
+    gpu(|r| {
+        for (name, ccw, state) in &cases {
+            let vertices = surface(*ccw);
+            let Some(gl) = crate::real_gl::render_gl(&gl_program(&vertices, state), W, H) else {
+                return;
+            };
+            let ours = draw_triangles(r, &vertices, Mat4::IDENTITY, state);
+            let distance = crate::image_diff::distance(&gl, &ours, 2);
+            assert!(
+                distance.outside_edge_band == 0,
+                "{name} {:?}: {distance:?}; pictures: {} {}",
+                state.shade_model,
+                crate::image_diff::save_for_inspection(&gl, "lighting", "gl"),
+                crate::image_diff::save_for_inspection(&ours, "lighting", "ashlar"),
+            );
+        }
     });
 }

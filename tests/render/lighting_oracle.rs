@@ -68,26 +68,30 @@ pub fn lit(shading: &Shading, face: usize, p: DVec3, n: DVec3, color: DVec4) -> 
             ..
         } = *light;
         let position = d4(position);
-        let (l, factor) = if position.w == 0.0 {
-            // Directional: no attenuation, and (as Mesa) no spot cone.
+        let (l, attenuation) = if position.w == 0.0 {
+            // Directional: not attenuated.
             (position.truncate().normalize(), 1.0)
         } else {
             let to_light = position.truncate() / position.w - p;
             let d = to_light.length();
             let l = to_light / d;
-            let attenuation = 1.0 / (f64::from(k0) + f64::from(k1) * d + f64::from(k2) * d * d);
-            let spot = if spot_cutoff == 180.0 {
-                1.0
-            } else {
-                let cos_angle = (-l).dot(d3(spot_direction).normalize());
-                if cos_angle >= f64::from(spot_cutoff).to_radians().cos() {
-                    cos_angle.max(0.0).powf(spot_exponent.into())
-                } else {
-                    0.0
-                }
-            };
-            (l, attenuation * spot)
+            (
+                l,
+                1.0 / (f64::from(k0) + f64::from(k1) * d + f64::from(k2) * d * d),
+            )
         };
+        // GL's spot factor, for every light with a cutoff other than 180.
+        let spot = if spot_cutoff == 180.0 {
+            1.0
+        } else {
+            let cos_angle = (-l).dot(d3(spot_direction).normalize());
+            if cos_angle >= f64::from(spot_cutoff).to_radians().cos() {
+                cos_angle.max(0.0).powf(spot_exponent.into())
+            } else {
+                0.0
+            }
+        };
+        let factor = attenuation * spot;
         let n_dot_l = n.dot(l);
         let term = ambient.truncate() * d4(light.ambient).truncate()
             + n_dot_l.max(0.0) * diffuse.truncate() * d4(light.diffuse).truncate();
