@@ -264,10 +264,11 @@ fn each_light_type_follows_equation_5_17_at_every_shading_frequency() {
         position: [-1.0, 0.5, 0.2, 0.0],
         ..Light::gl_default(1)
     };
-    // GL's spot cone applies to directional lights too: a cone that the direction to the
-    // light falls into near the top of the surface only.
+    // GL's spot cone applies to directional lights too (all or nothing across a surface, as
+    // the direction is the same everywhere): 4.5° off the spot axis, inside an 8° cone, the
+    // factor is cos(4.5°)². (Outside the cone: `lighting_matches_real_gl`.)
     let directional_spot = Light {
-        spot_direction: [-0.3, -1.0, -0.6],
+        spot_direction: [-0.2, -1.0, -0.6],
         spot_cutoff: 8.0,
         spot_exponent: 2.0,
         ..directional
