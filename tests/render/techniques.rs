@@ -2465,3 +2465,268 @@ fn reflected_objects_keep_their_own_clip_planes() {
         );
     });
 }
+
+// ---------------------------------------------------------------------------------------------
+// Lit techniques (R3's mirrored lights, R5's unlit shadows, lit transparency)
+
+use ashlar::render::shading::{Light, Material, Shading};
+
+/// A UV sphere of GL_TRIANGLES with analytic normals, counter-clockwise from outside.
+fn lit_sphere(center: Vec3, radius: f32, color: [f32; 4]) -> Vec<Vertex> {
+    let (slices, stacks) = (24, 12);
+    let point = |i: usize, j: usize| {
+        let theta = std::f32::consts::TAU * i as f32 / slices as f32;
+        let phi = std::f32::consts::PI * j as f32 / stacks as f32;
+        let n = Vec3::new(phi.sin() * theta.cos(), phi.cos(), -phi.sin() * theta.sin());
+        Vertex::new((center + radius * n).to_array(), color).with_normal(n.to_array())
+    };
+    let mut out = Vec::new();
+    for j in 0..stacks {
+        for i in 0..slices {
+            let (a, b, c, d) = (
+                point(i, j),
+                point(i, j + 1),
+                point(i + 1, j + 1),
+                point(i + 1, j),
+            );
+            out.extend([a, b, c, a, c, d]);
+        }
+    }
+    out
+}
+
+/// `vertices` mirrored in the plane y = 0 on the CPU: positions and normals reflected, each
+/// triangle's order reversed so it stays counter-clockwise from outside.
+fn mirrored_in_floor(vertices: &[Vertex]) -> Vec<Vertex> {
+    let flip = |[x, y, z]: [f32; 3]| [x, -y, z];
+    vertices
+        .chunks_exact(3)
+        .flat_map(|t| [t[0], t[2], t[1]])
+        .map(|v| Vertex {
+            position: flip(v.position),
+            normal: flip(v.normal),
+            ..v
+        })
+        .collect()
+}
+
+/// Lit, depth-tested, culled: a shiny material under one positional light at world `light`
+/// (set under the camera's view, as glLightfv after gluLookAt).
+fn lit_state(camera: &Camera, light: Vec4) -> RasterState {
+    let mut shading = Shading {
+        lighting: true,
+        materials: [Material {
+            specular: [0.8, 0.8, 0.8, 1.0],
+            shininess: 30.0,
+            ..Material::default()
+        }; 2],
+        ..Shading::default()
+    };
+    shading.lights[0] = Light {
+        enabled: true,
+        attenuation: [0.5, 0.2, 0.0],
+        ..Light::gl_default(0)
+    };
+    shading.set_light_position(0, light.to_array(), camera.view);
+    RasterState {
+        shading,
+        ..opaque()
+    }
+}
+
+/// R3: inside the mirror the reflected sphere is lit by the mirrored light, exactly as a
+/// direct render of the sphere mirrored on the CPU under the light mirrored on the CPU; the
+/// reflection lit by the unmirrored light would differ.
+#[test]
+fn the_reflection_is_lit_by_mirrored_lights() {
+    let camera = Camera::new(Vec3::new(0.0, 2.2, 3.4), Vec3::new(0.0, -0.3, 0.0));
+    let light = Vec4::new(0.8, 1.6, 0.6, 1.0);
+    let mirrored_light = Vec4::new(0.8, -1.6, 0.6, 1.0);
+    // A large mirror, fully transparent: inside it the picture is the reflection alone.
+    let floor = quad(
+        [
+            Vec3::new(-9.0, 0.0, -9.0),
+            Vec3::new(9.0, 0.0, -9.0),
+            Vec3::new(9.0, 0.0, 9.0),
+            Vec3::new(-9.0, 0.0, 9.0),
+        ],
+        Vec3::Y,
+        MIRROR,
+    );
+    let sphere = lit_sphere(Vec3::new(0.0, 0.7, 0.0), 0.5, c8(230, 128, 51, 255));
+    let reflected = mirrored_in_floor(&sphere);
+    let mirror = Reflection {
+        mirror: 0,
+        plane: Vec4::Y,
+        alpha: 0.0,
+        stencil: true,
+    };
+    with_renderer(RendererOptions::default(), |r| {
+        let lit = lit_state(&camera, light);
+        let frame = camera.frame(
+            vec![
+                object(&floor, Mat4::IDENTITY, opaque()),
+                object(&sphere, Mat4::IDENTITY, lit),
+            ],
+            BLACK,
+        );
+        let (image, _) = draw_frame(r, &frame, &[&mirror]);
+        let mut direct = |light: Vec4| {
+            plain(
+                r,
+                &camera,
+                vec![
+                    object(&sphere, Mat4::IDENTITY, lit),
+                    object(&reflected, Mat4::IDENTITY, lit_state(&camera, light)),
+                ],
+                BLACK,
+            )
+        };
+        let expected = direct(mirrored_light);
+        let distance = crate::image_diff::distance(&expected, &image, MIRROR_TOLERANCE);
+        let reflection_pixels = count(|x, y| {
+            let (wx, wy) = (x as f64 + 0.5, y as f64 + 0.5);
+            let (origin, direction) = camera.ray(wx, wy);
+            // Below the floor's horizon and not black: the reflection's pixels.
+            origin.y + direction.y < 0.0 && rgb_at(&expected, x, y) != [0, 0, 0]
+        });
+        assert!(
+            reflection_pixels > 300,
+            "{reflection_pixels} reflected pixels"
+        );
+        assert_eq!(
+            distance.outside_edge_band,
+            0,
+            "{distance:?}: {} vs {}",
+            crate::image_diff::save_for_inspection(&image, "lit-mirror", "mirror"),
+            crate::image_diff::save_for_inspection(&expected, "lit-mirror", "direct")
+        );
+        // This test can fail: lit by the real light, the reflection is another picture.
+        let unmirrored = direct(light);
+        let wrong = crate::image_diff::distance(&unmirrored, &image, MIRROR_TOLERANCE);
+        assert!(wrong.outside_edge_band > 100, "{wrong:?}");
+    });
+}
+
+/// R5: a lit occluder's projected shadow is drawn dark and unlit: the same pixels, of the
+/// same colour, as the shadow of the occluder unlit.
+#[test]
+fn projected_shadows_of_lit_objects_are_unlit() {
+    let floor = Receiver::FLOOR;
+    let camera = floor.camera();
+    let receiver = floor.quad();
+    let occluders = edge_cube(&floor);
+    with_renderer(RendererOptions::default(), |r| {
+        let unlit_frame = camera.frame(shadow_scene(&receiver, &occluders), SHADOW_CLEAR);
+        let mut lit_objects = shadow_scene(&receiver, &occluders);
+        lit_objects[1].state = lit_state(&camera, POINT_LIGHT);
+        let lit_frame = camera.frame(lit_objects, SHADOW_CLEAR);
+        let shadow = floor.shadow(POINT_LIGHT, true);
+        let (unlit, _) = draw_frame(r, &unlit_frame, &[&shadow]);
+        let (lit, _) = draw_frame(r, &lit_frame, &[&shadow]);
+        let shadow_colour = shadowed(rgb8(GREY));
+        let mut shadow_pixels = 0;
+        for (x, y) in pixels() {
+            if rgb_at(&unlit, x, y) == shadow_colour {
+                shadow_pixels += 1;
+                assert_eq!(rgb_at(&lit, x, y), shadow_colour, "shadow pixel ({x}, {y})");
+            }
+        }
+        assert!(shadow_pixels > 100, "{shadow_pixels} shadow pixels");
+        // The occluder itself is lit: its pixels differ.
+        let differ = count(|x, y| rgb_at(&lit, x, y) != rgb_at(&unlit, x, y));
+        assert!(
+            differ > 100,
+            "the lit occluder looks unlit ({differ} px differ)"
+        );
+    });
+}
+
+impl TransparentScene {
+    /// The scene with every surface lit and coloured by its material alone: emission the
+    /// surface's colour, diffuse alpha its alpha, no ambient; the vertex colours black. An
+    /// unlit draw would show black, a lit one the oracle's colours.
+    fn render_lit(&self, r: &mut Renderer, techniques: &[&dyn Technique]) -> RgbaImage {
+        let lit = |surface: &Surface, base: RasterState| {
+            let [red, green, blue, alpha] = surface.color;
+            let material = Material {
+                ambient: [0.0, 0.0, 0.0, 1.0],
+                diffuse: [0.0, 0.0, 0.0, alpha],
+                specular: [0.0, 0.0, 0.0, 1.0],
+                emission: [red, green, blue, 1.0],
+                ..Material::default()
+            };
+            let mut shading = Shading {
+                lighting: true,
+                materials: [material; 2],
+                ..Shading::default()
+            };
+            shading.model.global_ambient = [0.0, 0.0, 0.0, 1.0];
+            RasterState { shading, ..base }
+        };
+        let black = |surface: &Surface| -> Vec<Vertex> {
+            surface
+                .vertices()
+                .into_iter()
+                .map(|v| Vertex { color: BLACK, ..v })
+                .collect()
+        };
+        let opaque: Vec<Vec<Vertex>> = self.opaque.iter().map(black).collect();
+        let transparent: Vec<Vec<Vertex>> = self.transparent.iter().map(black).collect();
+        let opaque_state = RasterState {
+            depth_test: true,
+            ..RasterState::default()
+        };
+        let transparent_state = RasterState {
+            blend: Some(BlendState::over()),
+            ..opaque_state
+        };
+        let mut objects: Vec<Object<'_>> = self
+            .opaque
+            .iter()
+            .zip(&opaque)
+            .map(|(s, v)| object(v, Mat4::IDENTITY, lit(s, opaque_state)))
+            .collect();
+        objects.extend(
+            self.transparent
+                .iter()
+                .zip(&transparent)
+                .map(|(s, v)| object(v, Mat4::IDENTITY, lit(s, transparent_state))),
+        );
+        draw_frame(
+            r,
+            &self.camera.frame(objects, TRANSPARENCY_CLEAR),
+            techniques,
+        )
+        .0
+    }
+}
+
+/// Depth-peeled and sorted lit transparency is lit like the opaque objects: the per-pixel
+/// sort of the crossing surfaces, their colours coming from the lighting equation alone.
+#[test]
+fn lit_transparency_peels_and_sorts_like_the_unlit() {
+    let scene = crossing_scene();
+    with_renderer(RendererOptions::default(), |r| {
+        let peeling = DepthPeeling {
+            layers: 4,
+            early_end: false,
+        };
+        let (unlit, _) = scene.render(r, &[&peeling]);
+        assert_none(
+            &scene.mismatches(&unlit, Order::PerPixel { layers: 4 }, |_| true),
+            "unlit depth peeling",
+        );
+        let image = scene.render_lit(r, &[&peeling]);
+        assert_none(
+            &scene.mismatches(&image, Order::PerPixel { layers: 4 }, |_| true),
+            "lit depth peeling",
+        );
+        let sorted = scene.render_lit(r, &[&SortedTransparency]);
+        let order = scene.object_order();
+        assert_none(
+            &scene.mismatches(&sorted, Order::Objects(&order), |_| true),
+            "lit sorted transparency",
+        );
+    });
+}

@@ -306,8 +306,25 @@ fn draw_shapes(
         Some(matrix) => frame.projection * frame.view * matrix * frame.view.inverse(),
         None => frame.projection,
     };
+    let mut base = how.state;
+    if how.world != Mat4::IDENTITY {
+        // R3: the reflected scene is lit as the real one would be: its lights move with it.
+        base.shading = base.shading.moved_lights(frame.view, how.world);
+    }
+    match how.color {
+        // One colour for everything (a projected shadow): drawn unlit, as R5 says, or the
+        // colour would be lit instead of drawn.
+        ColorOverride::All(_) => base.shading.lighting = false,
+        // A lit surface's alpha is its diffuse material's.
+        ColorOverride::Alpha(alpha) => {
+            for material in &mut base.shading.materials {
+                material.diffuse[3] = alpha;
+            }
+        }
+        ColorOverride::Keep => {}
+    }
     for shape in &object.shapes {
-        let mut state = how.state;
+        let mut state = base;
         if let Some(front_face) = shape.front_face {
             state.front_face = front_face;
         }

@@ -14,6 +14,7 @@ use glam::{Vec3, Vec4Swizzles};
 use super::{draw_object, Frame, Object, ObjectDraw, Result, Stage, Technique};
 use crate::gpu::state::BlendState;
 use crate::render::pass::Pass;
+use crate::render::shading::ColorMaterialMode;
 
 /// How a frame draws its transparent objects.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -30,12 +31,36 @@ pub enum Transparency {
     },
 }
 
-/// Whether any vertex of the object has alpha < 1.
+/// Whether the object draws alpha < 1 anywhere: a vertex's alpha unlit; lit, the diffuse
+/// material's alpha of either face, or the vertices' where glColorMaterial makes the current
+/// colour that face's diffuse colour.
 pub fn is_transparent(object: &Object<'_>) -> bool {
-    object
-        .shapes
-        .iter()
-        .any(|shape| shape.vertices.iter().any(|v| v.color[3] < 1.0))
+    let vertex_alpha = || {
+        object
+            .shapes
+            .iter()
+            .any(|shape| shape.vertices.iter().any(|v| v.color[3] < 1.0))
+    };
+    let shading = &object.state.shading;
+    if !shading.lighting {
+        return vertex_alpha();
+    }
+    let diffuse_from_color = |face: usize| {
+        shading.color_material.is_some_and(|cm| {
+            cm.faces.indices().contains(&face)
+                && matches!(
+                    cm.mode,
+                    ColorMaterialMode::Diffuse | ColorMaterialMode::AmbientAndDiffuse
+                )
+        })
+    };
+    (0..2).any(|face| {
+        if diffuse_from_color(face) {
+            vertex_alpha()
+        } else {
+            shading.materials[face].diffuse[3] < 1.0
+        }
+    })
 }
 
 /// The eye-space z of the centre of an object's bounding box (GL eye space looks down −z, so
