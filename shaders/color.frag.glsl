@@ -1,9 +1,10 @@
 // Vertex-colour fragment shader: lighting per fragment (the phong shade model), the face's
 // colour (two-sided lighting), the colour sum, fog, and GL's polygon stipple and smooth
 // points. Included by color.frag, color_flat.frag (FLAT), polygon_modes.frag (POLYGON_MODES:
-// the geometry shader says which kind of primitive each fragment belongs to; unlit),
-// color*_clip.frag (CLIP_VARYING: user clip planes tested per fragment) and color*_peel.frag
-// (PEEL: one layer of depth peeling).
+// the geometry shader says which kind of primitive each fragment belongs to),
+// color_stipple.frag (LINE_STIPPLE: GL's line stipple per fragment), color*_clip.frag
+// (CLIP_VARYING: user clip planes tested per fragment) and color*_peel.frag (PEEL: one layer of
+// depth peeling).
 #include "common.glsl"
 #include "shading.glsl"
 #include "fragment_ops.glsl"
@@ -18,22 +19,14 @@ layout(set = 0, binding = 1) uniform sampler2D opaque_depth;
 // fragments at depth exactly 0).
 layout(constant_id = 35) const bool PEEL_FIRST_LAYER = false;
 #endif
-#ifdef POLYGON_MODES
-// MODE_FILL, MODE_LINE or MODE_POINT: what the polygon-mode shader emitted.
-layout(location = 1) flat in uint v_kind;
-// Position in a point's square, [0, 1]² (points only).
-layout(location = 2) in vec2 v_point;
-#endif
 
 layout(location = 0) out vec4 out_color;
 
 // The colour sum and fog: what GL's per-fragment stages hand on to the fragment tests.
 vec4 shaded_color() {
-#ifdef POLYGON_MODES
-    return v_color;
-#else
     // Facing as the rasterizer decided it for culling (window space); points and lines are
-    // front-facing.
+    // front-facing, but the polygon-mode shader's edges and points of a polygon face as the
+    // polygon does (it emits them wound as the polygon).
     bool back = !gl_FrontFacing && lighting.model.y != 0u;
     vec4 color = back ? v_back_color : v_color;
     vec4 secondary = back ? v_back_secondary : v_secondary;
@@ -51,8 +44,24 @@ vec4 shaded_color() {
         color.rgb = mix(draw.fog_color.rgb, color.rgb, f);
     }
     return color;
-#endif
 }
+
+#ifdef LINE_STIPPLE
+// GL line stipple per fragment: the fragment's number s along its strip is the counter at the
+// segment's first drawn point plus the pixels stepped along the major axis since; it is drawn
+// when bit (s / factor) % 16 of the pattern is set. GL counts y upwards: for y-major segments
+// the framebuffer's y (downwards) is negated, which steps the same pixel columns.
+bool line_stipple_passes() {
+    bool y_major = v_stipple.w > 0.5;
+    float here = y_major ? -gl_FragCoord.y : gl_FragCoord.x;
+    float origin = y_major ? -v_stipple.y : v_stipple.x;
+    int steps = abs(int(floor(here)) - int(floor(origin)));
+    uint s = uint(steps) + uint(v_stipple.z);
+    uint factor = max((pc.line_stipple >> 16) & 0x1ffu, 1u);
+    uint bit = (s / factor) % 16u;
+    return ((pc.line_stipple >> bit) & 1u) != 0u;
+}
+#endif
 
 void main() {
 #ifdef CLIP_VARYING
@@ -70,6 +79,11 @@ void main() {
         discard;
     }
     if (!PEEL_FIRST_LAYER && z <= texelFetch(previous_layer_depth, texel, 0).r) {
+        discard;
+    }
+#endif
+#ifdef LINE_STIPPLE
+    if (!line_stipple_passes()) {
         discard;
     }
 #endif

@@ -3,7 +3,9 @@
 // model the eye-space position and normal go to the fragment stage, which lights. Included by
 // the color*.vert stages, which differ in FLAT (the provoking vertex's colour), CLIP_DISTANCE
 // (user clip planes clipped by the rasterizer, shaderClipDistance) and CLIP_VARYING (the
-// plane distances handed to the fragment shader, which discards).
+// plane distances handed to the fragment shader, which discards), and by polygon_modes.vert
+// (POLYGON_MODES: the polygon flags for the geometry shader) and color_stipple.vert
+// (LINE_STIPPLE: the segment's stipple data).
 #define VERTEX_STAGE
 #include "common.glsl"
 #include "shading.glsl"
@@ -19,6 +21,12 @@ layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec4 in_color;
 layout(location = 3) in vec3 in_normal;
 layout(location = 4) in float in_fog_coord;
+#ifdef POLYGON_MODES
+layout(location = 2) in uint in_flags;
+#endif
+#ifdef LINE_STIPPLE
+layout(location = 12) in vec4 in_stipple;
+#endif
 
 #ifdef CLIP_DISTANCE
 // GL's six user clip planes.
@@ -75,6 +83,12 @@ void main() {
             }
         }
     }
+#ifdef POLYGON_MODES
+    v_flags = in_flags;
+#endif
+#ifdef LINE_STIPPLE
+    v_stipple = in_stipple;
+#endif
 #ifdef CLIP_DISTANCE
     for (int i = 0; i < 6; i++) {
         gl_ClipDistance[i] = dot(draw.clip_planes[i], position);

@@ -1,5 +1,6 @@
-// What the vertex-colour vertex stage hands the fragment stage (declared once for both: the
-// including stage defines VERTEX_STAGE or not). Under FLAT the colours are the provoking
+// What the vertex-colour vertex stage hands on (declared once for every stage: the including
+// stage defines VERTEX_STAGE, or reads them). The polygon-mode geometry shader passes the same
+// locations through (shaders/polygon_modes.geom). Under FLAT the colours are the provoking
 // vertex's.
 #ifdef VERTEX_STAGE
 #define VARYING out
@@ -15,8 +16,6 @@
 // The colour: unlit, the front face's lit colour, or (lighting per fragment) the current
 // colour that glColorMaterial reads.
 layout(location = 0) COLOR_VARYING vec4 v_color;
-#ifndef POLYGON_MODES
-// (The polygon-mode geometry shader hands on the colour alone: that path is unlit.)
 // The back face's lit colour (two-sided lighting).
 layout(location = 1) COLOR_VARYING vec4 v_back_color;
 // GL_SEPARATE_SPECULAR_COLOR's secondary colours, front and back.
@@ -33,4 +32,19 @@ layout(location = 6) VARYING vec3 v_normal;
 layout(location = 7) VARYING vec4 v_clip0;
 layout(location = 8) VARYING vec2 v_clip1;
 #endif
+#ifdef POLYGON_MODES
+#ifdef VERTEX_STAGE
+// The per-vertex polygon flags, for the geometry shader.
+layout(location = 11) flat out uint v_flags;
+#else
+// MODE_FILL, MODE_LINE or MODE_POINT: what the polygon-mode shader emitted.
+layout(location = 9) flat in uint v_kind;
+// Position in a point's square, [0, 1]² (points only).
+layout(location = 10) in vec2 v_point;
+#endif
+#endif
+#ifdef LINE_STIPPLE
+// The segment's stipple data (StippleVertex): window-space origin, counter at the origin,
+// y-major flag.
+layout(location = 12) flat VARYING vec4 v_stipple;
 #endif

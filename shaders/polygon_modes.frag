@@ -1,3 +1,4 @@
 #version 450
 #define POLYGON_MODES
+#define CLIP_VARYING
 #include "color.frag.glsl"

@@ -19,26 +19,71 @@ layout(constant_id = 2) const bool POINT_SMOOTH = false;
 // points snap, and how far edges move to break ties as GL's lines do.
 layout(constant_id = 3) const float SUB_PIXEL_STEP = 0.00390625;
 
-layout(location = 0) in vec4 v_color[];
-layout(location = 1) flat in uint v_flags[];
+// What the vertex stage hands on (shaders/color_varyings.glsl, as polygon_modes.vert writes
+// it), passed through to the fragment stage at the same locations, clipped and interpolated
+// like the position.
+layout(location = 0) in vec4 g_color[];
+layout(location = 1) in vec4 g_back_color[];
+layout(location = 2) in vec4 g_secondary[];
+layout(location = 3) in vec4 g_back_secondary[];
+layout(location = 4) in float g_fog[];
+layout(location = 5) in vec3 g_eye[];
+layout(location = 6) in vec3 g_normal[];
+layout(location = 7) in vec4 g_clip0[];
+layout(location = 8) in vec2 g_clip1[];
+layout(location = 11) flat in uint v_flags[];
 
 layout(location = 0) out vec4 f_color;
+layout(location = 1) out vec4 f_back_color;
+layout(location = 2) out vec4 f_secondary;
+layout(location = 3) out vec4 f_back_secondary;
+layout(location = 4) out float f_fog;
+layout(location = 5) out vec3 f_eye;
+layout(location = 6) out vec3 f_normal;
+layout(location = 7) out vec4 f_clip0;
+layout(location = 8) out vec2 f_clip1;
 // What this primitive draws (MODE_FILL/LINE/POINT), for the fragment shader's polygon
 // stipple (fill only) and smooth points (points only).
-layout(location = 1) flat out uint f_kind;
+layout(location = 9) flat out uint f_kind;
 // Position in a point's square, [0, 1]²; (0, 0) elsewhere.
-layout(location = 2) out vec2 f_point;
+layout(location = 10) out vec2 f_point;
+
+// One vertex's attributes besides its position.
+struct Attributes {
+    vec4 color;
+    vec4 back_color;
+    vec4 secondary;
+    vec4 back_secondary;
+    float fog;
+    vec3 eye;
+    vec3 normal;
+    vec4 clip0;
+    vec2 clip1;
+};
+
+Attributes input_attributes(int i) {
+    return Attributes(g_color[i], g_back_color[i], g_secondary[i], g_back_secondary[i],
+                      g_fog[i], g_eye[i], g_normal[i], g_clip0[i], g_clip1[i]);
+}
+
+Attributes mix_attributes(Attributes a, Attributes b, float t) {
+    return Attributes(mix(a.color, b.color, t), mix(a.back_color, b.back_color, t),
+                      mix(a.secondary, b.secondary, t),
+                      mix(a.back_secondary, b.back_secondary, t), mix(a.fog, b.fog, t),
+                      mix(a.eye, b.eye, t), mix(a.normal, b.normal, t),
+                      mix(a.clip0, b.clip0, t), mix(a.clip1, b.clip1, t));
+}
 
 uint emitting = MODE_FILL;
 
 // A triangle clipped against two planes has at most five vertices.
 const int MAX_POLY = 5;
 vec4 poly_clip[MAX_POLY];
-vec4 poly_color[MAX_POLY];
+Attributes poly_color[MAX_POLY];
 uint poly_flags[MAX_POLY];
 int poly_count = 0;
 
-void push_vertex(vec4 clip, vec4 color, uint flags) {
+void push_vertex(vec4 clip, Attributes color, uint flags) {
     // Exact arithmetic cuts a convex polygon at most twice per plane; a nearly flat one can
     // change sign more often by rounding, so never write past the arrays (the extra vertex of
     // such a sliver is dropped).
@@ -58,7 +103,7 @@ void push_vertex(vec4 clip, vec4 color, uint flags) {
 // literally would draw the new edges and vertices; see tests/render/clipping.rs).
 void clip_against(vec4 plane) {
     vec4 in_clip[MAX_POLY] = poly_clip;
-    vec4 in_color[MAX_POLY] = poly_color;
+    Attributes in_color[MAX_POLY] = poly_color;
     uint in_flags[MAX_POLY] = poly_flags;
     int n = poly_count;
     poly_count = 0;
@@ -75,7 +120,8 @@ void clip_against(vec4 plane) {
             // Entering: the new vertex starts the inside part of edge i; leaving: it starts
             // the edge along the clip plane.
             uint flags = a_in ? 0u : (in_flags[i] & FLAG_EDGE);
-            push_vertex(mix(in_clip[i], in_clip[j], t), mix(in_color[i], in_color[j], t), flags);
+            push_vertex(mix(in_clip[i], in_clip[j], t),
+                        mix_attributes(in_color[i], in_color[j], t), flags);
         }
     }
 }
@@ -85,15 +131,23 @@ void clip_against(vec4 plane) {
 // the eye can pass either one alone, e.g. the near plane of a glFrustum with near > far).
 void clip_depth() {
     for (int i = 0; i < 3; ++i) {
-        push_vertex(gl_in[i].gl_Position, v_color[i], v_flags[i]);
+        push_vertex(gl_in[i].gl_Position, input_attributes(i), v_flags[i]);
     }
     clip_against(vec4(0.0, 0.0, 1.0, 0.0));
     clip_against(vec4(0.0, 0.0, -1.0, 1.0));
 }
 
-void emit(vec4 clip, vec4 color, vec2 point) {
+void emit(vec4 clip, Attributes a, vec2 point) {
     gl_Position = clip;
-    f_color = color;
+    f_color = a.color;
+    f_back_color = a.back_color;
+    f_secondary = a.secondary;
+    f_back_secondary = a.back_secondary;
+    f_fog = a.fog;
+    f_eye = a.eye;
+    f_normal = a.normal;
+    f_clip0 = a.clip0;
+    f_clip1 = a.clip1;
     f_kind = emitting;
     f_point = point;
     EmitVertex();
@@ -110,7 +164,8 @@ bool is_ccw(vec4 a, vec4 b, vec4 c) {
 
 // A quadrilateral as a four-vertex strip (a0, a1, b0, b1), flipped (a0, b0, a1, b1) when its
 // orientation is not the wanted one.
-void emit_quad(vec4 a0, vec4 a1, vec4 b0, vec4 b1, vec4 ca0, vec4 ca1, vec4 cb0, vec4 cb1, bool want_ccw) {
+void emit_quad(vec4 a0, vec4 a1, vec4 b0, vec4 b1, Attributes ca0, Attributes ca1,
+               Attributes cb0, Attributes cb1, bool want_ccw) {
     if (is_ccw(a0, a1, b0) == want_ccw) {
         emit(a0, ca0, vec2(0.0, 0.0));
         emit(a1, ca1, vec2(1.0, 0.0));
@@ -149,10 +204,14 @@ void main() {
     if (mode == MODE_CULLED) {
         return;
     }
-    vec4 provoking = v_color[2];
     if (FLAT) {
+        // The provoking vertex's colours (lit there); the rest stays interpolated.
+        Attributes provoking = input_attributes(2);
         for (int i = 0; i < poly_count; ++i) {
-            poly_color[i] = provoking;
+            poly_color[i].color = provoking.color;
+            poly_color[i].back_color = provoking.back_color;
+            poly_color[i].secondary = provoking.secondary;
+            poly_color[i].back_secondary = provoking.back_secondary;
         }
     }
 
@@ -208,7 +267,7 @@ void main() {
             if (!POINT_SMOOTH) {
                 c = aliased_point_centre(c, pc.point_size, SUB_PIXEL_STEP);
             }
-            vec4 col = poly_color[i];
+            Attributes col = poly_color[i];
             emit_quad(offset_clip(c, vec2(-h, -h)), offset_clip(c, vec2(h, -h)),
                       offset_clip(c, vec2(-h, h)), offset_clip(c, vec2(h, h)),
                       col, col, col, col, want_ccw);

@@ -739,15 +739,10 @@ impl CacheInner {
             if stage == vk::ShaderStageFlags::GEOMETRY {
                 info = info.specialization_info(&geometry_spec_info);
             }
-            if stage == vk::ShaderStageFlags::VERTEX
-                && matches!(
-                    desc.program,
-                    Program::Color { .. } | Program::ColorInstanced { .. }
-                )
-            {
+            if stage == vk::ShaderStageFlags::VERTEX {
                 info = info.specialization_info(&vertex_spec_info);
             }
-            if stage == vk::ShaderStageFlags::FRAGMENT && desc.program != Program::ColorStipple {
+            if stage == vk::ShaderStageFlags::FRAGMENT {
                 info = info.specialization_info(&fragment_spec_info);
             }
             stages.push(info);

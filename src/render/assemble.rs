@@ -303,12 +303,20 @@ pub fn assemble<'a>(
             let segments = primitive::to_segments(input.primitive, count);
             let mut out = Vec::with_capacity(segments.len() * 2);
             for s in &segments {
-                let provoking = vertices[element(s[1] as usize) as usize].color;
+                let provoking = vertices[element(s[1] as usize) as usize];
                 for &i in s {
                     let v = vertices[element(i as usize) as usize];
-                    out.push(Vertex {
-                        color: if input.flat { provoking } else { v.color },
-                        ..v
+                    // Flat: the provoking vertex's colour, normal and fog coordinate (as for
+                    // expanded flat lines below).
+                    out.push(if input.flat {
+                        Vertex {
+                            color: provoking.color,
+                            normal: provoking.normal,
+                            fog_coord: provoking.fog_coord,
+                            ..v
+                        }
+                    } else {
+                        v
                     });
                 }
             }

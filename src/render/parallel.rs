@@ -27,7 +27,6 @@ use super::uniforms::BlockSlice;
 use crate::gpu::buffer::Buffer;
 use crate::gpu::error::VkResultExt;
 use crate::gpu::render_pass::Load;
-use crate::gpu::state::ShadeModel;
 use crate::gpu::{Device, Error, Result, Serial};
 
 /// One command pool and one secondary command buffer per thread.
@@ -250,8 +249,7 @@ impl Pass<'_> {
         // depend on its state and matrices only, not on its plan).
         let mut blocks = Vec::with_capacity(draws.len());
         for d in draws {
-            let program = crate::gpu::Program::color(d.state.shade_model == ShadeModel::Flat);
-            blocks.push(self.block_slices(&draw_blocks(program, d.state, d.modelview))?);
+            blocks.push(self.block_slices(&draw_blocks(d.state, d.modelview))?);
         }
         let per_thread = draws.len().div_ceil(recorder.threads);
         let chunks: Vec<&[BufferDraw<'_>]> = draws.chunks(per_thread).collect();

@@ -337,16 +337,9 @@ fn object_clip_planes(state: &RasterState, modelview: Mat4) -> [[f32; 4]; 6] {
     })
 }
 
-/// The blocks a draw of `program` under `state` and `modelview` reads.
-pub(crate) fn draw_blocks(
-    program: crate::gpu::Program,
-    state: &RasterState,
-    modelview: Mat4,
-) -> DrawBlocks {
-    let read = matches!(
-        program,
-        crate::gpu::Program::Color { .. } | crate::gpu::Program::ColorInstanced { .. }
-    );
+/// The blocks a draw under `state` and `modelview` reads (every program of the cache does).
+pub(crate) fn draw_blocks(state: &RasterState, modelview: Mat4) -> DrawBlocks {
+    let read = true;
     let shading = &state.shading;
     let own_draw = read && (shading.is_active() || state.clips());
     DrawBlocks {
@@ -435,18 +428,6 @@ impl DrawContext<'_> {
             _ => None,
         };
         if let Some(path) = special_path {
-            if draw.state.shading.is_active() {
-                return Err(Error::Usage(format!(
-                    "lighting or fog on {:?} drawn through {path} is not supported yet",
-                    draw.primitive
-                )));
-            }
-            if draw.state.clips() {
-                return Err(Error::Usage(format!(
-                    "clip planes on {:?} drawn through {path} are not supported",
-                    draw.primitive
-                )));
-            }
             if self.peel != crate::gpu::Peel::Off {
                 return Err(Error::Usage(format!(
                     "depth peeling of {:?} drawn through {path} is not supported",
@@ -541,7 +522,7 @@ impl DrawContext<'_> {
                     _ => 0,
                 },
             },
-            blocks: draw_blocks(plan.pipeline.program, state, draw.modelview),
+            blocks: draw_blocks(state, draw.modelview),
         })
     }
 

@@ -374,9 +374,8 @@ pub fn plan_with_edge_flags(
             // (VK_KHR_maintenance5 polygonModePointSize); the shader always does.
             || (visible.contains(&PolygonMode::Point) && state.rasterized_point_size() != 1.0)
             // GL's aliased points snap their centres to the pixel grid; the shader does, while
-            // native point mode cannot (the same vertices decide the polygon's facing). Not
-            // with clip planes, which the shader lacks: there native points stay unsnapped.
-            || (visible.contains(&PolygonMode::Point) && features.geometry_shader && !state.clips())
+            // native point mode cannot (the same vertices decide the polygon's facing).
+            || (visible.contains(&PolygonMode::Point) && features.geometry_shader)
             // gl_PointCoord is only defined for point primitives, not for polygons rasterized
             // as points; the shader's points carry their own coordinate.
             || (visible.contains(&PolygonMode::Point) && state.point_smooth);
@@ -574,7 +573,7 @@ mod tests {
             &features,
             PathOverrides::default(),
         );
-        assert_eq!(clipped.map(|p| p.path), Some(GeometryPath::Native));
+        assert_eq!(clipped.map(|p| p.path), Some(GeometryPath::PolygonModes));
     }
 
     #[test]

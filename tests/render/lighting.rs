@@ -833,3 +833,131 @@ fn lighting_matches_real_gl() {
         }
     });
 }
+
+/// The polygon-mode geometry shader (front faces filled, back faces as lines: a mix only the
+/// shader draws) hands every lit and fogged attribute through: the filled front faces equal
+/// the oracle at every shading frequency.
+#[test]
+fn the_polygon_mode_shader_path_lights_and_fogs_as_gl() {
+    gpu(|r| {
+        if !r.device().features().geometry_shader {
+            eprintln!("skipped: no geometryShader, so no polygon-mode shader path");
+            return;
+        }
+        let mut shading = Shading {
+            materials: [shiny(); 2],
+            fog_enabled: true,
+            fog: Fog {
+                mode: FogMode::Linear,
+                color: [0.6, 0.7, 0.9, 1.0],
+                start: 2.0,
+                end: 12.0,
+                ..Fog::default()
+            },
+            ..Shading::default()
+        };
+        shading.lights[0] = Light {
+            position: [0.5, 1.0, -3.0, 1.0],
+            attenuation: [0.6, 0.15, 0.05],
+            ..white_light()
+        };
+        for shade_model in FREQUENCIES {
+            let mut state = lit_state(shading, shade_model);
+            state.polygon_mode = ashlar::render::FacePolygonModes {
+                front: ashlar::gpu::state::PolygonMode::Fill,
+                back: ashlar::gpu::state::PolygonMode::Line,
+            };
+            check(
+                r,
+                &format!("polygon-mode shader, {shade_model:?}"),
+                &floor(),
+                Mat4::IDENTITY,
+                &state,
+            );
+        }
+    });
+}
+
+/// Lit lines, native and stippled in the fragment shader: each drawn pixel of a horizontal
+/// segment along a pixel row holds the vertices' lit colours interpolated at its centre.
+#[test]
+fn lit_lines_interpolate_the_lit_vertex_colours_on_the_native_and_stipple_paths() {
+    for force_line_stipple_shader in [false, true] {
+        let overrides = ashlar::render::PathOverrides {
+            force_line_stipple_shader,
+            ..Default::default()
+        };
+        crate::common::with_overrides(overrides, |r| {
+            for stippled in [false, true] {
+                check_lit_line(r, stippled, force_line_stipple_shader);
+            }
+        });
+    }
+}
+
+fn check_lit_line(r: &mut Renderer, stippled: bool, shader: bool) {
+    // Along the centres of pixel row 20 (GL window y 20.5).
+    let y = (20.5 / H as f32) * 2.0 - 1.0;
+    let (x0, x1) = (-0.8f32, 0.8f32);
+    let ends = [
+        Vertex::new([x0, y, -0.5], [1.0; 4]).with_normal([-0.6, 0.0, 0.8]),
+        Vertex::new([x1, y, -0.5], [1.0; 4]).with_normal([0.6, 0.3, 0.74]),
+    ];
+    let mut shading = Shading {
+        materials: [shiny(); 2],
+        ..Shading::default()
+    };
+    shading.lights[0] = Light {
+        position: [0.3, 0.2, 1.0, 0.0],
+        ..white_light()
+    };
+    let mut state = lit_state(shading, ShadeModel::Smooth);
+    if stippled {
+        state.line_stipple = Some(ashlar::gpu::state::LineStipple {
+            factor: 2,
+            pattern: 0x0f0f,
+        });
+    }
+    let lit_end = |v: &Vertex| {
+        let d = |a: [f32; 3]| glam::DVec3::new(a[0].into(), a[1].into(), a[2].into());
+        crate::lighting_oracle::lit(&state.shading, 0, d(v.position), d(v.normal), DVec4::ONE).0
+    };
+    let (c0, c1) = (lit_end(&ends[0]), lit_end(&ends[1]));
+    let window_x = |x: f32| (f64::from(x) + 1.0) * 0.5 * f64::from(W);
+    let target = r.create_target(W, H).expect("target");
+    {
+        let mut pass = r.begin_pass(&target, &Clear::default()).expect("pass");
+        pass.draw(&Draw {
+            primitive: Primitive::Lines,
+            vertices: &ends,
+            edge_flags: None,
+            modelview: Mat4::IDENTITY,
+            projection: ashlar::math::ortho(-1.0, 1.0, -1.0, 1.0, 0.0, 2.0),
+            state: &state,
+        })
+        .expect("draw");
+        pass.end().expect("end");
+    }
+    let image = r.read_color(&target).expect("read");
+    let mut drawn = 0;
+    for (column, row, pixel) in image.enumerate_pixels() {
+        if pixel.0 == [0, 0, 0, 0] {
+            continue;
+        }
+        drawn += 1;
+        let t = (f64::from(column) + 0.5 - window_x(x0)) / (window_x(x1) - window_x(x0));
+        let expected = (c0 * (1.0 - t) + c1 * t) * 255.0;
+        let got = DVec4::from_array(pixel.0.map(f64::from));
+        let error = (got - expected).abs().max_element();
+        // The rasterizer interpolates lines at the pixel's projection on the segment, which
+        // for a segment along the row is its centre; a unit for rounding on top.
+        assert!(
+            error <= TOLERANCE + 1.0,
+            "stippled {stippled} (shader {shader}) pixel ({column}, {row}): got {got:?}, expected {expected:?}"
+        );
+    }
+    assert!(
+        drawn > if stippled { 20 } else { 45 },
+        "{drawn} pixels drawn"
+    );
+}
