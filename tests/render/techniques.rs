@@ -2730,3 +2730,58 @@ fn lit_transparency_peels_and_sorts_like_the_unlit() {
         );
     });
 }
+
+/// GL's six clip planes at once, on the native path and on the polygon-mode geometry shader
+/// (front faces filled, back faces as lines: a mix only the shader draws), which tests them
+/// per fragment: both keep exactly the analytic hexagon.
+#[test]
+fn six_clip_planes_clip_on_the_native_and_the_polygon_mode_shader_paths() {
+    let planes = [
+        [1.0, 0.0, 0.0, -20.0],
+        [-1.0, 0.0, 0.0, 100.5],
+        [0.0, 1.0, 0.0, -12.0],
+        [0.0, -1.0, 0.0, 80.0],
+        [1.0, 1.0, 0.0, -50.0],
+        [-1.0, 1.0, 0.0, 60.0],
+    ];
+    with_renderer(RendererOptions::default(), |r| {
+        let shader = r.device().features().geometry_shader;
+        let target = r.create_target(W, H).expect("target");
+        let quad = rect(0.0, 0.0, W as f32, H as f32, 0.0, WHITE);
+        for through_shader in [false, true] {
+            if through_shader && !shader {
+                eprintln!("skipped: no geometryShader, so no polygon-mode shader path");
+                continue;
+            }
+            let mut state = RasterState {
+                clip_planes: planes.map(Some),
+                ..RasterState::default()
+            };
+            if through_shader {
+                state.polygon_mode = ashlar::render::FacePolygonModes {
+                    front: ashlar::gpu::state::PolygonMode::Fill,
+                    back: ashlar::gpu::state::PolygonMode::Line,
+                };
+            }
+            let image = common::render(
+                r,
+                &target,
+                Clear {
+                    color: Some(BLACK),
+                    ..Clear::default()
+                },
+                pixel_ortho(W, H),
+                &[common::Object {
+                    primitive: Primitive::Triangles,
+                    vertices: &quad,
+                    state,
+                }],
+            );
+            check_clipped(
+                &image,
+                &planes,
+                &format!("six planes, shader {through_shader}"),
+            );
+        }
+    });
+}
