@@ -226,6 +226,8 @@ fn info(device: &Option<String>, json: bool) -> ashlar::Result<()> {
     if json {
         let value = serde_json::json!({
             "selected": selected.info.index,
+            "gl_max_lights": ashlar::render::shading::MAX_LIGHTS,
+            "gl_max_clip_planes": ashlar::render::raster::MAX_CLIP_PLANES,
             "devices": adapters.iter().map(|a| &a.info).collect::<Vec<_>>(),
         });
         println!(
@@ -289,6 +291,22 @@ fn info(device: &Option<String>, json: bool) -> ashlar::Result<()> {
             l.max_draw_indirect_count.to_string(),
         ),
         ("timestampPeriod (ns)", l.timestamp_period.to_string()),
+        (
+            "GL_MAX_LIGHTS",
+            ashlar::render::shading::MAX_LIGHTS.to_string(),
+        ),
+        (
+            "GL_MAX_CLIP_PLANES (maxClipDistances)",
+            format!(
+                "{} ({}; fewer than 6: tested per fragment)",
+                ashlar::render::raster::MAX_CLIP_PLANES,
+                l.max_clip_distances
+            ),
+        ),
+        (
+            "minUniformBufferOffsetAlignment",
+            l.min_uniform_buffer_offset_alignment.to_string(),
+        ),
         ("wideLines (glLineWidth > 1)", f.wide_lines.to_string()),
         ("largePoints (glPointSize > 1)", f.large_points.to_string()),
         (

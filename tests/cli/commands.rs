@@ -110,8 +110,12 @@ fn info_json_lists_the_devices() {
     assert!(devices[0]["limits"]["max_image_dimension_2d"]
         .as_u64()
         .is_some_and(|n| n >= 4096));
+    // GL's figures the fixed-function state is sized by: at least GL 1.x's minimums.
+    assert!(value["gl_max_lights"].as_u64().is_some_and(|n| n >= 8));
+    assert!(value["gl_max_clip_planes"].as_u64().is_some_and(|n| n >= 6));
     let table = ashlar().arg("info").output().expect("run ashlar");
-    assert!(String::from_utf8_lossy(&table.stdout).contains("fillModeNonSolid"));
+    let table = String::from_utf8_lossy(&table.stdout);
+    assert!(table.contains("fillModeNonSolid") && table.contains("GL_MAX_LIGHTS"));
 }
 
 #[test]
