@@ -961,3 +961,101 @@ fn check_lit_line(r: &mut Renderer, stippled: bool, shader: bool) {
         "{drawn} pixels drawn"
     );
 }
+
+/// Lights, materials, the light model and fog parameters are uniforms: changing them between
+/// draws creates no pipeline; only what changes the shader code (GL_LIGHTING, the shading
+/// frequency, the fog mode and hint) does. And a draw whose blocks repeat the previous ones
+/// streams no new copy.
+#[test]
+fn per_draw_shading_changes_cost_no_pipeline() {
+    gpu(|r| {
+        let target = r.create_target(W, H).expect("target");
+        let vertices = floor();
+        let base = {
+            let mut shading = Shading {
+                materials: [shiny(); 2],
+                fog_enabled: true,
+                fog: Fog {
+                    mode: FogMode::Exp,
+                    density: 0.1,
+                    ..Fog::default()
+                },
+                ..Shading::default()
+            };
+            shading.lights[0] = white_light();
+            lit_state(shading, ShadeModel::Smooth)
+        };
+        let draw_all = |r: &mut Renderer, states: &[RasterState]| {
+            let mut pass = r.begin_pass(&target, &Clear::default()).expect("pass");
+            for state in states {
+                pass.draw(&Draw {
+                    primitive: Primitive::Triangles,
+                    vertices: &vertices,
+                    edge_flags: None,
+                    modelview: Mat4::IDENTITY,
+                    projection: projection(),
+                    state,
+                })
+                .expect("draw");
+            }
+            pass.end().expect("end");
+            r.finish().expect("finish");
+        };
+        draw_all(r, &[base]);
+        let created = r.stats().pipelines.created;
+        let varied: Vec<RasterState> = (0..24)
+            .map(|i| {
+                let t = i as f32 / 24.0;
+                let mut s = base;
+                s.shading.materials[0].diffuse = [t, 1.0 - t, 0.5, 1.0];
+                s.shading.materials[1].shininess = 100.0 * t;
+                s.shading.lights[0].position = [t, 1.0, 0.5, 0.0];
+                s.shading.lights[1 + i % 7] = Light {
+                    enabled: i % 2 == 0,
+                    ..Light::gl_default(1)
+                };
+                s.shading.model.two_side = i % 3 == 0;
+                s.shading.model.local_viewer = i % 4 == 0;
+                s.shading.color_material = (i % 5 == 0).then_some(ColorMaterial {
+                    faces: Faces::Front,
+                    mode: ColorMaterialMode::Specular,
+                });
+                s.shading.materials[0].specular_model = [
+                    SpecularModel::Blinn,
+                    SpecularModel::Phong,
+                    SpecularModel::Schlick,
+                ][i % 3];
+                s.shading.fog.color = [t, t, t, 1.0];
+                s.shading.fog.density = 0.05 + t;
+                s
+            })
+            .collect();
+        draw_all(r, &varied);
+        assert_eq!(
+            r.stats().pipelines.created,
+            created,
+            "uniform changes made pipelines"
+        );
+        // The shader variants do make pipelines.
+        let mut per_fragment = base;
+        per_fragment.shade_model = ShadeModel::Phong;
+        let mut linear = base;
+        linear.shading.fog.mode = FogMode::Linear;
+        linear.shading.fog.end = 10.0;
+        draw_all(r, &[per_fragment, linear]);
+        assert_eq!(r.stats().pipelines.created, created + 2);
+        // Repeated blocks are bound again, not streamed again.
+        let before = r.stats().bytes_streamed;
+        draw_all(r, &[base; 10]);
+        let streamed = r.stats().bytes_streamed - before;
+        let vertex_bytes = (10 * vertices.len() * std::mem::size_of::<Vertex>()) as u64;
+        let blocks = (std::mem::size_of::<ashlar::gpu::shader::DrawBlock>()
+            + std::mem::size_of::<ashlar::gpu::shader::LightingBlock>())
+            as u64;
+        assert_eq!(
+            streamed,
+            vertex_bytes + blocks,
+            "one copy of each block for ten draws"
+        );
+    });
+}
