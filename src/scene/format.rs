@@ -1,7 +1,8 @@
 //! The scene file as written: serde types that mirror the TOML one to one. Validation and
 //! meaning live in `load`.
 
-use serde::Deserialize;
+use serde::de::{self, IntoDeserializer, MapAccess, SeqAccess, Visitor};
+use serde::{Deserialize, Deserializer};
 use toml::Spanned;
 
 use crate::geometry::Primitive;
@@ -9,6 +10,7 @@ use crate::gpu::state::{
     BlendEquation, BlendFactor, CompareFunc, CullFace, FrontFace, PolygonMode, ShadeModel,
     StencilOp,
 };
+use crate::render::shading::{FogCoord, FogMode, Hint, SpecularModel};
 
 /// The whole file.
 #[derive(Debug, Default, Deserialize)]
@@ -32,6 +34,138 @@ pub struct SceneFile {
     pub shadow: Option<Spanned<ShadowSpec>>,
     /// `[transparency]`: how transparent objects are drawn.
     pub transparency: Option<Spanned<TransparencySpec>>,
+    /// `[lighting]`: glLightModel.
+    pub lighting: Option<Spanned<LightModelSpec>>,
+    /// `[[light]]`: GL_LIGHT0, GL_LIGHT1, … in file order, each enabled.
+    #[serde(default, rename = "light")]
+    pub lights: Vec<Spanned<LightSpec>>,
+}
+
+/// `[lighting]`: glLightModel.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightModelSpec {
+    /// GL_LIGHT_MODEL_AMBIENT.
+    pub global_ambient: Option<Spanned<Vec<f32>>>,
+    /// GL_LIGHT_MODEL_TWO_SIDE.
+    pub two_side: Option<bool>,
+    /// GL_LIGHT_MODEL_LOCAL_VIEWER.
+    pub local_viewer: Option<bool>,
+    /// GL_LIGHT_MODEL_COLOR_CONTROL = GL_SEPARATE_SPECULAR_COLOR.
+    pub separate_specular: Option<bool>,
+}
+
+/// `[[light]]`: one glLight, its position and spot direction in world space.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightSpec {
+    /// GL_POSITION `[x, y, z, w]` in world space (w = 0: the direction towards the light).
+    pub position: Option<Spanned<[f32; 4]>>,
+    /// GL_AMBIENT.
+    pub ambient: Option<Spanned<Vec<f32>>>,
+    /// GL_DIFFUSE.
+    pub diffuse: Option<Spanned<Vec<f32>>>,
+    /// GL_SPECULAR.
+    pub specular: Option<Spanned<Vec<f32>>>,
+    /// GL_SPOT_DIRECTION in world space.
+    pub spot_direction: Option<Spanned<[f32; 3]>>,
+    /// GL_SPOT_EXPONENT, 0..=128.
+    pub spot_exponent: Option<Spanned<f32>>,
+    /// GL_SPOT_CUTOFF, 0..=90 or 180.
+    pub spot_cutoff: Option<Spanned<f32>>,
+    /// GL_CONSTANT_ATTENUATION, >= 0.
+    pub constant_attenuation: Option<Spanned<f32>>,
+    /// GL_LINEAR_ATTENUATION, >= 0.
+    pub linear_attenuation: Option<Spanned<f32>>,
+    /// GL_QUADRATIC_ATTENUATION, >= 0.
+    pub quadratic_attenuation: Option<Spanned<f32>>,
+}
+
+/// `material = { .. }`, `front_material`, `back_material`: glMaterial's parameters.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// GL_AMBIENT.
+    pub ambient: Option<Spanned<Vec<f32>>>,
+    /// GL_DIFFUSE.
+    pub diffuse: Option<Spanned<Vec<f32>>>,
+    /// GL_SPECULAR.
+    pub specular: Option<Spanned<Vec<f32>>>,
+    /// GL_EMISSION.
+    pub emission: Option<Spanned<Vec<f32>>>,
+    /// GL_SHININESS, 0..=128.
+    pub shininess: Option<Spanned<f32>>,
+    /// The specular term: blinn (GL's), phong or schlick.
+    pub specular_model: Option<SpecularModel>,
+}
+
+/// `color_material`: glEnable(GL_COLOR_MATERIAL) + glColorMaterial(GL_FRONT_AND_BACK, mode),
+/// or "none" (glDisable).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ColorMaterialSpec {
+    /// glDisable(GL_COLOR_MATERIAL).
+    None,
+    /// GL_AMBIENT.
+    Ambient,
+    /// GL_DIFFUSE.
+    Diffuse,
+    /// GL_SPECULAR.
+    Specular,
+    /// GL_EMISSION.
+    Emission,
+    /// GL_AMBIENT_AND_DIFFUSE.
+    AmbientAndDiffuse,
+}
+
+/// `fog = { .. }` (glEnable(GL_FOG) with these parameters) or `fog = true | false`
+/// (glEnable/glDisable(GL_FOG), the parameters kept).
+#[derive(Clone, Debug)]
+pub enum FogToggle {
+    /// `fog = true | false`.
+    Enabled(bool),
+    /// `fog = { .. }`.
+    Table(FogSpec),
+}
+
+impl<'de> Deserialize<'de> for FogToggle {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct FogVisitor;
+        impl<'de> Visitor<'de> for FogVisitor {
+            type Value = FogToggle;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a table of fog parameters, or true / false")
+            }
+            fn visit_bool<E: de::Error>(self, on: bool) -> Result<FogToggle, E> {
+                Ok(FogToggle::Enabled(on))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<FogToggle, A::Error> {
+                FogSpec::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(FogToggle::Table)
+            }
+        }
+        deserializer.deserialize_any(FogVisitor)
+    }
+}
+
+/// glFog's parameters and glHint(GL_FOG_HINT).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FogSpec {
+    /// GL_FOG_MODE: linear, exp (GL's default), exp2.
+    pub mode: Option<FogMode>,
+    /// GL_FOG_COLOR, each in [0, 1].
+    pub color: Option<Spanned<Vec<f32>>>,
+    /// GL_FOG_START.
+    pub start: Option<Spanned<f32>>,
+    /// GL_FOG_END.
+    pub end: Option<Spanned<f32>>,
+    /// GL_FOG_DENSITY, >= 0.
+    pub density: Option<Spanned<f32>>,
+    /// glHint(GL_FOG_HINT): fastest, nicest, dont_care.
+    pub hint: Option<Hint>,
+    /// Where the distance comes from: depth, radial, fog_coord.
+    pub coord: Option<FogCoord>,
 }
 
 /// `[reflection]`.
@@ -266,6 +400,16 @@ pub struct StateSpec {
     pub point_smooth: Option<bool>,
     /// glClipPlane + GL_CLIP_PLANEi: up to six `[a, b, c, d]` in world space.
     pub clip_planes: Option<Spanned<Vec<[f32; 4]>>>,
+    /// glEnable(GL_LIGHTING).
+    pub lighting: Option<bool>,
+    /// glEnable(GL_NORMALIZE).
+    pub normalize: Option<bool>,
+    /// glEnable(GL_RESCALE_NORMAL).
+    pub rescale_normal: Option<bool>,
+    /// glEnable(GL_COLOR_MATERIAL) + glColorMaterial(GL_FRONT_AND_BACK, mode).
+    pub color_material: Option<ColorMaterialSpec>,
+    /// glEnable(GL_FOG) + glFog, or glDisable(GL_FOG).
+    pub fog: Option<Spanned<FogToggle>>,
 }
 
 /// `line_stipple = { factor, pattern }`.
@@ -375,7 +519,7 @@ pub struct SkinKeySpec {
     pub pose: Vec<Vec<TransformSpec>>,
 }
 
-/// `[[object]]`: either `primitive` + `vertices`, or a generated `shape`.
+/// `[[object]]`: either `primitive` + `vertices`, a generated `shape`, or a loaded `mesh`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectSpec {
@@ -385,10 +529,20 @@ pub struct ObjectSpec {
     pub vertices: Option<Spanned<Vec<[f32; 3]>>>,
     /// A generated shape (GLU quadric, GLUT solid, Bézier evaluator, textbook model).
     pub shape: Option<Spanned<ShapeSpec>>,
+    /// An OBJ, PLY or PLY.gz file (relative to the scene file) drawn as triangles.
+    pub mesh: Option<Spanned<String>>,
     /// GLU draw style of a quadric: fill, line, point, silhouette.
     pub draw_style: Option<QuadricDrawStyle>,
-    /// GLU normals of a quadric: none, flat, smooth.
-    pub normals: Option<QuadricNormals>,
+    /// GLU normals of a quadric (none, flat, smooth), or glNormal per listed vertex.
+    pub normals: Option<Spanned<NormalsSpec>>,
+    /// glFogCoord per listed vertex, or one for all.
+    pub fog_coords: Option<Spanned<Vec<f32>>>,
+    /// glMaterial(GL_FRONT_AND_BACK, ..).
+    pub material: Option<Spanned<MaterialSpec>>,
+    /// glMaterial(GL_FRONT, ..), applied after `material`.
+    pub front_material: Option<Spanned<MaterialSpec>>,
+    /// glMaterial(GL_BACK, ..), applied after `material`.
+    pub back_material: Option<Spanned<MaterialSpec>>,
     /// GLU orientation of a quadric: outside, inside.
     pub orientation: Option<QuadricOrientation>,
     /// gluQuadricTexture: generate texture coordinates.
@@ -434,6 +588,41 @@ pub enum QuadricDrawStyle {
     Point,
     /// GLU_SILHOUETTE.
     Silhouette,
+}
+
+/// `normals`: a gluQuadricNormals keyword on glu_* shapes, a list of glNormal3f calls on
+/// listed vertices; told apart by type.
+#[derive(Clone, Debug)]
+pub enum NormalsSpec {
+    /// `normals = "none" | "flat" | "smooth"`.
+    Quadric(QuadricNormals),
+    /// `normals = [[x, y, z], ...]`.
+    List(Vec<[f32; 3]>),
+}
+
+impl<'de> Deserialize<'de> for NormalsSpec {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct NormalsVisitor;
+        impl<'de> Visitor<'de> for NormalsVisitor {
+            type Value = NormalsSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(
+                    "\"none\", \"flat\" or \"smooth\" (glu_* shapes) or [[x, y, z], ...] (listed vertices)",
+                )
+            }
+            fn visit_str<E: de::Error>(self, keyword: &str) -> Result<NormalsSpec, E> {
+                QuadricNormals::deserialize(keyword.into_deserializer()).map(NormalsSpec::Quadric)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<NormalsSpec, A::Error> {
+                let mut list = Vec::with_capacity(seq.size_hint().unwrap_or(0));
+                while let Some(normal) = seq.next_element::<[f32; 3]>()? {
+                    list.push(normal);
+                }
+                Ok(NormalsSpec::List(list))
+            }
+        }
+        deserializer.deserialize_any(NormalsVisitor)
+    }
 }
 
 /// GLU_NONE / GLU_FLAT / GLU_SMOOTH.
@@ -578,6 +767,10 @@ pub enum ShapeSpec {
         /// "fill", "line" or "point".
         #[serde(default = "fill_mode")]
         mode: String,
+        /// glEnable(GL_AUTO_NORMAL) (default true): normals from the partial derivatives.
+        auto_normal: Option<bool>,
+        /// GL_MAP2_NORMAL's control net (rows as `points`), read when `auto_normal` is false.
+        normal_map: Option<Vec<Vec<[f32; 3]>>>,
     },
     /// Listing 4.1: the cylinder mantle (quad strip, alternating colours) with fan caps.
     TextbookCylinder {

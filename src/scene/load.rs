@@ -7,9 +7,10 @@ use std::path::{Path, PathBuf};
 use glam::{Mat4, Vec3};
 
 use super::format::{
-    AxisName, CameraSpec, ColorSpec, LineStippleSpec, LookAtSpec, ObjectSpec, OutputSpec,
-    ProjectionSpec, QuadricDrawStyle, QuadricNormals, QuadricOrientation, SceneFile, ShapeSpec,
-    SkinSpec, StateSpec, TransformSpec, TransparencyMethod,
+    AxisName, CameraSpec, ColorMaterialSpec, ColorSpec, FogToggle, LightModelSpec, LightSpec,
+    LineStippleSpec, LookAtSpec, MaterialSpec, NormalsSpec, ObjectSpec, OutputSpec, ProjectionSpec,
+    QuadricDrawStyle, QuadricNormals, QuadricOrientation, SceneFile, ShapeSpec, SkinSpec,
+    StateSpec, TransformSpec, TransparencyMethod,
 };
 use super::{Error, Scene, SceneDraw, SceneObject};
 use crate::geometry::Primitive;
@@ -18,6 +19,10 @@ use crate::gpu::state::{
 };
 use crate::gpu::Vertex;
 use crate::math;
+use crate::render::shading::{
+    ColorMaterial, ColorMaterialMode, Faces, FogMode, FogParam, LightModelParam, LightParam,
+    MaterialParam, Shading, ShadingOp, MAX_LIGHTS,
+};
 use crate::render::{technique, Clear, FacePolygonModes, RasterState};
 
 /// Output size when neither the file nor `--size` gives one.
@@ -186,7 +191,11 @@ fn unit_interval(
 fn build(ctx: &Ctx<'_>, raw: SceneFile) -> Result<Scene, Error> {
     let (width, height, clear) = output(ctx, &raw.output)?;
     let (view, projection) = camera(ctx, &raw.camera)?;
-    let base_state = state(ctx, &raw.state, RasterState::default(), "state", view)?;
+    let mut base_state = state(ctx, &raw.state, RasterState::default(), "state", view)?;
+    // Scene-wide lights are set as a GL program sets them after gluLookAt: under the view as
+    // the modelview, so they are stored in eye space and every object inherits them.
+    light_model(ctx, raw.lighting.as_ref(), &mut base_state.shading)?;
+    lights(ctx, &raw.lights, &mut base_state.shading, view)?;
     let mut objects = Vec::with_capacity(raw.objects.len());
     for (index, spanned) in raw.objects.iter().enumerate() {
         let span = spanned.span();
@@ -441,6 +450,293 @@ fn byte(ctx: &Ctx<'_>, span: Option<Range<usize>>, key: &str, value: i64) -> Res
             format!("expected an 8-bit stencil value 0..=255, got {value}"),
         ))
     }
+}
+
+/// A colour of the lighting equation (a light's, a material's, the global ambient): `[r, g,
+/// b]` or `[r, g, b, a]`, finite. GL neither clamps nor limits these, so neither does the
+/// format (a light brighter than 1 is GL's way to overexpose).
+fn lighting_color(
+    ctx: &Ctx<'_>,
+    value: &toml::Spanned<Vec<f32>>,
+    key: &str,
+) -> Result<[f32; 4], Error> {
+    let span = Some(value.span());
+    let rgba = match *value.get_ref().as_slice() {
+        [r, g, b] => [r, g, b, 1.0],
+        [r, g, b, a] => [r, g, b, a],
+        ref other => {
+            return Err(ctx.error(
+                span,
+                key,
+                format!(
+                    "expected [r, g, b] or [r, g, b, a], got {} components",
+                    other.len()
+                ),
+            ))
+        }
+    };
+    finite(ctx, span, key, &rgba)?;
+    Ok(rgba)
+}
+
+/// A number that must satisfy `ok`; the error names the key, the value and `expected`.
+fn ranged(
+    ctx: &Ctx<'_>,
+    value: &toml::Spanned<f32>,
+    key: &str,
+    expected: &str,
+    ok: impl Fn(f32) -> bool,
+) -> Result<f32, Error> {
+    let x = *value.get_ref();
+    if x.is_finite() && ok(x) {
+        Ok(x)
+    } else {
+        Err(ctx.error(
+            Some(value.span()),
+            key,
+            format!("expected {expected}, got {x}"),
+        ))
+    }
+}
+
+/// `[lighting]`: glLightModel.
+fn light_model(
+    ctx: &Ctx<'_>,
+    spec: Option<&toml::Spanned<LightModelSpec>>,
+    shading: &mut Shading,
+) -> Result<(), Error> {
+    let Some(spec) = spec.map(toml::Spanned::get_ref) else {
+        return Ok(());
+    };
+    let mut ops = Vec::new();
+    if let Some(c) = &spec.global_ambient {
+        let c = lighting_color(ctx, c, "lighting.global_ambient")?;
+        ops.push(LightModelParam::Ambient(c));
+    }
+    ops.extend(spec.two_side.map(LightModelParam::TwoSide));
+    ops.extend(spec.local_viewer.map(LightModelParam::LocalViewer));
+    ops.extend(
+        spec.separate_specular
+            .map(LightModelParam::SeparateSpecular),
+    );
+    for op in ops {
+        // Light-model parameters have no position: the modelview does not matter.
+        shading.apply(ShadingOp::LightModel(op), Mat4::IDENTITY);
+    }
+    Ok(())
+}
+
+/// `[[light]]`: GL_LIGHT0, GL_LIGHT1, … enabled in file order, positions and spot directions
+/// given in world space and set under `view` (GL after gluLookAt), so stored in eye space.
+fn lights(
+    ctx: &Ctx<'_>,
+    specs: &[toml::Spanned<LightSpec>],
+    shading: &mut Shading,
+    view: Mat4,
+) -> Result<(), Error> {
+    if let Some(extra) = specs.get(MAX_LIGHTS) {
+        return Err(ctx.error(
+            Some(extra.span()),
+            format!("light[{MAX_LIGHTS}]"),
+            format!(
+                "expected at most {MAX_LIGHTS} [[light]] tables (GL_MAX_LIGHTS of the device path, \
+                 render::shading::MAX_LIGHTS), got {}",
+                specs.len()
+            ),
+        ));
+    }
+    for (i, spanned) in specs.iter().enumerate() {
+        let spec = spanned.get_ref();
+        let key = |field: &str| format!("light[{i}].{field}");
+        let mut params = Vec::new();
+        for (name, value, param) in [
+            ("ambient", &spec.ambient, LightParam::Ambient as fn(_) -> _),
+            ("diffuse", &spec.diffuse, LightParam::Diffuse),
+            ("specular", &spec.specular, LightParam::Specular),
+        ] {
+            if let Some(c) = value {
+                params.push(param(lighting_color(ctx, c, &key(name))?));
+            }
+        }
+        if let Some(p) = &spec.position {
+            finite(ctx, Some(p.span()), &key("position"), p.get_ref())?;
+            params.push(LightParam::Position(*p.get_ref()));
+        }
+        if let Some(d) = &spec.spot_direction {
+            finite(ctx, Some(d.span()), &key("spot_direction"), d.get_ref())?;
+            params.push(LightParam::SpotDirection(*d.get_ref()));
+        }
+        if let Some(e) = &spec.spot_exponent {
+            let e = ranged(ctx, e, &key("spot_exponent"), "0..=128", |x| {
+                (0.0..=128.0).contains(&x)
+            })?;
+            params.push(LightParam::SpotExponent(e));
+        }
+        if let Some(c) = &spec.spot_cutoff {
+            let c = ranged(
+                ctx,
+                c,
+                &key("spot_cutoff"),
+                "0..=90 or 180 (no spot)",
+                |x| (0.0..=90.0).contains(&x) || x == 180.0,
+            )?;
+            params.push(LightParam::SpotCutoff(c));
+        }
+        for (name, value, param) in [
+            (
+                "constant_attenuation",
+                &spec.constant_attenuation,
+                LightParam::ConstantAttenuation as fn(_) -> _,
+            ),
+            (
+                "linear_attenuation",
+                &spec.linear_attenuation,
+                LightParam::LinearAttenuation,
+            ),
+            (
+                "quadratic_attenuation",
+                &spec.quadratic_attenuation,
+                LightParam::QuadraticAttenuation,
+            ),
+        ] {
+            if let Some(k) = value {
+                params.push(param(ranged(ctx, k, &key(name), "a value >= 0", |x| {
+                    x >= 0.0
+                })?));
+            }
+        }
+        shading.apply(ShadingOp::LightEnabled(i, true), view);
+        for param in params {
+            shading.apply(ShadingOp::Light(i, param), view);
+        }
+    }
+    Ok(())
+}
+
+/// `material`, then `front_material` and `back_material`: glMaterial calls on the object's
+/// state (each object starts from GL's initial material).
+fn materials(
+    ctx: &Ctx<'_>,
+    spec: &ObjectSpec,
+    key: &str,
+    shading: &mut Shading,
+) -> Result<(), Error> {
+    for (name, value, faces) in [
+        ("material", &spec.material, Faces::FrontAndBack),
+        ("front_material", &spec.front_material, Faces::Front),
+        ("back_material", &spec.back_material, Faces::Back),
+    ] {
+        let Some(m) = value.as_ref().map(toml::Spanned::get_ref) else {
+            continue;
+        };
+        let mkey = |field: &str| format!("{key}.{name}.{field}");
+        let MaterialSpec {
+            ambient,
+            diffuse,
+            specular,
+            emission,
+            shininess,
+            specular_model,
+        } = m;
+        let mut params = Vec::new();
+        for (field, value, param) in [
+            ("ambient", ambient, MaterialParam::Ambient as fn(_) -> _),
+            ("diffuse", diffuse, MaterialParam::Diffuse),
+            ("specular", specular, MaterialParam::Specular),
+            ("emission", emission, MaterialParam::Emission),
+        ] {
+            if let Some(c) = value {
+                params.push(param(lighting_color(ctx, c, &mkey(field))?));
+            }
+        }
+        if let Some(s) = shininess {
+            let s = ranged(ctx, s, &mkey("shininess"), "0..=128", |x| {
+                (0.0..=128.0).contains(&x)
+            })?;
+            params.push(MaterialParam::Shininess(s));
+        }
+        params.extend(specular_model.map(MaterialParam::SpecularModel));
+        for param in params {
+            // Materials have no position: the modelview does not matter.
+            shading.apply(ShadingOp::Material(faces, param), Mat4::IDENTITY);
+        }
+    }
+    Ok(())
+}
+
+/// The lighting and fog keys of a state table, applied as the GL calls they name.
+fn shading_state(
+    ctx: &Ctx<'_>,
+    spec: &StateSpec,
+    key: &str,
+    shading: &mut Shading,
+) -> Result<(), Error> {
+    let mut ops = Vec::new();
+    ops.extend(spec.lighting.map(ShadingOp::Lighting));
+    ops.extend(spec.normalize.map(ShadingOp::Normalize));
+    ops.extend(spec.rescale_normal.map(ShadingOp::RescaleNormal));
+    if let Some(mode) = spec.color_material {
+        let mode = match mode {
+            ColorMaterialSpec::None => None,
+            ColorMaterialSpec::Ambient => Some(ColorMaterialMode::Ambient),
+            ColorMaterialSpec::Diffuse => Some(ColorMaterialMode::Diffuse),
+            ColorMaterialSpec::Specular => Some(ColorMaterialMode::Specular),
+            ColorMaterialSpec::Emission => Some(ColorMaterialMode::Emission),
+            ColorMaterialSpec::AmbientAndDiffuse => Some(ColorMaterialMode::AmbientAndDiffuse),
+        };
+        ops.push(ShadingOp::ColorMaterial(mode.map(|mode| ColorMaterial {
+            faces: Faces::FrontAndBack,
+            mode,
+        })));
+    }
+    if let Some(fog) = &spec.fog {
+        let fkey = |field: &str| format!("{key}.fog.{field}");
+        match fog.get_ref() {
+            FogToggle::Enabled(on) => ops.push(ShadingOp::FogEnabled(*on)),
+            FogToggle::Table(f) => {
+                ops.push(ShadingOp::FogEnabled(true));
+                ops.extend(f.mode.map(|m| ShadingOp::Fog(FogParam::Mode(m))));
+                if let Some(c) = &f.color {
+                    let c = color(ctx, Some(c.span()), &fkey("color"), c.get_ref())?;
+                    ops.push(ShadingOp::Fog(FogParam::Color(c)));
+                }
+                for (field, value, param) in [
+                    ("start", &f.start, FogParam::Start as fn(_) -> _),
+                    ("end", &f.end, FogParam::End),
+                ] {
+                    if let Some(v) = value {
+                        let v = ranged(ctx, v, &fkey(field), "a finite distance", |_| true)?;
+                        ops.push(ShadingOp::Fog(param(v)));
+                    }
+                }
+                if let Some(d) = &f.density {
+                    let d = ranged(ctx, d, &fkey("density"), "a density >= 0", |x| x >= 0.0)?;
+                    ops.push(ShadingOp::Fog(FogParam::Density(d)));
+                }
+                ops.extend(f.hint.map(|h| ShadingOp::Fog(FogParam::Hint(h))));
+                ops.extend(f.coord.map(|c| ShadingOp::Fog(FogParam::Coord(c))));
+            }
+        }
+    }
+    for op in ops {
+        // None of these has a position: the modelview does not matter.
+        shading.apply(op, Mat4::IDENTITY);
+    }
+    // Linear fog divides by end − start: where the state is settled (the object's keys over
+    // the inherited ones), equal values are an error.
+    if let (Some(fog), Some(spanned)) = (shading.active_fog(), &spec.fog) {
+        if fog.mode == FogMode::Linear && fog.start == fog.end {
+            return Err(ctx.error(
+                Some(spanned.span()),
+                format!("{key}.fog"),
+                format!(
+                    "start = end = {} in linear mode: expected start != end (the factor divides by end - start)",
+                    fog.start
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// gluLookAt's matrix, after checking the view direction and up vector.
@@ -743,6 +1039,7 @@ fn state(
         face.pass = st.pass.unwrap_or(face.pass);
         s.stencil = StencilState::both(face);
     }
+    shading_state(ctx, spec, key, &mut s.shading)?;
     Ok(s)
 }
 
@@ -783,14 +1080,58 @@ fn object(
     view: Mat4,
 ) -> Result<SceneObject, Error> {
     let key = format!("object[{index}]");
+    let normals_keyword = matches!(
+        spec.normals.as_ref().map(toml::Spanned::get_ref),
+        Some(NormalsSpec::Quadric(_))
+    );
+    let normals_list = matches!(
+        spec.normals.as_ref().map(toml::Spanned::get_ref),
+        Some(NormalsSpec::List(_))
+    );
     let quadric_keys = [
         ("draw_style", spec.draw_style.is_some()),
-        ("normals", spec.normals.is_some()),
+        ("normals", normals_keyword),
         ("orientation", spec.orientation.is_some()),
         ("texture_coords", spec.texture_coords.is_some()),
     ];
-    let draws = match (&spec.shape, spec.primitive, &spec.vertices) {
-        (Some(shape), None, None) => {
+    // The first key of `keys` that is set, as an error at that key.
+    let refuse = |keys: &[(&str, bool)], message: &str| -> Result<(), Error> {
+        match keys.iter().find(|(_, set)| *set) {
+            Some((name, _)) => Err(ctx.error(
+                Some(span.clone()),
+                format!("{key}.{name}"),
+                message.to_owned(),
+            )),
+            None => Ok(()),
+        }
+    };
+    let draws = match (&spec.mesh, &spec.shape, spec.primitive, &spec.vertices) {
+        (Some(mesh), None, None, None) => {
+            refuse(
+                &[
+                    quadric_keys.as_slice(),
+                    &[
+                        ("normals", normals_list),
+                        ("colors", spec.colors.is_some()),
+                        ("fog_coords", spec.fog_coords.is_some()),
+                        ("skin", spec.skin.is_some()),
+                        ("edge_flags", spec.edge_flags.is_some()),
+                    ],
+                ]
+                .concat(),
+                "a mesh brings its own normals and takes `color` (one colour or \"normal\"), \
+                 `transform`, `state` and materials only",
+            )?;
+            mesh_draws(ctx, spec, mesh, &key)?
+        }
+        (Some(mesh), _, _, _) => {
+            return Err(ctx.error(
+                Some(mesh.span()),
+                format!("{key}.mesh"),
+                "`mesh` replaces `shape` and `primitive` + `vertices`: give one of them",
+            ))
+        }
+        (None, Some(shape), None, None) => {
             if spec.skin.is_some() || spec.colors.is_some() {
                 return Err(ctx.error(
                     Some(shape.span()),
@@ -798,23 +1139,30 @@ fn object(
                     "a shape takes `color` (one colour or \"normal\"), not `colors`, and no `skin`",
                 ));
             }
+            refuse(
+                &[
+                    ("normals", normals_list),
+                    ("fog_coords", spec.fog_coords.is_some()),
+                ],
+                "a shape makes its own normals and no fog coordinates: on glu_* shapes \
+                 `normals` is \"none\", \"flat\" or \"smooth\" (gluQuadricNormals); \
+                 [[x, y, z], ...] and `fog_coords` belong to listed vertices",
+            )?;
             shape_draws(ctx, spec, shape, &key)?
         }
-        (Some(shape), _, _) => {
+        (None, Some(shape), _, _) => {
             return Err(ctx.error(
                 Some(shape.span()),
                 key,
                 "`shape` replaces `primitive` and `vertices`: give one or the other",
             ))
         }
-        (None, Some(primitive), Some(vertices)) => {
-            if let Some((name, _)) = quadric_keys.iter().find(|(_, set)| *set) {
-                return Err(ctx.error(
-                    Some(span.clone()),
-                    format!("{key}.{name}"),
-                    "only shapes made by glu_* take draw_style, normals, orientation and texture_coords",
-                ));
-            }
+        (None, None, Some(primitive), Some(vertices)) => {
+            refuse(
+                &quadric_keys,
+                "only shapes made by glu_* take draw_style, orientation, texture_coords and a \
+                 normals keyword (none, flat, smooth); listed vertices take normals = [[x, y, z], ...]",
+            )?;
             if spec.color.is_some() || spec.edge_flags.is_some() {
                 return Err(ctx.error(
                     Some(span.clone()),
@@ -833,14 +1181,14 @@ fn object(
                 front_face: None,
             }]
         }
-        (None, None, _) => {
+        (None, None, None, _) => {
             return Err(ctx.error(
                 Some(span),
                 key,
-                "missing field `primitive` (with `vertices`), or a `shape`",
+                "missing field `primitive` (with `vertices`), a `shape` or a `mesh`",
             ))
         }
-        (None, Some(_), None) => {
+        (None, None, Some(_), None) => {
             return Err(ctx.error(
                 Some(span),
                 key,
@@ -849,10 +1197,11 @@ fn object(
         }
     };
     let model = transforms(ctx, &span, &format!("{key}.transform"), &spec.transform)?;
-    let state = match &spec.state {
+    let mut state = match &spec.state {
         Some(overrides) => state(ctx, overrides, *base, &format!("{key}.state"), view)?,
         None => *base,
     };
+    materials(ctx, spec, &key, &mut state.shading)?;
     Ok(SceneObject {
         index,
         line: ctx.line(Some(span)),
@@ -860,6 +1209,97 @@ fn object(
         model,
         state,
     })
+}
+
+/// The colour of a shape's or mesh's vertices from the object's `color`: one colour, or
+/// "normal" (`by_normal`: each vertex coloured n/2 + 1/2).
+struct ShapeColor {
+    fixed: Option<[f32; 4]>,
+    by_normal: bool,
+}
+
+impl ShapeColor {
+    fn parse(ctx: &Ctx<'_>, spec: &ObjectSpec, key: &str) -> Result<Self, Error> {
+        let Some(spanned) = &spec.color else {
+            return Ok(Self {
+                fixed: None,
+                by_normal: false,
+            });
+        };
+        let span = Some(spanned.span());
+        match spanned.get_ref() {
+            ColorSpec::Keyword(k) if k == "normal" => Ok(Self {
+                fixed: None,
+                by_normal: true,
+            }),
+            ColorSpec::Keyword(k) => Err(ctx.error(
+                span,
+                format!("{key}.color"),
+                format!("expected [r, g, b], [r, g, b, a] or \"normal\", got {k:?}"),
+            )),
+            ColorSpec::Rgba(c) => Ok(Self {
+                fixed: Some(color(ctx, span, &format!("{key}.color"), c)?),
+                by_normal: false,
+            }),
+        }
+    }
+
+    /// The vertex at `position` with `normal`; `own` is the generator's colour, if it set one
+    /// (else GL's initial white).
+    fn vertex(&self, position: Vec3, normal: Vec3, own: Option<glam::Vec4>) -> Vertex {
+        let color = if self.by_normal {
+            (normal * 0.5 + Vec3::splat(0.5)).extend(1.0).to_array()
+        } else if let Some(c) = self.fixed {
+            c
+        } else {
+            own.map_or([1.0; 4], |c| c.to_array())
+        };
+        Vertex::new(position.to_array(), color).with_normal(normal.to_array())
+    }
+}
+
+/// The triangles of an OBJ/PLY file (relative to the scene file) as one GL_TRIANGLES draw,
+/// with the file's normals, or smooth (area-weighted) normals when it has none.
+fn mesh_draws(
+    ctx: &Ctx<'_>,
+    spec: &ObjectSpec,
+    mesh: &toml::Spanned<String>,
+    key: &str,
+) -> Result<Vec<SceneDraw>, Error> {
+    let span = Some(mesh.span());
+    let mkey = format!("{key}.mesh");
+    let colors = ShapeColor::parse(ctx, spec, key)?;
+    let given = Path::new(mesh.get_ref());
+    let path = match ctx.file.parent() {
+        Some(dir) if given.is_relative() => dir.join(given),
+        _ => given.to_path_buf(),
+    };
+    let loaded = crate::mesh::load(&path, &crate::mesh::LoadOptions::default())
+        .map_err(|e| ctx.error(span.clone(), mkey.clone(), e.to_string()))?
+        .mesh;
+    if loaded.triangles.is_empty() {
+        return Err(ctx.error(
+            span,
+            mkey,
+            format!("{} has no triangles to draw", path.display()),
+        ));
+    }
+    let normals = loaded
+        .normals
+        .clone()
+        .unwrap_or_else(|| loaded.compute_normals());
+    let vertices = loaded
+        .triangles
+        .iter()
+        .flatten()
+        .map(|&i| colors.vertex(loaded.positions[i as usize], normals[i as usize], None))
+        .collect();
+    Ok(vec![SceneDraw {
+        primitive: Primitive::Triangles,
+        vertices,
+        edge_flags: None,
+        front_face: None,
+    }])
 }
 
 /// The GL draws of a generated shape, coloured by the object's `color`.
@@ -879,9 +1319,14 @@ fn shape_draws(
             | ShapeSpec::GluDisk { .. }
             | ShapeSpec::GluPartialDisk { .. }
     );
+    let normals = match spec.normals.as_ref().map(toml::Spanned::get_ref) {
+        Some(NormalsSpec::Quadric(n)) => Some(*n),
+        // Refused by `object` before shapes are made.
+        Some(NormalsSpec::List(_)) | None => None,
+    };
     if !is_quadric
         && (spec.draw_style.is_some()
-            || spec.normals.is_some()
+            || normals.is_some()
             || spec.orientation.is_some()
             || spec.texture_coords.is_some())
     {
@@ -898,7 +1343,7 @@ fn shape_draws(
             QuadricDrawStyle::Point => g::DrawStyle::Point,
             QuadricDrawStyle::Silhouette => g::DrawStyle::Silhouette,
         },
-        normals: match spec.normals.unwrap_or(QuadricNormals::Smooth) {
+        normals: match normals.unwrap_or(QuadricNormals::Smooth) {
             QuadricNormals::None => g::Normals::None,
             QuadricNormals::Flat => g::Normals::Flat,
             QuadricNormals::Smooth => g::Normals::Smooth,
@@ -924,22 +1369,8 @@ fn shape_draws(
         })
     };
     // The object's colour, also what the textbook's coloured models are given.
-    let (fixed, by_normal) = match spec.color.as_ref().map(|c| c.get_ref()) {
-        None => (None, false),
-        Some(ColorSpec::Keyword(k)) if k == "normal" => (None, true),
-        Some(ColorSpec::Keyword(k)) => {
-            return Err(ctx.error(
-                span.clone(),
-                format!("{key}.color"),
-                format!("expected [r, g, b], [r, g, b, a] or \"normal\", got {k:?}"),
-            ))
-        }
-        Some(ColorSpec::Rgba(c)) => (
-            Some(color(ctx, span.clone(), &format!("{key}.color"), c)?),
-            false,
-        ),
-    };
-    let model_color = glam::Vec4::from(fixed.unwrap_or([0.0, 0.2, 1.0, 1.0]));
+    let colors = ShapeColor::parse(ctx, spec, key)?;
+    let model_color = glam::Vec4::from(colors.fixed.unwrap_or([0.0, 0.2, 1.0, 1.0]));
     let generated: Result<Vec<g::Draw>, g::Error> = match shape.get_ref() {
         ShapeSpec::GluSphere {
             radius,
@@ -1034,14 +1465,29 @@ fn shape_draws(
             points,
             segments: [nu, nv],
             mode: m,
+            auto_normal,
+            normal_map,
         } => {
             let mode = mode(m, &["fill", "line", "point"])?;
-            let rows: Vec<Vec<Vec3>> = points
-                .iter()
-                .map(|row| row.iter().map(|p| Vec3::from(*p)).collect())
-                .collect();
-            g::Map2::new(0.0, 1.0, 0.0, 1.0, rows).and_then(|map| {
+            let auto_normal = auto_normal.unwrap_or(true);
+            if auto_normal && normal_map.is_some() {
+                return Err(ctx.error(
+                    span,
+                    format!("{skey}.bezier_surface.normal_map"),
+                    "GL_AUTO_NORMAL replaces GL_MAP2_NORMAL: a normal_map needs auto_normal = false",
+                ));
+            }
+            let net = |rows: &[Vec<[f32; 3]>]| -> Vec<Vec<Vec3>> {
+                rows.iter()
+                    .map(|row| row.iter().map(|p| Vec3::from(*p)).collect())
+                    .collect()
+            };
+            g::Map2::new(0.0, 1.0, 0.0, 1.0, net(points)).and_then(|map| {
                 let mut e = g::Evaluator2::with_vertex_map(map);
+                e.auto_normal = auto_normal;
+                if let Some(rows) = normal_map {
+                    e.normal = Some(g::Map2::new(0.0, 1.0, 0.0, 1.0, net(rows))?);
+                }
                 e.grid = g::MapGrid2::new(*nu, 0.0, 1.0, *nv, 0.0, 1.0)?;
                 e.eval_mesh(mode, 0, *nu, 0, *nv)
             })
@@ -1071,20 +1517,14 @@ fn shape_draws(
     Ok(generated
         .into_iter()
         .map(|d| {
+            // The generator's glNormal calls (GLU_NONE and the listings without normals make
+            // none: the vertices keep GL's current normal, the initial (0, 0, 1)).
             let vertices = d
                 .vertices
                 .iter()
                 .map(|v| {
-                    let color = if by_normal {
-                        (v.normal * 0.5 + Vec3::splat(0.5)).extend(1.0).to_array()
-                    } else if let Some(c) = fixed {
-                        c
-                    } else if d.attributes.color {
-                        v.color.to_array()
-                    } else {
-                        [1.0; 4]
-                    };
-                    Vertex::new(v.position.to_array(), color)
+                    let own = d.attributes.color.then_some(v.color);
+                    colors.vertex(v.position, v.normal, own)
                 })
                 .collect();
             SceneDraw {
@@ -1166,11 +1606,68 @@ fn listed_vertices(
             colors.push(color(ctx, cspan.clone(), &format!("{key}.colors[{i}]"), c)?);
         }
     }
+    let normals = match spec.normals.as_ref() {
+        Some(n) => match n.get_ref() {
+            NormalsSpec::List(list) => per_vertex(
+                ctx,
+                n.span(),
+                &format!("{key}.normals"),
+                list,
+                positions.len(),
+            )?,
+            // Refused by `object` before the vertices are made.
+            NormalsSpec::Quadric(_) => vec![crate::gpu::vertex::INITIAL_NORMAL],
+        },
+        // No glNormal call: every vertex has GL's initial current normal.
+        None => vec![crate::gpu::vertex::INITIAL_NORMAL],
+    };
+    let fog_coords = match &spec.fog_coords {
+        Some(f) => {
+            let singles: Vec<[f32; 1]> = f.get_ref().iter().map(|&c| [c]).collect();
+            per_vertex(
+                ctx,
+                f.span(),
+                &format!("{key}.fog_coords"),
+                &singles,
+                positions.len(),
+            )?
+        }
+        None => vec![[0.0]],
+    };
+    let nth = |list_len: usize, i: usize| if list_len == 1 { 0 } else { i };
     Ok(positions
         .iter()
         .enumerate()
-        .map(|(i, &p)| Vertex::new(p, colors[if colors.len() == 1 { 0 } else { i }]))
+        .map(|(i, &p)| {
+            Vertex::new(p, colors[nth(colors.len(), i)])
+                .with_normal(normals[nth(normals.len(), i)])
+                .with_fog_coord(fog_coords[nth(fog_coords.len(), i)][0])
+        })
         .collect())
+}
+
+/// A per-vertex attribute list: one value per vertex or one for all, every component finite.
+fn per_vertex<const N: usize>(
+    ctx: &Ctx<'_>,
+    span: Range<usize>,
+    key: &str,
+    list: &[[f32; N]],
+    vertex_count: usize,
+) -> Result<Vec<[f32; N]>, Error> {
+    if list.len() != 1 && list.len() != vertex_count {
+        return Err(ctx.error(
+            Some(span),
+            key,
+            format!(
+                "expected one value per vertex ({vertex_count}) or one for all, got {}",
+                list.len()
+            ),
+        ));
+    }
+    for (i, value) in list.iter().enumerate() {
+        finite(ctx, Some(span.clone()), &format!("{key}[{i}]"), value)?;
+    }
+    Ok(list.to_vec())
 }
 
 /// A transform list's product in GL order (each step post-multiplies).
@@ -1394,8 +1891,15 @@ fn blend(
     let blended = skeleton
         .blend_positions(&positions, &weights, &pose)
         .map_err(|e| invalid(key.to_owned(), e.to_string()))?;
-    for (v, p) in vertices.iter_mut().zip(blended) {
+    // GL's vertex blending moves the normal with the same weights (through each bone's
+    // normal matrix), the current normal included when the object lists none.
+    let normals: Vec<Vec3> = vertices.iter().map(|v| Vec3::from(v.normal)).collect();
+    let blended_normals = skeleton
+        .blend_normals(&normals, &weights, &pose)
+        .map_err(|e| invalid(key.to_owned(), e.to_string()))?;
+    for ((v, p), n) in vertices.iter_mut().zip(blended).zip(blended_normals) {
         v.position = p.to_array();
+        v.normal = n.to_array();
     }
     Ok(())
 }

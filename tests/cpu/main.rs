@@ -10,4 +10,6 @@ mod mesh;
 mod modelling;
 mod proptest_config;
 mod ray_oracle;
+mod scene_lighting;
+mod shape_normals;
 mod surface_distance;
