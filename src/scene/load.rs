@@ -1202,12 +1202,29 @@ fn object(
         None => *base,
     };
     materials(ctx, spec, &key, &mut state.shading)?;
+    if let Some(modes) = spec
+        .shape
+        .as_ref()
+        .and_then(|s| shape_polygon_modes(s.get_ref()))
+    {
+        state.polygon_mode = modes;
+    }
     Ok(SceneObject {
         index,
         line: ctx.line(Some(span)),
         draws,
         model,
         state,
+    })
+}
+
+/// The polygon modes a shape sets around its own draws: glutWireTorus draws the solid
+/// torus's quads under glPolygonMode(GL_FRONT_AND_BACK, GL_LINE) (GLUT 3.7 pushes and pops
+/// GL_POLYGON_BIT around it), so its object takes line mode whatever its state says.
+fn shape_polygon_modes(shape: &ShapeSpec) -> Option<FacePolygonModes> {
+    matches!(shape, ShapeSpec::GlutWireTorus { .. }).then_some(FacePolygonModes {
+        front: crate::gpu::state::PolygonMode::Line,
+        back: crate::gpu::state::PolygonMode::Line,
     })
 }
 

@@ -215,10 +215,10 @@ pub const FIGURES: &[Figure] = &[
         tolerance(639, 4),
         &[LINES_WIDTH_ONE, POINT_SMOOTH_TOGGLED],
     ),
-    // Nearest wrong: shifted 1 px in y 23455/0; outside the band: back faces culled 338/338.
+    // Nearest wrong: shifted 1 px in y 24249/0; outside the band: back faces culled 763/398.
     entry(
         "gallery",
-        tolerance(11727, 169),
+        tolerance(12124, 199),
         &[DEPTH_TEST_TOGGLED, SHADE_MODEL_FLIPPED, CULL_BACK],
     ),
     // Nearest wrong: shifted 1 px in x 653/0; outside the band: front faces culled 2468/2468.

@@ -70,3 +70,71 @@ transform = [{{ translate = [60, 60, 0] }}]
         );
     });
 }
+
+/// glutWireTorus draws the solid torus's quads under glPolygonMode(GL_FRONT_AND_BACK,
+/// GL_LINE) (GLUT 3.7's `glutWireTorus`): seen along its axis, only the quads' edges are lit.
+/// The oracle is the edges' projection computed here from GLUT's parametrisation (ring angle
+/// θ clockwise from +x seen from +z, tube angle φ from the outer equator).
+#[test]
+fn a_wire_torus_is_its_quads_edges() {
+    const PIXELS_PER_UNIT: f64 = 50.0;
+    const HALF_EXTENT: f64 = 1.2;
+    let side = (2.0 * HALF_EXTENT * PIXELS_PER_UNIT) as u32;
+    let (inner, outer, sides, rings) = (0.25f64, 0.75f64, 4usize, 8usize);
+    let toml = format!(
+        r#"[output]
+width = {side}
+height = {side}
+
+[camera]
+projection = {{ ortho = {{ left = -{HALF_EXTENT}, right = {HALF_EXTENT}, bottom = -{HALF_EXTENT}, top = {HALF_EXTENT}, near = -1, far = 1 }} }}
+
+[[object]]
+shape = {{ glut_wire_torus = {{ inner = {inner}, outer = {outer}, sides = {sides}, rings = {rings} }} }}
+"#
+    );
+    let window = |k: usize, j: usize| {
+        let theta = 2.0 * std::f64::consts::PI * k as f64 / rings as f64;
+        let phi = 2.0 * std::f64::consts::PI * j as f64 / sides as f64;
+        let dist = outer + inner * phi.cos();
+        [
+            (theta.cos() * dist + HALF_EXTENT) * PIXELS_PER_UNIT,
+            (-theta.sin() * dist + HALF_EXTENT) * PIXELS_PER_UNIT,
+        ]
+    };
+    let mut edges = Vec::new();
+    for k in 0..rings {
+        for j in 0..sides {
+            edges.push((window(k, j), window(k, j + 1)));
+            edges.push((window(k, j), window(k + 1, j)));
+        }
+    }
+    let scene =
+        ashlar::scene::parse(&toml, std::path::Path::new("wire_torus.toml")).expect("scene parses");
+    gpu(|r| {
+        let image = scene.render(r).expect("renders");
+        let (white, black) = (rgba8(WHITE), rgba8(BLACK));
+        let (mut on_edges, mut lit_on_edges) = (0, 0);
+        for y in 0..side {
+            for x in 0..side {
+                let distance = common::oracle::nearest_segment_distance(&edges, x, y);
+                let got = gl_pixel(&image, x, y);
+                // A width-1 line lights the pixels whose centres lie within half a pixel
+                // across it (less near its ends); 1.5 px leaves room for either line rule.
+                if distance > 1.5 {
+                    assert_eq!(
+                        got, black,
+                        "pixel ({x}, {y}) is {distance:.2} px off every edge"
+                    );
+                } else if distance < 0.25 {
+                    on_edges += 1;
+                    lit_on_edges += usize::from(got == white);
+                }
+            }
+        }
+        assert!(
+            on_edges > 300 && lit_on_edges * 10 >= on_edges * 9,
+            "{lit_on_edges} of {on_edges} pixels on the edges lit"
+        );
+    });
+}
