@@ -24,6 +24,7 @@ mod raster;
 mod raster_states;
 mod real_gl;
 mod scene_errors;
+mod scene_lighting;
 mod scene_shapes;
 mod skinning;
 mod techniques;
