@@ -461,22 +461,30 @@ fn lighting_color(
     key: &str,
 ) -> Result<[f32; 4], Error> {
     let span = Some(value.span());
-    let rgba = match *value.get_ref().as_slice() {
-        [r, g, b] => [r, g, b, 1.0],
-        [r, g, b, a] => [r, g, b, a],
-        ref other => {
-            return Err(ctx.error(
-                span,
-                key,
-                format!(
-                    "expected [r, g, b] or [r, g, b, a], got {} components",
-                    other.len()
-                ),
-            ))
-        }
-    };
+    let rgba = rgba_components(ctx, span.clone(), key, value.get_ref())?;
     finite(ctx, span, key, &rgba)?;
     Ok(rgba)
+}
+
+/// `[r, g, b]` (alpha 1) or `[r, g, b, a]` as RGBA; any other length is an error.
+fn rgba_components(
+    ctx: &Ctx<'_>,
+    span: Option<Range<usize>>,
+    key: &str,
+    components: &[f32],
+) -> Result<[f32; 4], Error> {
+    match *components {
+        [r, g, b] => Ok([r, g, b, 1.0]),
+        [r, g, b, a] => Ok([r, g, b, a]),
+        _ => Err(ctx.error(
+            span,
+            key,
+            format!(
+                "expected [r, g, b] or [r, g, b, a], got {} components",
+                components.len()
+            ),
+        )),
+    }
 }
 
 /// A number that must satisfy `ok`; the error names the key, the value and `expected`.
@@ -1561,20 +1569,7 @@ fn color(
     key: &str,
     components: &[f32],
 ) -> Result<[f32; 4], Error> {
-    let rgba = match *components {
-        [r, g, b] => [r, g, b, 1.0],
-        [r, g, b, a] => [r, g, b, a],
-        _ => {
-            return Err(ctx.error(
-                span,
-                key,
-                format!(
-                    "expected [r, g, b] or [r, g, b, a], got {} components",
-                    components.len()
-                ),
-            ))
-        }
-    };
+    let rgba = rgba_components(ctx, span.clone(), key, components)?;
     unit_interval(ctx, span, key, &rgba)?;
     Ok(rgba)
 }

@@ -144,7 +144,46 @@ fn world_xy(x: u32, y: u32) -> (f64, f64) {
     (unit(x), unit(y))
 }
 
-const HEADER: &str = "[output]\nwidth = 64\nheight = 64\n";
+/// `[output]` and `[camera]` of the scenes: glOrtho over [-1, 1]², looking along −z from
+/// `eye` on the z axis (gluLookAt, near 1 and far 10 in front of it), or with no gluLookAt
+/// (near −1, far 1).
+fn head(eye_z: Option<f64>) -> String {
+    let (look_at, near, far) = match eye_z {
+        Some(z) => (
+            format!("look_at = {{ eye = [0, 0, {z}], center = [0, 0, 0], up = [0, 1, 0] }}\n"),
+            1,
+            10,
+        ),
+        None => (String::new(), -1, 1),
+    };
+    format!(
+        "[output]\nwidth = {SIZE}\nheight = {SIZE}\n\n[camera]\n{look_at}\
+         projection = {{ ortho = {{ left = -1, right = 1, bottom = -1, top = 1, near = {near}, far = {far} }} }}\n"
+    )
+}
+
+/// Checks every pixel `expected` gives a colour for against it within `levels`; returns how
+/// many it checked.
+fn check_pixels(
+    image: &image::RgbaImage,
+    levels: u8,
+    expected: impl Fn(u32, u32) -> Option<[u8; 4]>,
+) -> usize {
+    let mut checked = 0;
+    for y in 0..SIZE {
+        for x in 0..SIZE {
+            if let Some(want) = expected(x, y) {
+                let got = gl_pixel(image, x, y);
+                assert!(
+                    near(got, want, levels),
+                    "({x}, {y}): {got:?}, expected {want:?}"
+                );
+                checked += 1;
+            }
+        }
+    }
+    checked
+}
 
 #[test]
 fn world_lights_lit_through_a_moved_camera_match_gls_equation() {
@@ -154,7 +193,10 @@ fn world_lights_lit_through_a_moved_camera_match_gls_equation() {
     // direction (1, 1, 0) is eye (0, 1, 1)/√2. Left half: material colours; right half:
     // glColorMaterial(GL_DIFFUSE) with green vertex colours.
     let image = render_scene(&format!(
-        r#"{HEADER}
+        r#"[output]
+width = {SIZE}
+height = {SIZE}
+
 [camera]
 look_at = {{ eye = [5, 0, 0], center = [0, 0, 0], up = [0, 1, 0] }}
 projection = {{ ortho = {{ left = -1, right = 1, bottom = -1, top = 1, near = 1, far = 10 }} }}
@@ -217,14 +259,11 @@ state = {{ color_material = "diffuse" }}
         false,
     ));
     assert!(!near(wrong, left, 10), "the oracle tells the two apart");
-    for y in 0..SIZE {
-        for x in 0..SIZE {
-            // World z = 1 is eye x = −1: the first quad covers the left half.
-            let want = if x < SIZE / 2 { left } else { right };
-            let got = gl_pixel(&image, x, y);
-            assert!(near(got, want, 1), "({x}, {y}): {got:?}, expected {want:?}");
-        }
-    }
+    // World z = 1 is eye x = −1: the first quad covers the left half.
+    let checked = check_pixels(&image, 1, |x, _| {
+        Some(if x < SIZE / 2 { left } else { right })
+    });
+    assert_eq!(checked, (SIZE * SIZE) as usize);
 }
 
 #[test]
@@ -232,10 +271,7 @@ fn a_spot_light_lit_per_fragment_matches_gls_equation_at_each_pixel() {
     // gluLookAt from (0, 0, 5): world p is eye p − (0, 0, 5). A positional spot light with
     // attenuation and a specular highlight, local viewer, shade model phong (per fragment).
     let image = render_scene(&format!(
-        r#"{HEADER}
-[camera]
-look_at = {{ eye = [0, 0, 5], center = [0, 0, 0], up = [0, 1, 0] }}
-projection = {{ ortho = {{ left = -1, right = 1, bottom = -1, top = 1, near = 1, far = 10 }} }}
+        r#"{}
 
 [state]
 lighting = true
@@ -261,7 +297,8 @@ primitive = "quads"
 vertices = [[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]]
 normals = [[0, 0, 1]]
 material = {{ diffuse = [0.7, 0.5, 0.9, 1], specular = [1, 1, 1, 1], shininess = 20 }}
-"#
+"#,
+        head(Some(5.0))
     ));
     let light = EyeLight {
         position: [0.3, -0.2, 1.5 - 5.0, 1.0],
@@ -279,30 +316,23 @@ material = {{ diffuse = [0.7, 0.5, 0.9, 1], specular = [1, 1, 1, 1], shininess =
         shininess: 20.0,
         ..Surface::default()
     };
-    let (mut lit, mut dark) = (0, 0);
-    for y in 0..SIZE {
-        for x in 0..SIZE {
-            let (wx, wy) = world_xy(x, y);
-            let eye = DVec3::new(wx, wy, -5.0);
-            let c = gl_lighting(eye, DVec3::Z, &material, &[light], DVec3::splat(0.05), true);
-            let want = to_rgba8(c);
-            let got = gl_pixel(&image, x, y);
-            // Where the cone's edge crosses a pixel centre the f32 comparison may go either
-            // way; those pixels are the only ones allowed to be off.
-            let to_light = DVec3::new(0.3, -0.2, -3.5) - eye;
-            let cos = (-to_light.normalize()).dot(light.spot_direction.normalize());
-            if (cos - 40f64.to_radians().cos()).abs() < 1e-4 {
-                continue;
-            }
-            assert!(near(got, want, 1), "({x}, {y}): {got:?}, expected {want:?}");
-            if c.x > 0.2 {
-                lit += 1;
-            } else {
-                dark += 1;
-            }
+    let lit = std::cell::Cell::new(0);
+    let checked = check_pixels(&image, 1, |x, y| {
+        let (wx, wy) = world_xy(x, y);
+        let eye = DVec3::new(wx, wy, -5.0);
+        // Where the cone's edge crosses a pixel centre the f32 comparison may go either way;
+        // those pixels are the only ones left out.
+        let to_light = DVec3::new(0.3, -0.2, -3.5) - eye;
+        let cos = (-to_light.normalize()).dot(light.spot_direction.normalize());
+        if (cos - 40f64.to_radians().cos()).abs() < 1e-4 {
+            return None;
         }
-    }
+        let c = gl_lighting(eye, DVec3::Z, &material, &[light], DVec3::splat(0.05), true);
+        lit.set(lit.get() + usize::from(c.x > 0.2));
+        Some(to_rgba8(c))
+    });
     // The cone lights part of the quad and leaves the rest at the ambient level.
+    let (lit, dark) = (lit.get(), checked - lit.get());
     assert!(
         lit > 300 && dark > 300,
         "{lit} lit, {dark} outside the cone"
@@ -313,9 +343,7 @@ material = {{ diffuse = [0.7, 0.5, 0.9, 1], specular = [1, 1, 1, 1], shininess =
 fn flat_shading_lights_with_the_provoking_vertexs_normal() {
     // Three normals on one triangle; GL_FLAT takes the last vertex's lit colour.
     let image = render_scene(&format!(
-        r#"{HEADER}
-[camera]
-projection = {{ ortho = {{ left = -1, right = 1, bottom = -1, top = 1, near = -1, far = 1 }} }}
+        r#"{}
 
 [state]
 lighting = true
@@ -328,7 +356,8 @@ position = [0, 0, 1, 0]
 primitive = "triangles"
 vertices = [[-1, -1, 0], [1, -1, 0], [-1, 1, 0]]
 normals = [[1, 0, 0], [0, 1, 0], [0.6, 0, 0.8]]
-"#
+"#,
+        head(None)
     ));
     let light = EyeLight {
         specular: DVec3::ONE,
@@ -342,17 +371,11 @@ normals = [[1, 0, 0], [0, 1, 0], [0.6, 0, 0.8]]
         DVec3::splat(0.2),
         false,
     ));
-    let mut inside = 0;
-    for y in 0..SIZE {
-        for x in 0..SIZE {
-            // Inside the triangle by a pixel's margin: x + y < 0 in world units.
-            let (wx, wy) = world_xy(x, y);
-            if wx + wy < -0.05 {
-                assert_eq!(gl_pixel(&image, x, y), want, "({x}, {y})");
-                inside += 1;
-            }
-        }
-    }
+    // Inside the triangle by a pixel's margin: x + y < 0 in world units.
+    let inside = check_pixels(&image, 0, |x, y| {
+        let (wx, wy) = world_xy(x, y);
+        (wx + wy < -0.05).then_some(want)
+    });
     assert!(inside > 1500, "{inside}");
 }
 
@@ -362,9 +385,7 @@ fn a_glu_sphere_lit_per_fragment_shows_its_own_normals() {
     // seen along −z: the diffuse term is n_z = √(1 − r²/R²) at the pixel.
     let radius = 0.9;
     let image = render_scene(&format!(
-        r#"{HEADER}
-[camera]
-projection = {{ ortho = {{ left = -1, right = 1, bottom = -1, top = 1, near = -1, far = 1 }} }}
+        r#"{}
 
 [state]
 lighting = true
@@ -380,33 +401,24 @@ global_ambient = [0, 0, 0, 1]
 [[object]]
 shape = {{ glu_sphere = {{ radius = {radius}, slices = 48, stacks = 24 }} }}
 material = {{ diffuse = [1, 1, 1, 1] }}
-"#
+"#,
+        head(None)
     ));
     // Tolerance: the 48 × 24 facets (7.5°) stand in for the sphere. Interpolated normals,
     // renormalized, deviate from the sphere's at the same pixel by about the facet's sagitta
     // over the radius, (7.5° in radians)²/8 ≈ 0.002, growing with 1/n_z towards the rim;
     // within r < 0.8 R that is below 0.01: 3 levels.
     const LEVELS: u8 = 3;
-    let (mut checked, mut off_flat) = (0, 0);
-    for y in 0..SIZE {
-        for x in 0..SIZE {
-            let (wx, wy) = world_xy(x, y);
-            let r2 = (wx * wx + wy * wy) / (radius * radius);
-            if r2 >= 0.64 {
-                continue;
-            }
-            let n_z = (1.0 - r2).sqrt();
-            let want = to_rgba8(DVec3::splat(n_z));
-            let got = gl_pixel(&image, x, y);
-            assert!(
-                near(got, want, LEVELS),
-                "({x}, {y}): {got:?}, expected {want:?}"
-            );
-            checked += 1;
-            // A sphere whose vertices kept the current normal (0, 0, 1) would be white here.
-            off_flat += usize::from(!near(to_rgba8(DVec3::ONE), want, LEVELS));
-        }
-    }
+    let off_flat = std::cell::Cell::new(0);
+    let checked = check_pixels(&image, LEVELS, |x, y| {
+        let (wx, wy) = world_xy(x, y);
+        let r2 = (wx * wx + wy * wy) / (radius * radius);
+        let want = (r2 < 0.64).then(|| to_rgba8(DVec3::splat((1.0 - r2).sqrt())))?;
+        // A sphere whose vertices kept the current normal (0, 0, 1) would be white here.
+        off_flat.set(off_flat.get() + usize::from(!near(to_rgba8(DVec3::ONE), want, LEVELS)));
+        Some(want)
+    });
+    let off_flat = off_flat.get();
     assert!(
         checked > 1000 && off_flat > 500,
         "{checked} checked, {off_flat} tell normals apart"
@@ -419,10 +431,7 @@ fn fog_blends_towards_its_colour_by_depth_or_fog_coordinate() {
     // Left: linear fog from 2 to 12 by |z_eye|, f = (12 − 7)/10 = 0.5. Middle: fog = false.
     // Right: exp2 with density 0.5 from the fog coordinate 2: f = e^−(0.5·2)² = e^−1.
     let image = render_scene(&format!(
-        r#"{HEADER}
-[camera]
-look_at = {{ eye = [0, 0, 5], center = [0, 0, 0], up = [0, 1, 0] }}
-projection = {{ ortho = {{ left = -1, right = 1, bottom = -1, top = 1, near = 1, far = 10 }} }}
+        r#"{}
 
 [state]
 fog = {{ mode = "linear", start = 2, end = 12, color = [0, 0, 1, 1] }}
@@ -444,20 +453,17 @@ vertices = [[0.5, -1, -2], [1, -1, -2], [1, 1, -2], [0.5, 1, -2]]
 colors = [[1, 0, 0]]
 fog_coords = [2]
 state = {{ fog = {{ mode = "exp2", density = 0.5, coord = "fog_coord" }} }}
-"#
+"#,
+        head(Some(5.0))
     ));
     let blend = |f: f64| DVec3::new(f, 0.0, 1.0 - f);
     let (linear, exp2) = (to_rgba8(blend(0.5)), to_rgba8(blend((-1.0f64).exp())));
     let red = to_rgba8(DVec3::X);
-    for y in 0..SIZE {
-        for x in 0..SIZE {
-            let want = match x {
-                0..16 => linear,
-                16..48 => red,
-                _ => exp2,
-            };
-            let got = gl_pixel(&image, x, y);
-            assert!(near(got, want, 1), "({x}, {y}): {got:?}, expected {want:?}");
-        }
-    }
+    check_pixels(&image, 1, |x, _| {
+        Some(match x {
+            0..16 => linear,
+            16..48 => red,
+            _ => exp2,
+        })
+    });
 }
