@@ -1309,10 +1309,11 @@ fn mesh_draws(
             format!("{} has no triangles to draw", path.display()),
         ));
     }
-    let normals = loaded
-        .normals
-        .clone()
-        .unwrap_or_else(|| loaded.compute_normals());
+    // The loaders give one normal per position or none; anything else is treated as none.
+    let normals = match &loaded.normals {
+        Some(n) if n.len() == loaded.positions.len() => n.clone(),
+        _ => loaded.compute_normals(),
+    };
     let vertices = loaded
         .triangles
         .iter()
