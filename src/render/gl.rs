@@ -7,22 +7,33 @@
 //! call appends the current attributes to a CPU batch, and glEnd streams the batch into
 //! host-visible memory (the renderer's stream arena, which moves to a new chunk when one is
 //! full) and records one draw. Client arrays are read at draw time, so changing them between
-//! frames changes the picture. Normals and texture coordinates are gathered but not yet
-//! streamed: no program reads them until lighting and texturing exist.
+//! frames changes the picture. Every vertex carries GL's current (or array-given) colour,
+//! normal, fog coordinate and texture coordinates in [`Vertex`]; the lighting and fog calls
+//! (glLight, glMaterial, glFog, …) live in `gl/lighting.rs`, the client arrays in
+//! `gl/arrays.rs`.
+
+mod arrays;
+mod lighting;
+
+pub use arrays::{ClientArray, ComponentType, InterleavedFormat, VertexArrays};
+pub use lighting::Capability;
 
 use glam::Mat4;
 
 use super::assemble::{Elements, IndexData};
 use std::sync::Arc;
 
-use super::display_list::{DisplayLists, ListMode, ListOp, MatrixOp, Recording, MAX_NESTING};
+use super::display_list::{
+    CurrentAttribute, DisplayLists, ListMode, ListOp, MatrixOp, Recording, MAX_NESTING,
+};
 use super::list_secondary::{state_key, Replay};
 use super::pass::{BufferDraw, BufferSource, Draw, Pass, SubDraw};
 use super::raster::RasterState;
 use super::raster::StatePatch;
 use super::renderer::Renderer;
+use super::shading::{ColorMaterial, ShadingOp};
 use crate::geometry::Primitive;
-use crate::gpu::vertex::Vertex;
+use crate::gpu::vertex::{Vertex, MAX_TEXTURE_UNITS};
 use crate::gpu::{Error, Result};
 use crate::math::stack::{MatrixStack, MODELVIEW_DEPTH, PROJECTION_DEPTH};
 
@@ -36,245 +47,33 @@ pub enum MatrixMode {
     Projection,
 }
 
-/// Component type of a client array (GL: the `type` of glVertexPointer/glColorPointer).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ComponentType {
-    /// GL_FLOAT.
-    F32,
-    /// GL_UNSIGNED_BYTE, normalised to [0, 1] (colours).
-    U8Norm,
-}
-
-impl ComponentType {
-    fn size(self) -> usize {
-        match self {
-            Self::F32 => 4,
-            Self::U8Norm => 1,
-        }
-    }
-}
-
-/// One client array (GL: gl*Pointer(size, type, stride, pointer)) over bytes the caller
-/// owns. `stride` 0 means tightly packed, as in GL.
-#[derive(Clone, Copy, Debug)]
-pub struct ClientArray<'a> {
-    /// The bytes.
-    pub data: &'a [u8],
-    /// Components per element (2, 3 or 4).
-    pub size: usize,
-    /// Component type.
-    pub kind: ComponentType,
-    /// Bytes from one element to the next; 0 is `size` × component size.
-    pub stride: usize,
-    /// Byte offset of element 0.
-    pub offset: usize,
-}
-
-impl<'a> ClientArray<'a> {
-    /// A tightly packed `f32` array with `size` components.
-    pub fn f32(data: &'a [f32], size: usize) -> Self {
-        Self {
-            data: bytemuck::cast_slice(data),
-            size,
-            kind: ComponentType::F32,
-            stride: 0,
-            offset: 0,
-        }
-    }
-
-    fn stride(&self) -> usize {
-        if self.stride == 0 {
-            self.size * self.kind.size()
-        } else {
-            self.stride
-        }
-    }
-
-    /// Number of whole elements in the data.
-    pub fn len(&self) -> usize {
-        let element = self.size * self.kind.size();
-        if self.data.len() < self.offset + element {
-            0
-        } else {
-            (self.data.len() - self.offset - element) / self.stride() + 1
-        }
-    }
-
-    /// Whether it holds no whole element.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    fn read(&self, i: usize, out: &mut [f32; 4]) {
-        let base = self.offset + i * self.stride();
-        for (c, slot) in out.iter_mut().enumerate().take(self.size.min(4)) {
-            *slot = match self.kind {
-                ComponentType::F32 => {
-                    let at = base + 4 * c;
-                    f32::from_le_bytes([
-                        self.data[at],
-                        self.data[at + 1],
-                        self.data[at + 2],
-                        self.data[at + 3],
-                    ])
-                }
-                ComponentType::U8Norm => f32::from(self.data[base + c]) / 255.0,
-            };
-        }
-    }
-}
-
-/// glInterleavedArrays formats.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[allow(missing_docs)]
-pub enum InterleavedFormat {
-    V2f,
-    V3f,
-    C4ubV2f,
-    C4ubV3f,
-    C3fV3f,
-    N3fV3f,
-    C4fN3fV3f,
-    T2fV3f,
-    T4fV4f,
-    T2fC4ubV3f,
-    T2fC3fV3f,
-    T2fN3fV3f,
-    T2fC4fN3fV3f,
-    T4fC4fN3fV4f,
-}
-
-impl InterleavedFormat {
-    /// (texture coordinate size, colour (size, type), normal?, vertex size) of the format.
-    fn layout(self) -> (usize, Option<(usize, ComponentType)>, bool, usize) {
-        use ComponentType::{U8Norm, F32};
-        use InterleavedFormat as F;
-        match self {
-            F::V2f => (0, None, false, 2),
-            F::V3f => (0, None, false, 3),
-            F::C4ubV2f => (0, Some((4, U8Norm)), false, 2),
-            F::C4ubV3f => (0, Some((4, U8Norm)), false, 3),
-            F::C3fV3f => (0, Some((3, F32)), false, 3),
-            F::N3fV3f => (0, None, true, 3),
-            F::C4fN3fV3f => (0, Some((4, F32)), true, 3),
-            F::T2fV3f => (2, None, false, 3),
-            F::T4fV4f => (4, None, false, 4),
-            F::T2fC4ubV3f => (2, Some((4, U8Norm)), false, 3),
-            F::T2fC3fV3f => (2, Some((3, F32)), false, 3),
-            F::T2fN3fV3f => (2, None, true, 3),
-            F::T2fC4fN3fV3f => (2, Some((4, F32)), true, 3),
-            F::T4fC4fN3fV4f => (4, Some((4, F32)), true, 4),
-        }
-    }
-}
-
-/// The enabled client arrays (GL: glEnableClientState + gl*Pointer). A missing colour array
-/// means the current colour, as in GL.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct VertexArrays<'a> {
-    /// GL_VERTEX_ARRAY (required to draw).
-    pub position: Option<ClientArray<'a>>,
-    /// GL_COLOR_ARRAY.
-    pub color: Option<ClientArray<'a>>,
-    /// GL_NORMAL_ARRAY.
-    pub normal: Option<ClientArray<'a>>,
-    /// GL_TEXTURE_COORD_ARRAY.
-    pub tex_coord: Option<ClientArray<'a>>,
-    /// GL_EDGE_FLAG_ARRAY.
-    pub edge_flags: Option<&'a [bool]>,
-}
-
-impl<'a> VertexArrays<'a> {
-    /// glInterleavedArrays(format, stride, pointer): the arrays of one interleaved block.
-    /// `stride` 0 is the format's own size.
-    pub fn interleaved(format: InterleavedFormat, stride: usize, data: &'a [u8]) -> Self {
-        let (t, c, n, v) = format.layout();
-        let mut offset = 0;
-        let mut arrays = VertexArrays::default();
-        let tex = (t > 0).then(|| {
-            let a = (offset, t);
-            offset += 4 * t;
-            a
-        });
-        let color = c.map(|(size, kind)| {
-            let a = (offset, size, kind);
-            // C4UB takes 4 bytes; float colours 4 bytes a component.
-            offset += size * kind.size();
-            a
-        });
-        let normal = n.then(|| {
-            let a = offset;
-            offset += 12;
-            a
-        });
-        let position = offset;
-        offset += 4 * v;
-        let stride = if stride == 0 { offset } else { stride };
-        let array = |offset, size, kind| ClientArray {
-            data,
-            size,
-            kind,
-            stride,
-            offset,
-        };
-        arrays.tex_coord = tex.map(|(o, s)| array(o, s, ComponentType::F32));
-        arrays.color = color.map(|(o, s, k)| array(o, s, k));
-        arrays.normal = normal.map(|o| array(o, 3, ComponentType::F32));
-        arrays.position = Some(array(position, v, ComponentType::F32));
-        arrays
-    }
-
-    /// Vertices `first..first + count` as the renderer's vertex format, read now.
-    fn gather(&self, first: usize, count: usize, current_color: [f32; 4]) -> Result<Vec<Vertex>> {
-        let position = self.position.ok_or_else(|| {
-            Error::Usage("drawing vertex arrays needs a position array (GL_VERTEX_ARRAY)".into())
-        })?;
-        if !(2..=4).contains(&position.size) {
-            return Err(Error::OutOfRange {
-                what: "position array size".into(),
-                value: position.size.to_string(),
-                expected: "2, 3 or 4 components".into(),
-            });
-        }
-        let end = first + count;
-        for (name, array) in [("position", Some(position)), ("color", self.color)] {
-            if let Some(array) = array {
-                if array.len() < end {
-                    return Err(Error::OutOfRange {
-                        what: format!("{name} array"),
-                        value: format!("{} elements", array.len()),
-                        expected: format!("at least {end} for vertices {first}..{end}"),
-                    });
-                }
-            }
-        }
-        let mut out = Vec::with_capacity(count);
-        for i in first..end {
-            let mut p = [0.0, 0.0, 0.0, 1.0];
-            position.read(i, &mut p);
-            let w = if position.size == 4 && p[3] != 0.0 {
-                p[3]
-            } else {
-                1.0
-            };
-            let mut color = current_color;
-            if let Some(c) = &self.color {
-                color[3] = 1.0;
-                c.read(i, &mut color);
-            }
-            out.push(Vertex::new([p[0] / w, p[1] / w, p[2] / w], color));
-        }
-        Ok(out)
-    }
-}
-
 #[derive(Clone, Debug)]
 struct Immediate {
     primitive: Primitive,
     vertices: Vec<Vertex>,
-    normals: Vec<[f32; 3]>,
-    tex_coords: Vec<[f32; 4]>,
     edge_flags: Vec<bool>,
+    /// glMaterial calls between begin and end that change lit vertices, each with the number
+    /// of vertices before it: the batch is drawn in pieces split there (see
+    /// [`GlContext::material`]).
+    materials: Vec<(usize, ShadingOp)>,
+    /// The current attributes at glBegin: what a compiled batch compares against to record
+    /// the attributes it leaves behind.
+    current_at_begin: Vertex,
+}
+
+impl Immediate {
+    /// The batch as runs of vertices `start..end`, each followed by the glMaterial call that
+    /// comes after it (none after the last).
+    fn pieces(&self) -> Vec<(std::ops::Range<usize>, Option<ShadingOp>)> {
+        let mut pieces = Vec::with_capacity(self.materials.len() + 1);
+        let mut start = 0;
+        for &(at, op) in &self.materials {
+            pieces.push((start..at, Some(op)));
+            start = at;
+        }
+        pieces.push((start..self.vertices.len(), None));
+        pieces
+    }
 }
 
 /// GL's state machine (one per "context"); persists across frames like GL state does.
@@ -321,9 +120,11 @@ pub struct GlContext {
     pub projection: MatrixStack,
     /// glMatrixMode.
     pub matrix_mode: MatrixMode,
-    color: [f32; 4],
-    normal: [f32; 3],
-    tex_coord: [f32; 4],
+    /// GL's current colour, normal, fog coordinate and texture coordinates (the position and
+    /// flags are unused): what glVertex copies into each vertex.
+    current: Vertex,
+    /// glColorMaterial's faces and mode, kept while GL_COLOR_MATERIAL is disabled.
+    color_material_mode: ColorMaterial,
     edge_flag: bool,
     immediate: Option<Immediate>,
     compiling: Option<Recording>,
@@ -337,16 +138,20 @@ impl Default for GlContext {
 }
 
 impl GlContext {
-    /// GL's initial state: identity matrices, white current colour, normal (0, 0, 1).
+    /// GL's initial state: identity matrices, white current colour, normal (0, 0, 1), fog
+    /// coordinate 0, texture coordinates (0, 0, 0, 1), GL_FRONT_AND_BACK /
+    /// GL_AMBIENT_AND_DIFFUSE colour material (disabled).
     pub fn new() -> Self {
         Self {
             state: RasterState::default(),
             modelview: MatrixStack::new(MODELVIEW_DEPTH),
             projection: MatrixStack::new(PROJECTION_DEPTH),
             matrix_mode: MatrixMode::Modelview,
-            color: [1.0; 4],
-            normal: [0.0, 0.0, 1.0],
-            tex_coord: [0.0, 0.0, 0.0, 1.0],
+            current: Vertex::default(),
+            color_material_mode: ColorMaterial {
+                faces: super::shading::Faces::FrontAndBack,
+                mode: super::shading::ColorMaterialMode::AmbientAndDiffuse,
+            },
             edge_flag: true,
             immediate: None,
             compiling: None,
@@ -362,13 +167,27 @@ impl GlContext {
         }
     }
 
+    /// Sets a current attribute; while compiling outside begin/end it is also recorded as
+    /// state the list leaves behind (inside begin/end the batch records it, see
+    /// [`GlContext::end_recorded`]).
+    fn set_current(&mut self, attribute: CurrentAttribute) {
+        self.apply_current(attribute);
+        if let Some(list) = &mut self.compiling {
+            let batch = self.immediate.as_ref().map_or(0, |b| b.vertices.len());
+            list.inheritance.set(attribute, list.vertices.len() + batch);
+            if self.immediate.is_none() {
+                list.ops.push(ListOp::Current(attribute));
+            }
+        }
+    }
+
+    fn apply_current(&mut self, attribute: CurrentAttribute) {
+        attribute.write(&mut self.current);
+    }
+
     /// glColor4f.
     pub fn color4(&mut self, r: f32, g: f32, b: f32, a: f32) {
-        self.color = [r, g, b, a];
-        if let (Some(list), None) = (&mut self.compiling, &self.immediate) {
-            // Outside begin/end the colour is state the list leaves behind.
-            list.ops.push(ListOp::Color([r, g, b, a]));
-        }
+        self.set_current(CurrentAttribute::Color([r, g, b, a]));
     }
 
     /// glColor3f (alpha 1).
@@ -378,17 +197,58 @@ impl GlContext {
 
     /// The current colour.
     pub fn current_color(&self) -> [f32; 4] {
-        self.color
+        self.current.color
     }
 
-    /// glNormal3f.
+    /// glNormal3f: the normal of the following vertices, and of every vertex of a draw
+    /// without a normal array. GL does not normalize it (GL_NORMALIZE does, in eye space).
     pub fn normal3(&mut self, x: f32, y: f32, z: f32) {
-        self.normal = [x, y, z];
+        self.set_current(CurrentAttribute::Normal([x, y, z]));
     }
 
-    /// glTexCoord2f.
+    /// The current normal.
+    pub fn current_normal(&self) -> [f32; 3] {
+        self.current.normal
+    }
+
+    /// glFogCoordf: the fog coordinate of the following vertices (read when fog takes its
+    /// distance from it, GL_FOG_COORD_SRC = GL_FOG_COORD).
+    pub fn fog_coord(&mut self, coord: f32) {
+        self.set_current(CurrentAttribute::FogCoord(coord));
+    }
+
+    /// The current fog coordinate.
+    pub fn current_fog_coord(&self) -> f32 {
+        self.current.fog_coord
+    }
+
+    /// glTexCoord2f: unit 0's (s, t, 0, 1).
     pub fn tex_coord2(&mut self, s: f32, t: f32) {
-        self.tex_coord = [s, t, 0.0, 1.0];
+        self.tex_coord4(s, t, 0.0, 1.0);
+    }
+
+    /// glTexCoord4f: unit 0's (s, t, r, q).
+    pub fn tex_coord4(&mut self, s: f32, t: f32, r: f32, q: f32) {
+        self.set_current(CurrentAttribute::TexCoord(0, [s, t, r, q]));
+    }
+
+    /// glMultiTexCoord4f(GL_TEXTUREi, s, t, r, q); a unit at or beyond
+    /// [`MAX_TEXTURE_UNITS`] is an error (GL_INVALID_ENUM).
+    pub fn multi_tex_coord4(&mut self, unit: usize, s: f32, t: f32, r: f32, q: f32) -> Result<()> {
+        if unit >= MAX_TEXTURE_UNITS {
+            return Err(Error::OutOfRange {
+                what: "multi_tex_coord4 texture unit".into(),
+                value: unit.to_string(),
+                expected: format!("0..{MAX_TEXTURE_UNITS} (GL_MAX_TEXTURE_UNITS)"),
+            });
+        }
+        self.set_current(CurrentAttribute::TexCoord(unit, [s, t, r, q]));
+        Ok(())
+    }
+
+    /// The current texture coordinates of `unit` (`None` beyond [`MAX_TEXTURE_UNITS`]).
+    pub fn current_tex_coord(&self, unit: usize) -> Option<[f32; 4]> {
+        self.current.tex_coords.get(unit).copied()
     }
 
     /// glEdgeFlag.
@@ -408,9 +268,9 @@ impl GlContext {
         self.immediate = Some(Immediate {
             primitive,
             vertices: Vec::new(),
-            normals: Vec::new(),
-            tex_coords: Vec::new(),
             edge_flags: Vec::new(),
+            materials: Vec::new(),
+            current_at_begin: self.current,
         });
         Ok(())
     }
@@ -420,9 +280,10 @@ impl GlContext {
     pub fn vertex3(&mut self, x: f32, y: f32, z: f32) {
         match &mut self.immediate {
             Some(batch) => {
-                batch.vertices.push(Vertex::new([x, y, z], self.color));
-                batch.normals.push(self.normal);
-                batch.tex_coords.push(self.tex_coord);
+                batch.vertices.push(Vertex {
+                    position: [x, y, z],
+                    ..self.current
+                });
                 batch.edge_flags.push(self.edge_flag);
             }
             None => {
@@ -474,7 +335,20 @@ impl GlContext {
             .edge_flags
             .contains(&false)
             .then_some(batch.edge_flags.as_slice());
-        pass.draw(&self.draw_of(batch.primitive, &batch.vertices, flags))
+        let modelview = self.modelview.top();
+        let mut result = Ok(());
+        for (range, material) in batch.pieces() {
+            if result.is_ok() && !range.is_empty() {
+                let piece_flags = flags.map(|f| &f[range.clone()]);
+                result =
+                    pass.draw(&self.draw_of(batch.primitive, &batch.vertices[range], piece_flags));
+            }
+            // The material calls change the state even when a draw failed, as in GL.
+            if let Some(op) = material {
+                self.state.shading.apply(op, modelview);
+            }
+        }
+        result
     }
 
     /// glEnd while compiling a list (no pass needed): the batch becomes a draw of the list.
@@ -486,14 +360,24 @@ impl GlContext {
             .compiling
             .as_mut()
             .ok_or_else(|| Error::Usage("end_recorded outside new_list … end_list".into()))?;
-        let first = list.vertices.len() as u32;
-        list.ops.push(ListOp::Draw {
-            primitive: batch.primitive,
-            first,
-            count: batch.vertices.len() as u32,
-        });
+        let first = list.vertices.len();
+        for (range, material) in batch.pieces() {
+            if !range.is_empty() {
+                list.ops.push(ListOp::Draw {
+                    primitive: batch.primitive,
+                    first: (first + range.start) as u32,
+                    count: range.len() as u32,
+                });
+            }
+            if let Some(op) = material {
+                list.ops.push(ListOp::Shading(op));
+            }
+        }
         list.vertices.extend_from_slice(&batch.vertices);
         list.edge_flags.extend_from_slice(&batch.edge_flags);
+        // The attributes set between begin and end are current after the list, as in GL.
+        let changed = CurrentAttribute::changed(&batch.current_at_begin, &self.current);
+        list.ops.extend(changed.into_iter().map(ListOp::Current));
         Ok(())
     }
 
@@ -519,7 +403,8 @@ impl GlContext {
             ops: Vec::new(),
             vertices: Vec::new(),
             edge_flags: Vec::new(),
-            color_before: self.color,
+            current_before: self.current,
+            inheritance: super::display_list::Inheritance::new(self.current),
         });
         Ok(())
     }
@@ -542,8 +427,9 @@ impl GlContext {
             .compiling
             .take()
             .ok_or_else(|| Error::Usage("end_list without new_list".into()))?;
-        // GL_COMPILE does not execute glColor: the current colour is what it was before.
-        self.color = recording.color_before;
+        // GL_COMPILE does not execute glColor, glNormal, …: the current attributes are what
+        // they were before.
+        self.current = recording.current_before;
         let execute = (recording.mode == ListMode::CompileAndExecute).then_some(recording.name);
         lists.compile(&mut renderer.commands, recording)?;
         Ok(execute)
@@ -606,7 +492,12 @@ impl GlContext {
                 draws
             }
         };
-        let Some(draws) = draws else {
+        // A secondary binds the list's buffer as it is, so calls whose vertices inherit other
+        // attributes than the buffer holds are replayed into the primary too.
+        let inherits = lists
+            .get(name)
+            .is_some_and(|list| list.inheritance.differs(&self.current));
+        let (Some(draws), false) = (draws, inherits) else {
             return self.run_list(pass, lists, name, 1);
         };
         let serial = pass.open_serial()?;
@@ -660,7 +551,17 @@ impl GlContext {
         if let Some(keep) = keep_vbo {
             pass.keep_alive(keep)?;
         }
-        pass.execute_secondary(secondary)
+        pass.execute_secondary(secondary)?;
+        // The secondary holds the draws; the attributes the list leaves behind (its only
+        // other operations, see `DisplayLists::replayable`) are set here, as glCallList does.
+        if let Some(list) = lists.get(name) {
+            for op in list.ops() {
+                if let ListOp::Current(attribute) = op {
+                    self.apply_current(*attribute);
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The draws of list `name` if all of them can live in a secondary under the current
@@ -766,6 +667,19 @@ impl GlContext {
                     let Some(vertices) = &list.vertices else {
                         continue;
                     };
+                    let patched = list.inheritance.patched(
+                        vertices.contents(),
+                        *first,
+                        *count,
+                        &self.current,
+                    );
+                    if let Some(patched) = patched {
+                        // Vertices taking attributes the list did not set from the context.
+                        let range = *first as usize..(*first + *count) as usize;
+                        let flags = list.edge_flags.as_ref().and_then(|f| f.get(range));
+                        pass.draw(&self.draw_of(*primitive, &patched, flags))?;
+                        continue;
+                    }
                     let draw = BufferDraw {
                         primitive: *primitive,
                         vertices,
@@ -787,7 +701,9 @@ impl GlContext {
                     apply_matrix_op(stack, *op)?;
                 }
                 ListOp::State(patch) => patch.apply(&mut self.state),
-                ListOp::Color(c) => self.color = *c,
+                ListOp::Shading(op) => self.state.shading.apply(*op, self.modelview.top()),
+                ListOp::ColorMaterial(call) => self.apply_color_material(*call),
+                ListOp::Current(attribute) => self.apply_current(*attribute),
                 ListOp::Call(inner) => self.run_list(pass, lists, *inner, depth + 1)?,
             }
         }
@@ -874,7 +790,7 @@ impl GlContext {
         count: usize,
     ) -> Result<()> {
         self.no_open_begin("draw_arrays")?;
-        let vertices = arrays.gather(first, count, self.color)?;
+        let vertices = arrays.gather(first, count, &self.current)?;
         let flags = edge_flag_range(arrays.edge_flags, first, count)?;
         pass.draw(&self.draw_of(primitive, &vertices, flags))
     }
@@ -932,7 +848,7 @@ impl GlContext {
             }
         };
         // Read only [lo, hi], then index it from 0 (what glDrawRangeElements lets a driver do).
-        let vertices = arrays.gather(lo as usize, (hi - lo) as usize + 1, self.color)?;
+        let vertices = arrays.gather(lo as usize, (hi - lo) as usize + 1, &self.current)?;
         let flags = edge_flag_range(arrays.edge_flags, lo as usize, (hi - lo) as usize + 1)?;
         let rebased = IndexData::rebased(elements, lo)?;
         let draw = self.draw_of(primitive, &vertices, flags);
@@ -953,7 +869,7 @@ impl GlContext {
             .map(|&(first, count)| first as usize + count as usize)
             .max()
             .unwrap_or(0);
-        let vertices = arrays.gather(0, end, self.color)?;
+        let vertices = arrays.gather(0, end, &self.current)?;
         let flags = edge_flag_range(arrays.edge_flags, 0, end)?;
         let subs: Vec<SubDraw> = ranges
             .iter()
@@ -976,7 +892,7 @@ impl GlContext {
             .flat_map(|e| (0..e.len()).map(|i| e.get(i) as usize + 1))
             .max()
             .unwrap_or(0);
-        let vertices = arrays.gather(0, end, self.color)?;
+        let vertices = arrays.gather(0, end, &self.current)?;
         let flags = edge_flag_range(arrays.edge_flags, 0, end)?;
         let subs: Vec<SubDraw> = lists.iter().map(|&e| SubDraw::Elements(e)).collect();
         pass.multi_draw(&self.draw_of(primitive, &vertices, flags), &subs)
@@ -1020,42 +936,30 @@ mod tests {
     use super::*;
 
     #[test]
-    fn interleaved_layouts_match_gl() {
-        // GL_C4UB_V3F: 4 colour bytes then 3 floats, stride 16.
-        let mut bytes = vec![255u8, 0, 51, 255];
-        for f in [1.0f32, 2.0, 3.0] {
-            bytes.extend(f.to_le_bytes());
-        }
-        let arrays = VertexArrays::interleaved(InterleavedFormat::C4ubV3f, 0, &bytes);
-        let v = arrays.gather(0, 1, [0.0; 4]).expect("one vertex");
-        assert_eq!(v[0].position, [1.0, 2.0, 3.0]);
-        assert_eq!(v[0].color, [1.0, 0.0, 0.2, 1.0]);
-        // GL_T2F_C4F_N3F_V3F: 2 + 4 + 3 + 3 floats = 48 bytes, vertex at 36.
-        let floats: Vec<f32> = (0..12).map(|i| i as f32).collect();
-        let arrays = VertexArrays::interleaved(
-            InterleavedFormat::T2fC4fN3fV3f,
-            0,
-            bytemuck::cast_slice(&floats),
+    fn immediate_vertices_carry_the_current_attributes() {
+        let mut gl = GlContext::new();
+        gl.begin(Primitive::Lines).expect("begin");
+        gl.vertex2(0.0, 0.0);
+        gl.normal3(0.0, 1.0, 0.0);
+        gl.fog_coord(2.5);
+        gl.tex_coord2(0.25, 0.75);
+        gl.multi_tex_coord4(1, 1.0, 2.0, 3.0, 4.0).expect("unit 1");
+        gl.color3(1.0, 0.0, 0.0);
+        gl.vertex2(1.0, 0.0);
+        let vertices = &gl.immediate.as_ref().expect("open batch").vertices;
+        // GL's initial attributes, then the ones set before the second vertex.
+        assert_eq!(vertices[0], Vertex::default());
+        assert_eq!(
+            vertices[1],
+            Vertex {
+                position: [1.0, 0.0, 0.0],
+                color: [1.0, 0.0, 0.0, 1.0],
+                flags: 0,
+                normal: [0.0, 1.0, 0.0],
+                fog_coord: 2.5,
+                tex_coords: [[0.25, 0.75, 0.0, 1.0], [1.0, 2.0, 3.0, 4.0]],
+            }
         );
-        let v = arrays.gather(0, 1, [0.0; 4]).expect("one vertex");
-        assert_eq!(v[0].position, [9.0, 10.0, 11.0]);
-        assert_eq!(v[0].color, [2.0, 3.0, 4.0, 5.0]);
-        assert_eq!(arrays.position.map(|p| p.stride), Some(48));
-    }
-
-    #[test]
-    fn missing_colour_array_uses_the_current_colour_and_short_arrays_are_errors() {
-        let positions = [0.0f32, 0.0, 1.0, 0.0];
-        let arrays = VertexArrays {
-            position: Some(ClientArray::f32(&positions, 2)),
-            ..Default::default()
-        };
-        let v = arrays
-            .gather(0, 2, [0.5, 0.5, 0.5, 1.0])
-            .expect("two vertices");
-        assert_eq!(v[1].color, [0.5, 0.5, 0.5, 1.0]);
-        let err = arrays.gather(1, 2, [1.0; 4]).expect_err("only 2 positions");
-        assert!(err.to_string().contains("at least 3"), "{err}");
     }
 
     #[test]

@@ -18,8 +18,12 @@ pub(crate) mod uniforms;
 
 pub use assemble::Elements;
 pub use buffer_object::{BufferKind, BufferObject, UsageHint};
-pub use display_list::{DisplayList, DisplayLists, ListMode, ListOp, MatrixOp};
-pub use gl::{ClientArray, ComponentType, GlContext, InterleavedFormat, MatrixMode, VertexArrays};
+pub use display_list::{
+    ColorMaterialCall, CurrentAttribute, DisplayList, DisplayLists, ListMode, ListOp, MatrixOp,
+};
+pub use gl::{
+    Capability, ClientArray, ComponentType, GlContext, InterleavedFormat, MatrixMode, VertexArrays,
+};
 pub use parallel::{ParallelRecorder, MAX_RECORDING_THREADS};
 pub use pass::{BufferDraw, BufferSource, Draw, IndexSize, Pass, SubDraw};
 pub use raster::{FacePolygonModes, PathOverrides, RasterState, StatePatch};
