@@ -15,6 +15,7 @@ mod data_paths;
 mod demo;
 mod display_lists;
 mod fragment_ops;
+mod gl_lighting;
 mod image_diff;
 mod mesh_render;
 mod painter;
