@@ -268,6 +268,9 @@ pub(crate) fn state_key(
     state.blend.hash(&mut h);
     state.color_mask.hash(&mut h);
     state.stencil.hash(&mut h);
+    state.line_stipple.hash(&mut h);
+    state.polygon_stipple.hash(&mut h);
+    state.point_smooth.hash(&mut h);
     state
         .clip_planes
         .map(|p| p.map(|c| c.map(f32::to_bits)))

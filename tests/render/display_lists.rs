@@ -479,3 +479,63 @@ fn clip_planes_apply_to_replayed_list_calls() {
         }
     });
 }
+
+/// A list replayed from a secondary recorded under one point state and called again under
+/// another (GL_POINT_SMOOTH, then polygon stipple on a filled quad) draws what the primary
+/// replay draws under the new state: the recorded secondary is not reused for it.
+#[test]
+fn replayed_calls_follow_point_smooth_and_stipple_changes() {
+    gpu(|r| {
+        let target = r.create_target(W, H).expect("target");
+        let mut lists = DisplayLists::default();
+        let mut gl = GlContext::new();
+        let name = lists.gen_lists(1);
+        gl.new_list(name, ListMode::Compile).expect("new list");
+        gl.begin(Primitive::Points).expect("begin");
+        gl.color3(1.0, 1.0, 1.0);
+        gl.vertex2(20.5, 20.5);
+        gl.end_recorded().expect("end");
+        gl.begin(Primitive::Triangles).expect("begin");
+        for (x, y) in [(40.0, 4.0), (60.0, 4.0), (60.0, 30.0)] {
+            gl.vertex2(x, y);
+        }
+        gl.end_recorded().expect("end");
+        gl.end_list(r, &mut lists).expect("compile");
+        gl.state.point_size = 12.0;
+        let stipple = ashlar::gpu::state::PolygonStipple {
+            rows: [0xaaaa_aaaa; 32],
+        };
+        let states = [
+            (false, None),
+            (true, None),
+            (true, Some(stipple)),
+            (false, None),
+        ];
+        for (point_smooth, polygon_stipple) in states {
+            gl.state.point_smooth = point_smooth;
+            gl.state.polygon_stipple = polygon_stipple;
+            // The primary replay, then replayed frames through every copy of the matrix ring
+            // (secondaries are cached per copy: each must follow the new state).
+            let mut images = Vec::new();
+            for replayed in [false, true, true, true, true] {
+                lists.begin_frame(r).expect("begin frame");
+                images.push(frame(r, &target, &mut gl, |gl, pass| {
+                    gl.load_identity().expect("identity");
+                    if replayed {
+                        gl.call_list_replayed(pass, &mut lists, name)
+                            .expect("replayed call");
+                    } else {
+                        gl.call_list(pass, &lists, name).expect("primary call");
+                    }
+                }));
+            }
+            for (k, image) in images.iter().enumerate().skip(1) {
+                assert!(
+                    *image == images[0],
+                    "point_smooth {point_smooth}, stipple {}: replayed frame {k} differs",
+                    polygon_stipple.is_some()
+                );
+            }
+        }
+    });
+}
