@@ -18,6 +18,23 @@ use serde::{Deserialize, Serialize};
 /// constants, so the figure is the block's array size.
 pub const MAX_LIGHTS: usize = 8;
 
+/// A light's number, GL_LIGHT0 + i, below [`MAX_LIGHTS`]: the ops that name a light cannot
+/// name one that does not exist.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct LightIndex(usize);
+
+impl LightIndex {
+    /// GL_LIGHT0 + `i`, if `i < MAX_LIGHTS`.
+    pub fn new(i: usize) -> Option<Self> {
+        (i < MAX_LIGHTS).then_some(Self(i))
+    }
+
+    /// The index into [`Shading::lights`].
+    pub fn get(self) -> usize {
+        self.0
+    }
+}
+
 /// The specular term of a material (L2).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -409,8 +426,9 @@ impl Shading {
     pub fn apply(&mut self, op: ShadingOp, modelview: Mat4) {
         match op {
             ShadingOp::Lighting(on) => self.lighting = on,
-            ShadingOp::LightEnabled(i, on) => self.lights[i].enabled = on,
+            ShadingOp::LightEnabled(i, on) => self.lights[i.get()].enabled = on,
             ShadingOp::Light(i, param) => {
+                let i = i.get();
                 let light = &mut self.lights[i];
                 match param {
                     LightParam::Ambient(c) => light.ambient = c,
@@ -465,9 +483,9 @@ pub enum ShadingOp {
     /// glEnable/glDisable(GL_LIGHTING).
     Lighting(bool),
     /// glEnable/glDisable(GL_LIGHTi).
-    LightEnabled(usize, bool),
+    LightEnabled(LightIndex, bool),
     /// glLight(GL_LIGHTi, …).
-    Light(usize, LightParam),
+    Light(LightIndex, LightParam),
     /// glLightModel.
     LightModel(LightModelParam),
     /// glMaterial.

@@ -20,8 +20,8 @@ use crate::gpu::state::{
 use crate::gpu::Vertex;
 use crate::math;
 use crate::render::shading::{
-    ColorMaterial, ColorMaterialMode, Faces, FogMode, FogParam, LightModelParam, LightParam,
-    MaterialParam, Shading, ShadingOp, MAX_LIGHTS,
+    ColorMaterial, ColorMaterialMode, Faces, FogMode, FogParam, LightIndex, LightModelParam,
+    LightParam, MaterialParam, Shading, ShadingOp, MAX_LIGHTS,
 };
 use crate::render::{technique, Clear, FacePolygonModes, RasterState};
 
@@ -613,9 +613,13 @@ fn lights(
                 })?));
             }
         }
-        shading.apply(ShadingOp::LightEnabled(i, true), view);
+        // Fewer than MAX_LIGHTS specs (checked above).
+        let Some(index) = LightIndex::new(i) else {
+            break;
+        };
+        shading.apply(ShadingOp::LightEnabled(index, true), view);
         for param in params {
-            shading.apply(ShadingOp::Light(i, param), view);
+            shading.apply(ShadingOp::Light(index, param), view);
         }
     }
     Ok(())

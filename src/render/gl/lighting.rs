@@ -23,8 +23,8 @@ use crate::geometry::Primitive;
 use crate::gpu::{Error, Result};
 use crate::render::display_list::{ColorMaterialCall, ListOp};
 use crate::render::shading::{
-    ColorMaterial, ColorMaterialMode, Faces, FogParam, Hint, LightModelParam, LightParam,
-    MaterialParam, ShadingOp, MAX_LIGHTS,
+    ColorMaterial, ColorMaterialMode, Faces, FogParam, Hint, LightIndex, LightModelParam,
+    LightParam, MaterialParam, ShadingOp, MAX_LIGHTS,
 };
 
 /// The glEnable/glDisable capabilities of lighting and fog (the other capabilities are
@@ -53,19 +53,15 @@ fn out_of_range(call: &str, value: impl ToString, expected: &str) -> Error {
     }
 }
 
-fn check_light_index(call: &str, light: usize) -> Result<()> {
-    if light < MAX_LIGHTS {
-        Ok(())
-    } else {
-        Err(Error::OutOfRange {
-            what: format!("{call}(GL_LIGHTi)"),
-            value: format!("GL_LIGHT{light}"),
-            expected: format!(
-                "GL_LIGHT0 … GL_LIGHT{} (GL_MAX_LIGHTS = {MAX_LIGHTS}; GL_INVALID_ENUM)",
-                MAX_LIGHTS - 1
-            ),
-        })
-    }
+fn check_light_index(call: &str, light: usize) -> Result<LightIndex> {
+    LightIndex::new(light).ok_or_else(|| Error::OutOfRange {
+        what: format!("{call}(GL_LIGHTi)"),
+        value: format!("GL_LIGHT{light}"),
+        expected: format!(
+            "GL_LIGHT0 … GL_LIGHT{} (GL_MAX_LIGHTS = {MAX_LIGHTS}; GL_INVALID_ENUM)",
+            MAX_LIGHTS - 1
+        ),
+    })
 }
 
 /// GL's ranges of glLight's parameters.
@@ -140,10 +136,7 @@ impl GlContext {
         self.no_open_begin(call)?;
         let op = match capability {
             Capability::Lighting => ShadingOp::Lighting(on),
-            Capability::Light(i) => {
-                check_light_index(call, i)?;
-                ShadingOp::LightEnabled(i, on)
-            }
+            Capability::Light(i) => ShadingOp::LightEnabled(check_light_index(call, i)?, on),
             Capability::Normalize => ShadingOp::Normalize(on),
             Capability::RescaleNormal => ShadingOp::RescaleNormal(on),
             Capability::Fog => ShadingOp::FogEnabled(on),
@@ -176,9 +169,9 @@ impl GlContext {
     /// [0, 90] ∪ {180} and a negative attenuation are errors.
     pub fn light(&mut self, light: usize, param: LightParam) -> Result<()> {
         self.no_open_begin("light")?;
-        check_light_index("light", light)?;
+        let index = check_light_index("light", light)?;
         check_light_param(light, param)?;
-        self.shading(ShadingOp::Light(light, param));
+        self.shading(ShadingOp::Light(index, param));
         Ok(())
     }
 
