@@ -5,7 +5,8 @@
 // primitive order.
 // Lines are emitted as rectangles of the line width and points as squares of the point size,
 // which is how Vulkan rasterizes rectangular lines and points, so no wideLines, largePoints or
-// fillModeNonSolid is needed. Input triangles come with the GL provoking vertex last.
+// fillModeNonSolid is needed. Input triangles are GL's split of each polygon; with FLAT the
+// GL provoking vertex comes last.
 #include "common.glsl"
 
 layout(triangles) in;

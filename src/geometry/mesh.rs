@@ -675,7 +675,8 @@ impl Mesh {
     }
 
     /// Builds a mesh from recorded GL draws as GL would rasterize them with polygon mode fill:
-    /// polygonal primitives become triangles (winding normalized to counter-clockwise front, so
+    /// polygonal primitives become triangles, split as GL splits them for `shade_model`
+    /// (`geometry::primitive::to_triangles`; winding normalized to counter-clockwise front, so
     /// draws recorded under glFrontFace(GL_CW) are reversed), line primitives segments, points
     /// points. With [`ShadeModel::Flat`] each triangle takes its GL provoking vertex's normal
     /// and colour on all three corners, which is what GL's flat shading shows. Triangles with
@@ -718,13 +719,14 @@ impl Mesh {
             let n = d.vertices.len();
             match mesh.primitive {
                 MeshPrimitive::Triangles => {
-                    for tri in to_triangles(d.primitive, n, d.edge_flags.as_deref()) {
+                    let flat = shade_model == ShadeModel::Flat;
+                    for tri in to_triangles(d.primitive, n, d.edge_flags.as_deref(), flat) {
                         let mut v = tri.vertices.map(|i| d.vertices[i as usize]);
                         if d.front_face == FrontFace::Cw {
                             // Keeps the provoking vertex last.
                             v.swap(0, 1);
                         }
-                        if shade_model == ShadeModel::Flat {
+                        if flat {
                             let provoking = v[2];
                             for c in &mut v {
                                 c.normal = provoking.normal;
@@ -780,7 +782,9 @@ impl Mesh {
             }
             let mut vertices = Vec::new();
             if d.primitive.is_polygonal() {
-                for tri in to_triangles(d.primitive, d.vertices.len(), d.edge_flags.as_deref()) {
+                // Either split has the same boundary edges.
+                let edge_flags = d.edge_flags.as_deref();
+                for tri in to_triangles(d.primitive, d.vertices.len(), edge_flags, false) {
                     for k in 0..3 {
                         if tri.edges[k] {
                             vertices.push(d.vertices[tri.vertices[k] as usize]);

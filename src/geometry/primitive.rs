@@ -6,9 +6,21 @@
 //! and vertices belong to the GL polygon's boundary, for the paths that need that (polygon
 //! modes, edge flags, flat shading without `VK_EXT_provoking_vertex`).
 //!
-//! Throughout, the vertex that GL takes the flat colour from (the provoking vertex: the last
-//! vertex of each primitive, the first of a GL_POLYGON) is the *last* vertex of every emitted
-//! Vulkan primitive, so a pipeline in last-vertex provoking mode shades exactly as GL does.
+//! A quadrilateral or polygon has two triangulations, and with per-vertex colours (or any
+//! attribute that is not planar over it) they interpolate differently. GL leaves the choice to
+//! the implementation; Ashlar takes Mesa's (OSMesa on llvmpipe, `tests/render/quad_split.rs`):
+//!
+//! - smooth shading: every GL polygon is a fan from its first vertex. GL_QUADS quad
+//!   (v0, v1, v2, v3) is (v0, v1, v2) + (v0, v2, v3); GL_QUAD_STRIP quad q, whose boundary is
+//!   (2q, 2q+1, 2q+3, 2q+2), is (2q, 2q+1, 2q+3) + (2q, 2q+3, 2q+2); GL_POLYGON is the fan
+//!   (0, i, i+1).
+//! - flat shading: the vertex GL takes the flat colour from (the provoking vertex: the last
+//!   vertex of each primitive, the first of a GL_POLYGON) is the *last* vertex of every
+//!   emitted Vulkan primitive, so a pipeline in last-vertex provoking mode shades exactly as
+//!   GL does. That moves GL_QUADS' diagonal to v1–v3, (v0, v1, v3) + (v1, v2, v3), which is
+//!   Mesa's flat split too (it shows in the depth of a non-planar quad); quad strips and
+//!   polygons keep the smooth split, rotated.
+//!
 //! Winding is always preserved. Incomplete trailing primitives are ignored, as in GL.
 
 use serde::{Deserialize, Serialize};
@@ -146,10 +158,11 @@ fn range(n: usize) -> Vec<u32> {
     (0..n as u32).collect()
 }
 
-/// Converts `count` vertices of `primitive` to a native topology with GL's provoking vertex
-/// last. With `flat` false the provoking vertex does not matter and strips and fans stay
-/// native; with `flat` true quad strips and polygons become triangle lists ordered so the last
-/// vertex of each triangle is GL's provoking vertex.
+/// Converts `count` vertices of `primitive` to a native topology, split as the module says.
+/// With `flat` false the provoking vertex does not matter: strips, fans and polygons (a fan
+/// from vertex 0) stay native, quads and quad strips become triangle lists with GL's smooth
+/// split. With `flat` true quads, quad strips and polygons become triangle lists ordered so the
+/// last vertex of each triangle is GL's provoking vertex.
 pub fn to_native(primitive: Primitive, count: usize, flat: bool) -> IndexedPrimitives {
     use Primitive as P;
     let (topology, indices) = match primitive {
@@ -175,24 +188,14 @@ pub fn to_native(primitive: Primitive, count: usize, flat: bool) -> IndexedPrimi
             Topology::TriangleFan,
             if count < 3 { vec![] } else { range(count) },
         ),
-        P::QuadStrip if !flat => {
-            // The quad strip's vertex order is a triangle strip with the same winding.
-            let quads = quad_strip_quads(count);
-            (
-                Topology::TriangleStrip,
-                if quads == 0 {
-                    vec![]
-                } else {
-                    range(2 + 2 * quads)
-                },
-            )
-        }
         P::Polygon if !flat => (
             Topology::TriangleFan,
             if count < 3 { vec![] } else { range(count) },
         ),
+        // A quad strip's own vertex order would be a triangle strip of the same winding, but
+        // split along 2q+1–2q+2 instead of GL's 2q–2q+3.
         P::Quads | P::QuadStrip | P::Polygon => {
-            let indices = to_triangles(primitive, count, None)
+            let indices = to_triangles(primitive, count, None, flat)
                 .into_iter()
                 .flat_map(|t| t.vertices)
                 .collect();
@@ -205,7 +208,8 @@ pub fn to_native(primitive: Primitive, count: usize, flat: bool) -> IndexedPrimi
 /// One triangle of a GL polygon, with what belongs to the polygon's boundary.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PolygonTriangle {
-    /// Vertex indices, winding preserved, GL's provoking vertex last.
+    /// Vertex indices, winding preserved; GL's provoking vertex last when split for flat
+    /// shading.
     pub vertices: [u32; 3],
     /// `edges[k]`: the edge from `vertices[k]` to `vertices[(k + 1) % 3]` is a boundary edge
     /// of the GL polygon whose edge flag is set (drawn in GL_LINE mode).
@@ -215,7 +219,8 @@ pub struct PolygonTriangle {
     pub points: [bool; 3],
 }
 
-/// Splits a polygonal primitive into triangles with boundary information. `edge_flags`
+/// Splits a polygonal primitive into triangles with boundary information, GL's smooth split
+/// or (`flat`) its flat one with the provoking vertex last, as the module says. `edge_flags`
 /// (GL: glEdgeFlag, one per vertex: the edge starting at that vertex is a boundary edge)
 /// applies to GL_TRIANGLES, GL_QUADS and GL_POLYGON, as in GL; strips and fans ignore it.
 /// Returns nothing for points and lines.
@@ -223,6 +228,7 @@ pub fn to_triangles(
     primitive: Primitive,
     count: usize,
     edge_flags: Option<&[bool]>,
+    flat: bool,
 ) -> Vec<PolygonTriangle> {
     use Primitive as P;
     let flag =
@@ -267,34 +273,43 @@ pub fn to_triangles(
         P::Quads => {
             for q in 0..count / 4 {
                 let [a, b, c, d] = [0, 1, 2, 3].map(|k| 4 * q as u32 + k);
-                // Split along b–d so that d, GL's provoking vertex, ends both triangles.
-                out.push(PolygonTriangle {
-                    vertices: [a, b, d],
-                    edges: [flag(a), false, flag(d)],
-                    points: [flag(a), flag(b), flag(d)],
-                });
-                out.push(PolygonTriangle {
-                    vertices: [b, c, d],
-                    edges: [flag(b), flag(c), false],
-                    points: [false, flag(c), false],
-                });
+                if flat {
+                    // Split along b–d so that d, GL's provoking vertex, ends both triangles.
+                    out.push(PolygonTriangle {
+                        vertices: [a, b, d],
+                        edges: [flag(a), false, flag(d)],
+                        points: [flag(a), flag(b), flag(d)],
+                    });
+                    out.push(PolygonTriangle {
+                        vertices: [b, c, d],
+                        edges: [flag(b), flag(c), false],
+                        points: [false, flag(c), false],
+                    });
+                } else {
+                    out.extend(quad_fan([a, b, c, d], [a, b, c, d].map(flag)));
+                }
             }
         }
         P::QuadStrip => {
             for q in 0..quad_strip_quads(count) as u32 {
-                // GL's quad q is (2q, 2q+1, 2q+3, 2q+2) in boundary order; its provoking vertex
-                // is 2q+3, so split along the diagonal that ends at it.
+                // GL's quad q is (2q, 2q+1, 2q+3, 2q+2) in boundary order, split along 2q–2q+3
+                // in both shadings; flat shading rotates the first triangle so that 2q+3, the
+                // provoking vertex, ends both.
                 let (a, b, c, d) = (2 * q, 2 * q + 1, 2 * q + 3, 2 * q + 2);
-                out.push(PolygonTriangle {
-                    vertices: [d, a, c],
-                    edges: [true, false, true],
-                    points: [true, true, true],
-                });
-                out.push(PolygonTriangle {
-                    vertices: [a, b, c],
-                    edges: [true, true, false],
-                    points: [false, true, false],
-                });
+                let [first, second] = quad_fan([a, b, c, d], [true; 4]);
+                if flat {
+                    out.push(PolygonTriangle {
+                        vertices: [d, a, c],
+                        edges: [true, false, true],
+                        points: [true, true, true],
+                    });
+                    out.push(PolygonTriangle {
+                        points: [false, true, false],
+                        ..first
+                    });
+                } else {
+                    out.extend([first, second]);
+                }
             }
         }
         P::Polygon => {
@@ -314,6 +329,25 @@ pub fn to_triangles(
         }
     }
     out
+}
+
+/// The quad `[a, b, c, d]` (boundary order, `flags[k]`: the edge from vertex k is a boundary
+/// edge) as GL's smooth split, a fan from its first vertex: (a, b, c) + (a, c, d), the
+/// diagonal a–c hidden, each vertex drawn once in point mode.
+fn quad_fan([a, b, c, d]: [u32; 4], flags: [bool; 4]) -> [PolygonTriangle; 2] {
+    let [fa, fb, fc, fd] = flags;
+    [
+        PolygonTriangle {
+            vertices: [a, b, c],
+            edges: [fa, fb, false],
+            points: [fa, fb, fc],
+        },
+        PolygonTriangle {
+            vertices: [a, c, d],
+            edges: [false, fc, fd],
+            points: [false, false, fd],
+        },
+    ]
 }
 
 /// Splits a line primitive into segments, GL's provoking vertex last. Returns nothing for
@@ -452,58 +486,217 @@ mod tests {
         assert!(to_native(Primitive::LineLoop, 1, false).indices.is_empty());
     }
 
-    #[test]
-    fn quads_become_two_triangles_each() {
-        let native = to_native(Primitive::Quads, 9, false);
-        assert_eq!(native.topology, Topology::TriangleList);
-        assert_eq!(native.indices, vec![0, 1, 3, 1, 2, 3, 4, 5, 7, 5, 6, 7]);
+    /// Triangles of a triangle list as vertex triples.
+    fn list_triangles(indices: &[u32]) -> Vec<[u32; 3]> {
+        indices
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect()
+    }
+
+    /// GL's polygons of a draw in boundary order (GL 2.1 §2.6.1: quad q of a quad strip is
+    /// 2q, 2q+1, 2q+3, 2q+2), written out from the specification, not from the code above.
+    fn gl_boundaries(primitive: Primitive, count: usize) -> Vec<Vec<u32>> {
+        let n = count as u32;
+        match primitive {
+            Primitive::Quads => (0..n / 4).map(|q| (4 * q..4 * q + 4).collect()).collect(),
+            Primitive::QuadStrip if n >= 4 => (0..(n - 2) / 2)
+                .map(|q| vec![2 * q, 2 * q + 1, 2 * q + 3, 2 * q + 2])
+                .collect(),
+            Primitive::Polygon if n >= 3 => vec![(0..n).collect()],
+            _ => vec![],
+        }
+    }
+
+    /// The fan from a boundary's first vertex: (b0, b_i, b_i+1).
+    fn fan_from_first(boundary: &[u32]) -> Vec<[u32; 3]> {
+        (1..boundary.len() - 1)
+            .map(|i| [boundary[0], boundary[i], boundary[i + 1]])
+            .collect()
+    }
+
+    fn assert_native(primitive: Primitive, count: usize, flat: bool, expected: IndexedPrimitives) {
+        let what = format!("{} of {count}, flat: {flat}", primitive.gl_name());
+        assert_eq!(to_native(primitive, count, flat), expected, "{what}");
+    }
+
+    fn list(indices: &[u32]) -> IndexedPrimitives {
+        IndexedPrimitives {
+            topology: Topology::TriangleList,
+            indices: indices.to_vec(),
+        }
     }
 
     #[test]
-    fn polygon_interior_edges_are_hidden_and_each_vertex_drawn_once() {
-        let tris = to_triangles(Primitive::Polygon, 6, None);
-        assert_eq!(tris.len(), 4);
-        let boundary: usize = tris
-            .iter()
-            .map(|t| t.edges.iter().filter(|&&e| e).count())
-            .sum();
-        assert_eq!(boundary, 6);
-        let mut drawn = vec![0; 6];
-        for t in &tris {
-            for k in 0..3 {
-                if t.points[k] {
-                    drawn[t.vertices[k] as usize] += 1;
+    fn smooth_quads_split_along_v0_v2_and_flat_ones_along_v1_v3() {
+        let smooth = list(&[0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7]);
+        assert_native(Primitive::Quads, 9, false, smooth);
+        let flat = list(&[0, 1, 3, 1, 2, 3, 4, 5, 7, 5, 6, 7]);
+        assert_native(Primitive::Quads, 9, true, flat);
+    }
+
+    #[test]
+    fn quad_strips_split_along_2q_2q3_in_both_shadings() {
+        // Not the triangle strip of the same vertices, whose diagonals are 1–2 and 3–4.
+        let smooth = list(&[0, 1, 3, 0, 3, 2, 2, 3, 5, 2, 5, 4]);
+        assert_native(Primitive::QuadStrip, 7, false, smooth);
+        let flat = list(&[2, 0, 3, 0, 1, 3, 4, 2, 5, 2, 3, 5]);
+        assert_native(Primitive::QuadStrip, 7, true, flat);
+    }
+
+    #[test]
+    fn smooth_polygons_stay_fans_and_flat_ones_rotate_vertex_0_last() {
+        let fan = IndexedPrimitives {
+            topology: Topology::TriangleFan,
+            indices: range(5),
+        };
+        assert_native(Primitive::Polygon, 5, false, fan);
+        assert_native(
+            Primitive::Polygon,
+            5,
+            true,
+            list(&[1, 2, 0, 2, 3, 0, 3, 4, 0]),
+        );
+    }
+
+    /// Smooth: every GL polygon is the fan from its first vertex (Mesa's split). Flat: the
+    /// same polygons, each triangle ending at the provoking vertex; quads take the other
+    /// diagonal for that, quad strips and polygons the same triangles rotated.
+    #[test]
+    fn splits_are_fans_from_the_first_vertex_or_end_at_the_provoking_vertex() {
+        let same_triangle =
+            |t: [u32; 3], u: [u32; 3]| (0..3).any(|r| t == [u[r], u[(r + 1) % 3], u[(r + 2) % 3]]);
+        for primitive in [Primitive::Quads, Primitive::QuadStrip, Primitive::Polygon] {
+            for count in [4, 8, 12] {
+                let boundaries = gl_boundaries(primitive, count);
+                let fans: Vec<[u32; 3]> =
+                    boundaries.iter().flat_map(|b| fan_from_first(b)).collect();
+                let smooth = to_triangles(primitive, count, None, false);
+                let smooth: Vec<[u32; 3]> = smooth.iter().map(|t| t.vertices).collect();
+                let flat: Vec<[u32; 3]> = to_triangles(primitive, count, None, true)
+                    .iter()
+                    .map(|t| t.vertices)
+                    .collect();
+                let name = primitive.gl_name();
+                assert_eq!(smooth.len(), fans.len(), "{name} {count}");
+                assert_eq!(flat.len(), fans.len(), "{name} {count}");
+                for (k, (s, f)) in smooth.iter().zip(&fans).enumerate() {
+                    assert!(
+                        same_triangle(*s, *f),
+                        "{name} {count}: smooth {k} {s:?} is not {f:?}"
+                    );
                 }
+                let per_polygon = fans.len() / boundaries.len();
+                for (k, t) in flat.iter().enumerate() {
+                    let polygon = k / per_polygon;
+                    let provoking = gl_provoking_vertex(primitive, polygon, count);
+                    assert_eq!(
+                        Some(t[2] as usize),
+                        provoking,
+                        "{name} {count}: flat {k} {t:?}"
+                    );
+                    assert!(
+                        t.iter().all(|v| boundaries[polygon].contains(v)),
+                        "{name} {count}: flat {k} {t:?} outside its polygon"
+                    );
+                    let polygon_fans = &fans[polygon * per_polygon..(polygon + 1) * per_polygon];
+                    assert_eq!(
+                        polygon_fans.iter().any(|&f| same_triangle(*t, f)),
+                        primitive != Primitive::Quads,
+                        "{name} {count}: flat {k} {t:?} against the fan {polygon_fans:?}"
+                    );
+                }
+                let native = to_native(primitive, count, false);
+                if native.topology == Topology::TriangleList {
+                    assert_eq!(list_triangles(&native.indices), smooth, "{name} {count}");
+                }
+                assert_eq!(
+                    list_triangles(&to_native(primitive, count, true).indices),
+                    flat,
+                    "{name} {count}"
+                );
             }
         }
-        assert_eq!(drawn, vec![1; 6]);
+    }
+
+    /// In both splits of every polygonal primitive that hides diagonals, the boundary edges
+    /// are drawn once each (the diagonals never) and each vertex once in point mode.
+    #[test]
+    fn interior_edges_are_hidden_and_each_vertex_drawn_once() {
+        for primitive in [Primitive::Quads, Primitive::QuadStrip, Primitive::Polygon] {
+            let count = 8;
+            let mut expected_edges: Vec<(u32, u32)> = gl_boundaries(primitive, count)
+                .iter()
+                .flat_map(|b| (0..b.len()).map(|k| (b[k], b[(k + 1) % b.len()])))
+                .collect();
+            expected_edges.sort_unstable();
+            for flat in [false, true] {
+                let tris = to_triangles(primitive, count, None, flat);
+                let mut edges: Vec<(u32, u32)> = tris
+                    .iter()
+                    .flat_map(|t| {
+                        (0..3)
+                            .filter(|&k| t.edges[k])
+                            .map(|k| (t.vertices[k], t.vertices[(k + 1) % 3]))
+                            .collect::<Vec<_>>()
+                    })
+                    .collect();
+                edges.sort_unstable();
+                let what = format!("{} flat={flat}", primitive.gl_name());
+                assert_eq!(edges, expected_edges, "{what}");
+                let mut drawn = vec![0; count];
+                for t in &tris {
+                    for k in 0..3 {
+                        if t.points[k] {
+                            drawn[t.vertices[k] as usize] += 1;
+                        }
+                    }
+                }
+                // A quad strip's inner vertices belong to two quads, each of which draws them
+                // (GL draws the vertices of every polygon).
+                let expected: Vec<usize> = (0..count)
+                    .map(|v| {
+                        let v = v as u32;
+                        gl_boundaries(primitive, count)
+                            .iter()
+                            .filter(|b| b.contains(&v))
+                            .count()
+                    })
+                    .collect();
+                assert_eq!(drawn, expected, "{what}");
+            }
+        }
     }
 
     #[test]
     fn edge_flags_hide_edges_of_independent_polygons_only() {
         let flags = [true, false, true, true];
-        let quad = to_triangles(Primitive::Quads, 4, Some(&flags));
-        let drawn: Vec<(u32, u32)> = quad
-            .iter()
-            .flat_map(|t| {
-                (0..3)
-                    .filter(move |&k| t.edges[k])
-                    .map(move |k| (t.vertices[k], t.vertices[(k + 1) % 3]))
-            })
-            .collect();
-        assert_eq!(drawn.len(), 3);
-        assert!(!drawn.contains(&(1, 2)));
-        let strip = to_triangles(Primitive::TriangleStrip, 4, Some(&flags));
-        assert!(strip.iter().all(|t| t.edges == [true; 3]));
+        for flat in [false, true] {
+            let quad = to_triangles(Primitive::Quads, 4, Some(&flags), flat);
+            let drawn: Vec<(u32, u32)> = quad
+                .iter()
+                .flat_map(|t| {
+                    (0..3)
+                        .filter(move |&k| t.edges[k])
+                        .map(move |k| (t.vertices[k], t.vertices[(k + 1) % 3]))
+                })
+                .collect();
+            assert_eq!(drawn.len(), 3, "flat={flat}");
+            assert!(!drawn.contains(&(1, 2)), "flat={flat}");
+            let strip = to_triangles(Primitive::TriangleStrip, 4, Some(&flags), flat);
+            assert!(strip.iter().all(|t| t.edges == [true; 3]));
+        }
     }
 
     #[test]
     fn edge_flags_matter_exactly_for_the_primitives_that_honour_them() {
         let hidden = [false; 12];
         for p in Primitive::ALL {
-            let flagged = to_triangles(p, 12, Some(&hidden));
-            let plain = to_triangles(p, 12, None);
-            assert_eq!(flagged != plain, p.honours_edge_flags(), "{}", p.gl_name());
+            for flat in [false, true] {
+                let flagged = to_triangles(p, 12, Some(&hidden), flat);
+                let plain = to_triangles(p, 12, None, flat);
+                assert_eq!(flagged != plain, p.honours_edge_flags(), "{}", p.gl_name());
+            }
         }
     }
 
@@ -573,7 +766,9 @@ mod tests {
             prop_assert_eq!(tris.len(), 2 * quads);
             for (i, t) in tris.iter().enumerate() {
                 prop_assert!(area(quad_list[t[0] as usize], quad_list[t[1] as usize], quad_list[t[2] as usize]) > 0.0);
-                prop_assert_eq!(Some(t[2] as usize), gl_provoking_vertex(Primitive::Quads, i / 2, quad_list.len()));
+                if flat {
+                    prop_assert_eq!(Some(t[2] as usize), gl_provoking_vertex(Primitive::Quads, i / 2, quad_list.len()));
+                }
             }
         }
 
@@ -585,8 +780,10 @@ mod tests {
                     let native = to_native(primitive, count, flat);
                     prop_assert!(native.indices.iter().all(|&i| (i as usize) < count));
                 }
-                for t in to_triangles(primitive, count, None) {
-                    prop_assert!(t.vertices.iter().all(|&i| (i as usize) < count));
+                for flat in [false, true] {
+                    for t in to_triangles(primitive, count, None, flat) {
+                        prop_assert!(t.vertices.iter().all(|&i| (i as usize) < count));
+                    }
                 }
                 for s in to_segments(primitive, count) {
                     prop_assert!(s.iter().all(|&i| (i as usize) < count));

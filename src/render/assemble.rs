@@ -273,8 +273,12 @@ pub fn assemble<'a>(
             let flags_by_position: Option<Vec<bool>> = input
                 .edge_flags
                 .map(|flags| (0..count).map(|i| flags[element(i) as usize]).collect());
-            let tris =
-                primitive::to_triangles(input.primitive, count, flags_by_position.as_deref());
+            let tris = primitive::to_triangles(
+                input.primitive,
+                count,
+                flags_by_position.as_deref(),
+                input.flat,
+            );
             let mut out = Vec::with_capacity(tris.len() * 3);
             for t in &tris {
                 let provoking = vertices[element(t.vertices[2] as usize) as usize].color;
@@ -382,8 +386,7 @@ fn native<'a>(
                 return None;
             }
             if is_identity(&native.indices) {
-                // A smooth quad strip is a triangle strip, a smooth polygon a fan, of the same
-                // vertices: no index buffer.
+                // A smooth polygon is a fan of the same vertices: no index buffer.
                 let used = &vertices[..native.indices.len()];
                 return Some(Assembled {
                     topology: native.topology,
@@ -520,9 +523,16 @@ mod tests {
         let a = assemble(&input(Primitive::Quads, &v, Some(Elements::U32(&e))), CAPS)
             .expect("ok")
             .expect("drawn");
-        // Quad (a, b, c, d) → (a, b, d), (b, c, d), through the elements.
-        assert_eq!(a.indices, Some(IndexData::U32(vec![7, 6, 4, 6, 5, 4])));
+        // Smooth quad (a, b, c, d) → GL's (a, b, c), (a, c, d), through the elements.
+        assert_eq!(a.indices, Some(IndexData::U32(vec![7, 6, 5, 7, 5, 4])));
         assert_eq!(a.vertex_offset, -4);
+        // Flat: (a, b, d), (b, c, d), the provoking vertex d last in both.
+        let flat = AssemblyInput {
+            flat: true,
+            ..input(Primitive::Quads, &v, Some(Elements::U32(&e)))
+        };
+        let a = assemble(&flat, CAPS).expect("ok").expect("drawn");
+        assert_eq!(a.indices, Some(IndexData::U32(vec![7, 6, 4, 6, 5, 4])));
     }
 
     #[test]

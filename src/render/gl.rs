@@ -18,6 +18,7 @@ use std::sync::Arc;
 use super::display_list::{DisplayLists, ListMode, ListOp, MatrixOp, Recording, MAX_NESTING};
 use super::list_secondary::{state_key, Replay};
 use super::pass::{BufferDraw, BufferSource, Draw, Pass, SubDraw};
+use super::quad_pattern::QuadPatterns;
 use super::raster::RasterState;
 use super::raster::StatePatch;
 use super::renderer::Renderer;
@@ -664,7 +665,7 @@ impl GlContext {
     }
 
     /// The draws of list `name` if all of them can live in a secondary under the current
-    /// state (the native path, no generated indices), else `None`.
+    /// state (the native path, no generated indices but the quad pattern's), else `None`.
     fn replay_plan(
         &self,
         pass: &Pass<'_>,
@@ -692,6 +693,7 @@ impl GlContext {
                 let plan = pass.plan_for(primitive, &self.state)?;
                 let native = plan.is_some_and(|p| p.path == super::raster::GeometryPath::Native);
                 let direct = primitive.draws_all_natively(count as usize)
+                    || QuadPatterns::range(primitive, count as usize, flat).is_some()
                     || super::assemble::is_identity(
                         &crate::geometry::primitive::to_native(primitive, count as usize, flat)
                             .indices,

@@ -15,8 +15,9 @@
 //! because Vulkan 1.0 subpasses hold either inline commands or secondaries; secondaries and
 //! matrix slots proportional to the most calls of a list in one frame × ring copies.
 //! Lists whose operations include matrix or state changes or nested calls, or whose draws
-//! need the CPU-side paths (polygon-mode shader, flat-shading expansion, converted indices),
-//! are replayed into the primary instead (`GlContext::call_list`).
+//! need the CPU-side paths (polygon-mode shader, flat-shading expansion) or converted indices
+//! other than the renderer's quad pattern (`render::quad_pattern`), are replayed into the
+//! primary instead (`GlContext::call_list`).
 
 use std::collections::hash_map::DefaultHasher;
 use std::collections::HashMap;

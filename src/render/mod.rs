@@ -7,6 +7,7 @@ pub mod gl;
 pub mod list_secondary;
 pub mod parallel;
 pub mod pass;
+pub(crate) mod quad_pattern;
 pub mod raster;
 pub mod renderer;
 pub mod shading;

@@ -22,7 +22,10 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::pass::{draw_blocks, NativeBufferDraw, Pass};
-use super::pass::{record_bound_buffer_draw, BoundState, BufferDraw, BufferPlan, DrawContext};
+use super::pass::{
+    record_bound_buffer_draw, record_pattern_buffer_draw, BoundState, BufferDraw, BufferPlan,
+    DrawContext,
+};
 use super::uniforms::BlockSlice;
 use crate::gpu::buffer::Buffer;
 use crate::gpu::error::VkResultExt;
@@ -193,6 +196,21 @@ fn record_chunk(
             } => {
                 bound.record(vkd, cmd, &renderer.pipelines, &setup, blocks[i]);
                 record_bound_buffer_draw(vkd, cmd, d, count, serial, &mut out.keep);
+                out.draws += 1;
+                continue;
+            }
+            BufferPlan::Native {
+                setup,
+                native:
+                    NativeBufferDraw::Pattern {
+                        range,
+                        vertex_offset,
+                    },
+            } => {
+                bound.record(vkd, cmd, &renderer.pipelines, &setup, blocks[i]);
+                let patterns = &renderer.quad_patterns;
+                let pattern = (range, vertex_offset);
+                record_pattern_buffer_draw(vkd, cmd, d, patterns, pattern, serial, &mut out.keep);
                 out.draws += 1;
                 continue;
             }

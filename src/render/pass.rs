@@ -9,10 +9,12 @@ use super::assemble::{self, Assembled, AssemblyCaps, AssemblyInput, Elements, In
 use std::sync::Arc;
 
 use super::buffer_object::{BufferKind, BufferObject};
+use super::quad_pattern::{PatternRange, QuadPatterns};
 use super::raster::{self, RasterState, MAX_CLIP_PLANES};
 use super::renderer::Renderer;
 use super::target::Target;
 use super::uniforms::{BlockKind, BlockSlice};
+use crate::geometry::primitive::to_native;
 use crate::geometry::Primitive;
 use crate::gpu::pipeline::{DynamicState, LineRasterization, PipelineCache};
 use crate::gpu::query::{QueryKind, QueryPool};
@@ -390,6 +392,12 @@ pub(crate) enum BufferPlan {
 pub(crate) enum NativeBufferDraw {
     /// `count` vertices or indices straight from the buffers.
     Bound { count: u32 },
+    /// The vertex buffer with GL's split of smooth quads or quad strips from the renderer's
+    /// static pattern (`render::quad_pattern`): nothing streamed.
+    Pattern {
+        range: PatternRange,
+        vertex_offset: i32,
+    },
     /// Indices generated for a primitive Vulkan lacks, to be streamed.
     Generated {
         indices: Vec<u32>,
@@ -647,53 +655,67 @@ impl DrawContext<'_> {
             return Ok(BufferPlan::Skip);
         };
         let flat = d.state.shade_model == ShadeModel::Flat;
-        // (topology, generated indices to stream, vertex offset)
-        let (topology, generated, vertex_offset) = match d.source {
-            BufferSource::Arrays { first, .. } if direct => {
-                (d.primitive.native_topology(), None, first as i32)
+        let bound = NativeBufferDraw::Bound {
+            count: count as u32,
+        };
+        let (topology, native) = match d.source {
+            BufferSource::Arrays { .. } | BufferSource::Elements { .. } if direct => {
+                (d.primitive.native_topology(), bound)
             }
             BufferSource::Arrays { first, .. } => {
-                let native = crate::geometry::primitive::to_native(d.primitive, count, flat);
-                if native.indices.len() == count && assemble::is_identity(&native.indices) {
-                    // Smooth quad strips and polygons draw their vertices as they are.
-                    (Some(native.topology), None, first as i32)
-                } else {
-                    (Some(native.topology), Some(native.indices), first as i32)
+                match QuadPatterns::range(d.primitive, count, flat) {
+                    // Smooth quads and quad strips: GL's split from the renderer's pattern.
+                    Some(range) => (
+                        Some(Topology::TriangleList),
+                        NativeBufferDraw::Pattern {
+                            range,
+                            vertex_offset: first as i32,
+                        },
+                    ),
+                    None => {
+                        let native = to_native(d.primitive, count, flat);
+                        if native.indices.len() == count && assemble::is_identity(&native.indices) {
+                            // Smooth polygons (fans) draw their vertices as they are.
+                            (Some(native.topology), bound)
+                        } else {
+                            let indices = native.indices;
+                            let vertex_offset = first as i32;
+                            let generated = NativeBufferDraw::Generated {
+                                indices,
+                                vertex_offset,
+                            };
+                            (Some(native.topology), generated)
+                        }
+                    }
                 }
             }
-            BufferSource::Elements { .. } if direct => (d.primitive.native_topology(), None, 0),
             BufferSource::Elements {
                 indices,
                 size,
                 first,
                 ..
             } => {
-                let native = crate::geometry::primitive::to_native(d.primitive, count, flat);
+                let native = to_native(d.primitive, count, flat);
                 let typed = IndexData::from_bytes(indices.contents(), size, first, count as u32);
                 let composed = native
                     .indices
                     .iter()
                     .map(|&i| typed.get(i as usize))
                     .collect();
-                (Some(native.topology), Some(composed), 0)
+                let generated = NativeBufferDraw::Generated {
+                    indices: composed,
+                    vertex_offset: 0,
+                };
+                (Some(native.topology), generated)
             }
         };
         let Some(topology) = topology else {
             return Ok(BufferPlan::Skip);
         };
-        if generated.as_ref().is_some_and(|g: &Vec<u32>| g.is_empty()) {
+        if matches!(&native, NativeBufferDraw::Generated { indices, .. } if indices.is_empty()) {
             return Ok(BufferPlan::Skip);
         }
         let setup = self.setup(plan, topology, &draw, viewport)?;
-        let native = match generated {
-            None => NativeBufferDraw::Bound {
-                count: count as u32,
-            },
-            Some(indices) => NativeBufferDraw::Generated {
-                indices,
-                vertex_offset,
-            },
-        };
         Ok(BufferPlan::Native { setup, native })
     }
 }
@@ -788,6 +810,40 @@ impl BoundState {
 /// Binds a native buffer-object draw's buffers as they are and records the draw (pipeline and
 /// state already bound). The buffers' current copies are pushed to `keep` for the first use in
 /// submission `serial`.
+/// Records a [`NativeBufferDraw::Pattern`] of `d` from `patterns` into `cmd`: its vertex
+/// buffer, the pattern as index buffer, the range with the draw's first vertex as offset.
+pub(crate) fn record_pattern_buffer_draw(
+    vkd: &ash::Device,
+    cmd: vk::CommandBuffer,
+    d: &BufferDraw<'_>,
+    patterns: &QuadPatterns,
+    (range, vertex_offset): (PatternRange, i32),
+    serial: crate::gpu::Serial,
+    keep: &mut Vec<Arc<crate::gpu::buffer::Buffer>>,
+) {
+    let (vertex_buffer, kept) = d.vertices.use_in(serial);
+    keep.extend(kept);
+    // SAFETY: the buffer object's current copy is kept alive by the submission (`keep`) and
+    // no update writes it while a recorded draw reads it (see buffer_object); the pattern
+    // lives as long as the renderer, which outlives every submission.
+    unsafe {
+        vkd.cmd_bind_vertex_buffers(cmd, 0, &[vertex_buffer], &[0]);
+        vkd.cmd_bind_index_buffer(cmd, patterns.buffer(), 0, QuadPatterns::INDEX_TYPE);
+    }
+    // SAFETY: the range lies in the pattern, and its largest index plus the first vertex
+    // addresses the draw's last vertex, inside the vertex buffer (checked in resolve).
+    unsafe {
+        vkd.cmd_draw_indexed(
+            cmd,
+            range.index_count,
+            1,
+            range.first_index,
+            vertex_offset,
+            0,
+        )
+    };
+}
+
 pub(crate) fn record_bound_buffer_draw(
     vkd: &ash::Device,
     cmd: vk::CommandBuffer,
@@ -1045,6 +1101,18 @@ impl<'r> Pass<'r> {
             NativeBufferDraw::Bound { count } => {
                 record_bound_buffer_draw(vkd, self.cmd, d, count, serial, &mut keep)
             }
+            NativeBufferDraw::Pattern {
+                range,
+                vertex_offset,
+            } => record_pattern_buffer_draw(
+                vkd,
+                self.cmd,
+                d,
+                &self.renderer.quad_patterns,
+                (range, vertex_offset),
+                serial,
+                &mut keep,
+            ),
             NativeBufferDraw::Generated {
                 indices,
                 vertex_offset,
@@ -1402,7 +1470,7 @@ impl<'r> Pass<'r> {
     /// Records the draws of a display list into a new secondary command buffer that reads
     /// its modelview-projection from `matrices` at `matrix_offset` (one per instance), under
     /// `state` and this target's size and formats. Every draw must be drawable natively
-    /// without generated indices (the caller checks).
+    /// without generated indices, from its vertices or the quad pattern (the caller checks).
     pub(crate) fn record_list_secondary(
         &mut self,
         pool: &super::list_secondary::SecondaryPool,
@@ -1426,17 +1494,17 @@ impl<'r> Pass<'r> {
                 continue;
             };
             let flat = state.shade_model == ShadeModel::Flat;
-            let topology = match primitive.native_topology() {
-                Some(t) => t,
-                None => {
-                    crate::geometry::primitive::to_native(primitive, count as usize, flat).topology
-                }
+            let pattern = QuadPatterns::range(primitive, count as usize, flat);
+            let topology = match (pattern, primitive.native_topology()) {
+                (Some(_), _) => Topology::TriangleList,
+                (None, Some(t)) => t,
+                (None, None) => to_native(primitive, count as usize, flat).topology,
             };
             plan.pipeline.program = crate::gpu::Program::ColorInstanced { flat };
             let mut setup = self.setup(plan, topology, &draw, viewport)?;
             // The matrix comes from the instance attribute.
             setup.push.mvp = [0.0; 16];
-            setups.push((setup, first, count));
+            setups.push((setup, first, count, pattern));
         }
         let cmd = pool.allocate()?;
         let inheritance = vk::CommandBufferInheritanceInfo::default()
@@ -1470,7 +1538,7 @@ impl<'r> Pass<'r> {
                 &defaults.map(|s| s.offset),
             )
         };
-        for (setup, first, count) in &setups {
+        for (setup, first, count, pattern) in &setups {
             // SAFETY: recording state of `cmd`, inside the inherited render pass; every
             // pipeline was made for a compatible pass and declares these dynamic states.
             unsafe { vkd.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, setup.pipeline) };
@@ -1494,9 +1562,33 @@ impl<'r> Pass<'r> {
             unsafe {
                 vkd.cmd_bind_vertex_buffers(cmd, 0, &[vertex_buffer, matrices], &[0, matrix_offset])
             };
-            // SAFETY: first + count lies in the list's vertex buffer; instance 0 reads the
-            // slot's matrix.
-            unsafe { vkd.cmd_draw(cmd, *count, 1, *first, 0) };
+            match pattern {
+                Some(range) => {
+                    // SAFETY: the pattern lives as long as the renderer, which outlives every
+                    // submission executing this secondary; the range's largest index plus
+                    // `first` is the draw's last vertex, in the list's buffer; instance 0
+                    // reads the slot's matrix.
+                    unsafe {
+                        vkd.cmd_bind_index_buffer(
+                            cmd,
+                            self.renderer.quad_patterns.buffer(),
+                            0,
+                            QuadPatterns::INDEX_TYPE,
+                        );
+                        vkd.cmd_draw_indexed(
+                            cmd,
+                            range.index_count,
+                            1,
+                            range.first_index,
+                            *first as i32,
+                            0,
+                        );
+                    }
+                }
+                // SAFETY: first + count lies in the list's vertex buffer; instance 0 reads the
+                // slot's matrix.
+                None => unsafe { vkd.cmd_draw(cmd, *count, 1, *first, 0) },
+            }
         }
         // SAFETY: `cmd` is recording.
         unsafe { vkd.end_command_buffer(cmd) }.map_err(|result| Error::Vulkan {

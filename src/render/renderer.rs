@@ -7,6 +7,7 @@ use ash::vk;
 
 use super::buffer_object::{BufferKind, BufferObject, UsageHint};
 use super::pass::Pass;
+use super::quad_pattern::QuadPatterns;
 use super::raster::PathOverrides;
 use super::stream::StreamArena;
 use super::target::{Target, TargetDesc};
@@ -126,6 +127,7 @@ pub struct Renderer {
     pub(crate) stream: StreamArena,
     pub(crate) uniforms: UniformArena,
     pub(crate) default_blocks: DefaultBlocks,
+    pub(crate) quad_patterns: QuadPatterns,
     pub(crate) overrides: PathOverrides,
     pub(crate) frames_in_flight: usize,
     pub(crate) draws: u64,
@@ -154,6 +156,7 @@ impl Renderer {
             stream: StreamArena::new(&device),
             uniforms: UniformArena::new(&device),
             default_blocks,
+            quad_patterns: QuadPatterns::new(&device)?,
             overrides,
             frames_in_flight: 2,
             draws: 0,
