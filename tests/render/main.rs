@@ -20,6 +20,7 @@ mod mesh_render;
 mod painter;
 mod parallel_recording;
 mod polygon;
+mod quad_split;
 mod raster;
 mod raster_states;
 mod real_gl;

@@ -996,8 +996,9 @@ fn assert_same(a: &image::RgbaImage, b: &image::RgbaImage, what: &str) {
     );
 }
 
-/// GL_QUADS against the same quads as two GL_TRIANGLES each (split along the other diagonal),
-/// pixel for pixel.
+/// GL_QUADS against the same quads as two GL_TRIANGLES each, split along the other diagonal
+/// (v1–v3; smooth quads are split along v0–v2, see `quad_split`), pixel for pixel: in one
+/// colour the two triangulations of a convex quad cover the same pixels.
 #[test]
 fn quads_equal_their_triangles() {
     gpu(|r| {
@@ -1011,7 +1012,7 @@ fn quads_equal_their_triangles() {
         for (i, q) in quads.iter().enumerate() {
             let c = PALETTE[i];
             quad_vs.extend(verts(q, c));
-            for k in [0, 1, 2, 0, 2, 3] {
+            for k in [0, 1, 3, 1, 2, 3] {
                 tri_vs.extend(verts(&[q[k]], c));
             }
         }
@@ -1041,8 +1042,8 @@ fn strictly_convex(poly: &[P2]) -> bool {
 /// and triangulated differently from the library, pixel for pixel:
 ///
 /// - quad strip: quad i is vertices (2i, 2i+1, 2i+3, 2i+2); the reference draws each quad as
-///   two GL_TRIANGLES split along the diagonal 2i–2i+3, where the library's strip uses
-///   2i+1–2i+2. In one colour (smooth) the two triangulations of a convex quad cover the same
+///   two GL_TRIANGLES split along the diagonal 2i+1–2i+2, where the library splits along
+///   2i–2i+3 as GL does (`quad_split`). In one colour (smooth) the two triangulations of a convex quad cover the same
 ///   pixels; with GL_FLAT every quad has the colour of its provoking vertex 2i+3 (GL's table
 ///   of provoking vertices), which the reference gives all three vertices of both triangles.
 /// - polygon: a convex heptagon against GL_TRIANGLES fanned from vertex 2 (the library's
@@ -1095,7 +1096,7 @@ fn quad_strips_and_polygons_equal_differently_split_triangles() {
             let mut reference = Vec::new();
             for (i, q) in quads.iter().enumerate() {
                 let [a, b, c, d] = *q; // 2i, 2i+1, 2i+3, 2i+2
-                for k in [a, b, c, a, c, d] {
+                for k in [a, b, d, b, c, d] {
                     reference.push(v(
                         strip[k][0] as f32,
                         strip[k][1] as f32,
@@ -1118,7 +1119,11 @@ fn quad_strips_and_polygons_equal_differently_split_triangles() {
                 })
                 .collect();
             check_fill(&want, &polys, &format!("{what} reference"));
-            assert_same(&got, &want, &format!("{what} vs quads split along 2i-2i+3"));
+            assert_same(
+                &got,
+                &want,
+                &format!("{what} vs quads split along 2i+1-2i+2"),
+            );
         }
 
         let polygon: Vec<P2> = (0..7)

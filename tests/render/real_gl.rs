@@ -187,7 +187,7 @@ fn c_float(x: f32) -> String {
     format!("{x:.8e}")
 }
 
-fn c_floats(values: &[f32]) -> String {
+pub(crate) fn c_floats(values: &[f32]) -> String {
     values
         .iter()
         .map(|&x| c_float(x))
@@ -195,7 +195,7 @@ fn c_floats(values: &[f32]) -> String {
         .join(", ")
 }
 
-fn gl_primitive(primitive: Primitive) -> &'static str {
+pub(crate) fn gl_primitive(primitive: Primitive) -> &'static str {
     match primitive {
         Primitive::Points => "GL_POINTS",
         Primitive::Lines => "GL_LINES",
