@@ -97,73 +97,9 @@ enum Command {
         output: PathBuf,
     },
     /// Run every data path (immediate, vertex arrays, VBOs, display lists) over the same
-    /// scene and report frame, recording, submit and GPU times (see README "Benchmarks").
-    Bench {
-        /// What to measure: `data-paths` (the default; every option below applies) or
-        /// `techniques` (mirror, shadow, transparency and depth-peeling cost per frame at
-        /// `--sizes`; takes `--frames`, `--warmup`, `--layers`, `--out`).
-        #[arg(value_enum, default_value = "data-paths")]
-        suite: BenchSuite,
-        /// Square sizes of the techniques suite, comma separated (default 512,1024).
-        #[arg(long, value_delimiter = ',')]
-        sizes: Option<Vec<u32>>,
-        /// Fixed layer counts of the techniques suite's depth-peeling cells (default 1,2,4,8).
-        #[arg(long, value_delimiter = ',')]
-        layers: Option<Vec<u32>>,
-        /// A short sweep that finishes in under a minute on a 2-core CPU.
-        #[arg(long)]
-        quick: bool,
-        /// Object (torus) counts, comma separated (default 1,100,1000,10000; quick 1,100,1000).
-        #[arg(long, value_delimiter = ',')]
-        objects: Option<Vec<usize>>,
-        /// Tube segments per torus.
-        #[arg(long)]
-        sides: Option<usize>,
-        /// Ring segments per torus (one quad strip each).
-        #[arg(long)]
-        rings: Option<usize>,
-        /// Measured frames per cell.
-        #[arg(long)]
-        frames: Option<usize>,
-        /// Warm-up frames per cell.
-        #[arg(long)]
-        warmup: Option<usize>,
-        /// Strategies, comma separated (default all; the first is the ratio baseline).
-        #[arg(long, value_delimiter = ',', value_enum)]
-        strategies: Option<Vec<ashlar::bench::Strategy>>,
-        /// Target size WIDTHxHEIGHT.
-        #[arg(long, value_parser = parse_size)]
-        size: Option<(u32, u32)>,
-        /// Directory for bench.json, bench.csv and bench.png (created if missing).
-        #[arg(long, default_value = "out/bench")]
-        out: PathBuf,
-        /// Frames in flight, comma separated to sweep (1..=8): the CPU records frame N+1
-        /// while up to N−1 earlier ones render.
-        #[arg(long, value_delimiter = ',', default_value = "1",
-              value_parser = clap::value_parser!(u8).range(1..=8))]
-        frames_in_flight: Vec<u8>,
-        /// How completed command buffers are recycled, comma separated to sweep.
-        #[arg(
-            long,
-            value_delimiter = ',',
-            value_enum,
-            default_value = "reset-buffer"
-        )]
-        recycle: Vec<ashlar::gpu::CommandRecycle>,
-        /// Recording threads, comma separated to sweep: 0 records inline into the frame's
-        /// primary; T >= 1 records the VBO strategies' draws on T threads into secondaries
-        /// (other strategies are skipped for T >= 1).
-        #[arg(long, value_delimiter = ',', default_value = "0",
-              value_parser = clap::value_parser!(u8).range(0..=64))]
-        threads: Vec<u8>,
-        /// One render pass and queue submission per object instead of one per frame
-        /// (recording time then includes the submissions).
-        #[arg(long)]
-        submit_per_object: bool,
-        /// No progress bar.
-        #[arg(long)]
-        no_progress: bool,
-    },
+    /// scene and report frame, recording, submit and GPU times; or the same scene lit, or the
+    /// multi-pass techniques (see README "Benchmarks").
+    Bench(Box<BenchArgs>),
     /// Render the built-in scenes (the textbook's figures) into a directory.
     Demo {
         /// Output directory (created if missing).
@@ -172,13 +108,213 @@ enum Command {
     },
 }
 
-/// A bench flag given to the suite it does not belong to: a usage error (exit status 2).
-fn wrong_suite(flag: &str, suite: &str) -> ! {
+/// `ashlar bench`'s arguments: the suite and every suite's flags (a flag given to a suite it
+/// does not belong to is a usage error).
+#[derive(clap::Args, Debug)]
+struct BenchArgs {
+    /// What to measure: `data-paths` (the default; every option below but `--sizes`,
+    /// `--layers` and `--lights` applies), `lighting` (the torus grid unlit, then lit with
+    /// `--lights` lights per vertex and per fragment, as ratios to the unlit frame; takes the
+    /// data-path options and `--lights`, strategies default to vbo-static; writes
+    /// lighting.json, lighting.csv, lighting.png) or `techniques` (mirror, shadow,
+    /// transparency and depth-peeling cost per frame at `--sizes`; takes `--frames`,
+    /// `--warmup`, `--layers`, `--out`; writes techniques.json).
+    #[arg(value_enum, default_value = "data-paths")]
+    suite: BenchSuite,
+    /// Square sizes of the techniques suite, comma separated (default 512,1024).
+    #[arg(long, value_delimiter = ',')]
+    sizes: Option<Vec<u32>>,
+    /// Fixed layer counts of the techniques suite's depth-peeling cells (default 1,2,4,8).
+    #[arg(long, value_delimiter = ',')]
+    layers: Option<Vec<u32>>,
+    /// Enabled light counts of the lighting suite's lit frames, comma separated, each 0..=8
+    /// (default 0,1,2,4,8; 0 is GL_LIGHTING on with no light: emission + global ambient).
+    #[arg(long, value_delimiter = ',')]
+    lights: Option<Vec<usize>>,
+    /// A short sweep that finishes in under a minute on a 2-core CPU.
+    #[arg(long)]
+    quick: bool,
+    /// Object (torus) counts, comma separated (default 1,100,1000,10000; quick 1,100,1000;
+    /// lighting 1,100,1000, quick 1,100).
+    #[arg(long, value_delimiter = ',')]
+    objects: Option<Vec<usize>>,
+    /// Tube segments per torus.
+    #[arg(long)]
+    sides: Option<usize>,
+    /// Ring segments per torus (one quad strip each).
+    #[arg(long)]
+    rings: Option<usize>,
+    /// Measured frames per cell.
+    #[arg(long)]
+    frames: Option<usize>,
+    /// Warm-up frames per cell.
+    #[arg(long)]
+    warmup: Option<usize>,
+    /// Strategies, comma separated (default all; lighting: vbo-static; in data-paths the first
+    /// is the ratio baseline, in lighting each strategy's unlit frame is its own).
+    #[arg(long, value_delimiter = ',', value_enum)]
+    strategies: Option<Vec<ashlar::bench::Strategy>>,
+    /// Target size WIDTHxHEIGHT.
+    #[arg(long, value_parser = parse_size)]
+    size: Option<(u32, u32)>,
+    /// Directory for the suite's files (bench.json, bench.csv and bench.png for data-paths;
+    /// created if missing).
+    #[arg(long, default_value = "out/bench")]
+    out: PathBuf,
+    /// Frames in flight, comma separated to sweep (1..=8): the CPU records frame N+1
+    /// while up to N−1 earlier ones render.
+    #[arg(long, value_delimiter = ',', default_value = "1",
+          value_parser = clap::value_parser!(u8).range(1..=8))]
+    frames_in_flight: Vec<u8>,
+    /// How completed command buffers are recycled, comma separated to sweep.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_enum,
+        default_value = "reset-buffer"
+    )]
+    recycle: Vec<ashlar::gpu::CommandRecycle>,
+    /// Recording threads, comma separated to sweep: 0 records inline into the frame's
+    /// primary; T >= 1 records the VBO strategies' draws on T threads into secondaries
+    /// (other strategies are skipped for T >= 1).
+    #[arg(long, value_delimiter = ',', default_value = "0",
+          value_parser = clap::value_parser!(u8).range(0..=64))]
+    threads: Vec<u8>,
+    /// One render pass and queue submission per object instead of one per frame
+    /// (recording time then includes the submissions).
+    #[arg(long)]
+    submit_per_object: bool,
+    /// No progress bar.
+    #[arg(long)]
+    no_progress: bool,
+}
+
+impl BenchArgs {
+    /// The flags of the torus-grid suites (data-paths, lighting) and whether each was given.
+    fn grid_flags(&self) -> [(&'static str, bool); 11] {
+        [
+            ("--objects", self.objects.is_some()),
+            ("--strategies", self.strategies.is_some()),
+            ("--sides", self.sides.is_some()),
+            ("--rings", self.rings.is_some()),
+            ("--size", self.size.is_some()),
+            ("--quick", self.quick),
+            ("--frames-in-flight", self.frames_in_flight != [1]),
+            (
+                "--recycle",
+                self.recycle != [ashlar::gpu::CommandRecycle::ResetBuffer],
+            ),
+            ("--threads", self.threads != [0]),
+            ("--submit-per-object", self.submit_per_object),
+            ("--no-progress", self.no_progress),
+        ]
+    }
+
+    /// The techniques suite's flags and whether each was given.
+    fn technique_flags(&self) -> [(&'static str, bool); 2] {
+        [
+            ("--sizes", self.sizes.is_some()),
+            ("--layers", self.layers.is_some()),
+        ]
+    }
+
+    /// Exits with a usage error when a flag of `flags`, which belong to `suites`, was given.
+    fn refuse(&self, flags: &[(&'static str, bool)], suites: &[&str]) {
+        if let Some((flag, _)) = flags.iter().find(|(_, given)| *given) {
+            wrong_suite(flag, suites)
+        }
+    }
+
+    /// The torus-grid options: `base` (the suite's defaults, or its quick ones with
+    /// `--quick`) with every given flag applied.
+    fn grid_options(
+        &self,
+        full: ashlar::bench::BenchOptions,
+        quick: ashlar::bench::BenchOptions,
+    ) -> ashlar::bench::BenchOptions {
+        let mut options = if self.quick { quick } else { full };
+        if let Some(objects) = &self.objects {
+            options.objects = objects.clone();
+        }
+        options.sides = self.sides.unwrap_or(options.sides);
+        options.rings = self.rings.unwrap_or(options.rings);
+        options.frames = self.frames.unwrap_or(options.frames);
+        options.warmup = self.warmup.unwrap_or(options.warmup);
+        if let Some(strategies) = &self.strategies {
+            options.strategies = strategies.clone();
+        }
+        if let Some((w, h)) = self.size {
+            options.width = w;
+            options.height = h;
+        }
+        options.frames_in_flight = self
+            .frames_in_flight
+            .iter()
+            .map(|&f| usize::from(f))
+            .collect();
+        options.recycle = self.recycle.clone();
+        options.threads = self.threads.iter().map(|&t| usize::from(t)).collect();
+        options.submit_per_object = self.submit_per_object;
+        options.progress =
+            !self.no_progress && std::io::IsTerminal::is_terminal(&std::io::stderr());
+        options
+    }
+}
+
+/// `ashlar bench SUITE`: refuses another suite's flags, then runs the suite.
+fn bench_command(device: &Option<String>, args: &BenchArgs) -> ashlar::Result<()> {
+    let lights_flag = [("--lights", args.lights.is_some())];
+    match args.suite {
+        BenchSuite::Techniques => {
+            args.refuse(&args.grid_flags(), &["data-paths", "lighting"]);
+            args.refuse(&lights_flag, &["lighting"]);
+            let mut options = ashlar::bench::techniques::TechniqueBenchOptions::default();
+            options.sizes = args.sizes.clone().unwrap_or(options.sizes);
+            options.layers = args.layers.clone().unwrap_or(options.layers);
+            options.frames = args.frames.unwrap_or(options.frames);
+            options.warmup = args.warmup.unwrap_or(options.warmup);
+            bench_techniques(device, &options, &args.out)
+        }
+        BenchSuite::DataPaths => {
+            args.refuse(&args.technique_flags(), &["techniques"]);
+            args.refuse(&lights_flag, &["lighting"]);
+            let options = args.grid_options(
+                ashlar::bench::BenchOptions::full(),
+                ashlar::bench::BenchOptions::quick(),
+            );
+            bench(device, &options, &args.out)
+        }
+        BenchSuite::Lighting => {
+            args.refuse(&args.technique_flags(), &["techniques"]);
+            let (full, quick) = (
+                ashlar::bench::lighting::LightingBenchOptions::full(),
+                ashlar::bench::lighting::LightingBenchOptions::quick(),
+            );
+            let options = ashlar::bench::lighting::LightingBenchOptions {
+                lights: args.lights.clone().unwrap_or(full.lights),
+                grid: args.grid_options(full.grid, quick.grid),
+            };
+            bench_lighting(device, &options, &args.out)
+        }
+    }
+}
+
+/// A bench flag given to a suite it does not belong to: a usage error (exit status 2).
+/// `suites` names the suites it belongs to.
+fn wrong_suite(flag: &str, suites: &[&str]) -> ! {
     use clap::CommandFactory;
+    let commands: Vec<String> = suites
+        .iter()
+        .map(|s| format!("`ashlar bench {s}`"))
+        .collect();
     Cli::command()
         .error(
             clap::error::ErrorKind::ArgumentConflict,
-            format!("{flag} belongs to the {suite} suite (`ashlar bench {suite}`)"),
+            format!(
+                "{flag} belongs to the {} suite ({})",
+                suites.join(" or "),
+                commands.join(", ")
+            ),
         )
         .exit()
 }
@@ -188,6 +324,8 @@ fn wrong_suite(flag: &str, suite: &str) -> ! {
 enum BenchSuite {
     /// Every GL data path over the torus grid.
     DataPaths,
+    /// The torus grid lit (0..8 lights, per vertex and per fragment) against it unlit.
+    Lighting,
     /// The multi-pass techniques against plain frames.
     Techniques,
 }
@@ -377,13 +515,43 @@ fn bench_renderer(device: &Option<String>, out: &Path) -> ashlar::Result<Rendere
     })?)
 }
 
-/// Writes a report as pretty JSON to `path`.
+/// Writes a report as pretty JSON to `path`, atomically (a failed run never leaves a
+/// half-written report behind).
 fn write_json(path: &Path, report: &impl serde::Serialize) -> ashlar::Result<()> {
     let text = serde_json::to_string_pretty(report).map_err(|e| ashlar::Error::Output {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
-    std::fs::write(path, text).map_err(|e| io_error(path, e))
+    ashlar::png::write_atomic(path, text.as_bytes())
+}
+
+/// Writes `name`.json, `name`.csv and the plot `name`.png into `out`, each atomically, and
+/// says so; a plot that fails is a warning (the JSON and CSV hold every figure).
+fn write_report(
+    out: &Path,
+    name: &str,
+    report: &impl serde::Serialize,
+    csv: &str,
+    plot: impl FnOnce(&Path) -> Result<(), String>,
+) -> ashlar::Result<()> {
+    let json = out.join(format!("{name}.json"));
+    write_json(&json, report)?;
+    let csv_path = out.join(format!("{name}.csv"));
+    ashlar::png::write_atomic(&csv_path, csv.as_bytes())?;
+    let png = out.join(format!("{name}.png"));
+    match plot(&png) {
+        Ok(()) => println!(
+            "wrote {}, {}, {}",
+            json.display(),
+            csv_path.display(),
+            png.display()
+        ),
+        Err(message) => {
+            println!("wrote {}, {}", json.display(), csv_path.display());
+            eprintln!("warning: no plot ({}): {message}", png.display());
+        }
+    }
+    Ok(())
 }
 
 fn bench_techniques(
@@ -414,26 +582,32 @@ fn bench(
     let mut renderer = bench_renderer(device, out)?;
     let report = ashlar::bench::run(&mut renderer, options)?;
     print!("{}", ashlar::bench::table(&report));
-    let json = out.join("bench.json");
-    write_json(&json, &report)?;
-    let csv = out.join("bench.csv");
-    std::fs::write(&csv, ashlar::bench::csv(&report)).map_err(|e| io_error(&csv, e))?;
-    let plot = out.join("bench.png");
-    match ashlar::bench::plot::write(&report, &plot) {
-        Ok(()) => println!(
-            "wrote {}, {}, {}",
-            json.display(),
-            csv.display(),
-            plot.display()
-        ),
-        Err(message) => {
-            println!("wrote {}, {}", json.display(), csv.display());
-            eprintln!("warning: no plot ({}): {message}", plot.display());
-        }
-    }
+    write_report(out, "bench", &report, &ashlar::bench::csv(&report), |png| {
+        ashlar::bench::plot::write(&report, png)
+    })?;
     if report.cells.iter().any(|c| !c.identical) {
         eprintln!(
             "warning: some strategies rendered a different image than vbo_static (column 'same')"
+        );
+    }
+    Ok(())
+}
+
+fn bench_lighting(
+    device: &Option<String>,
+    options: &ashlar::bench::lighting::LightingBenchOptions,
+    out: &Path,
+) -> ashlar::Result<()> {
+    use ashlar::bench::lighting;
+    let mut renderer = bench_renderer(device, out)?;
+    let report = lighting::run(&mut renderer, options)?;
+    print!("{}", lighting::table(&report));
+    write_report(out, "lighting", &report, &lighting::csv(&report), |png| {
+        ashlar::bench::plot::write_lighting(&report, png)
+    })?;
+    if report.cells.iter().any(|c| !c.identical) {
+        eprintln!(
+            "warning: some strategies rendered a different lit image than the first (column 'same')"
         );
     }
     Ok(())
@@ -932,109 +1106,7 @@ fn main() -> ExitCode {
             from,
             to,
         } => sweep(mesh, shape, *from, *to),
-        Command::Bench {
-            suite: BenchSuite::Techniques,
-            sizes,
-            layers,
-            frames,
-            warmup,
-            out,
-            objects,
-            strategies,
-            sides,
-            rings,
-            size,
-            quick,
-            frames_in_flight,
-            recycle,
-            threads,
-            submit_per_object,
-            no_progress,
-        } => {
-            let data_path_only = [
-                ("--objects", objects.is_some()),
-                ("--strategies", strategies.is_some()),
-                ("--sides", sides.is_some()),
-                ("--rings", rings.is_some()),
-                ("--size", size.is_some()),
-                ("--quick", *quick),
-                ("--frames-in-flight", frames_in_flight != &[1]),
-                (
-                    "--recycle",
-                    recycle != &[ashlar::gpu::CommandRecycle::ResetBuffer],
-                ),
-                ("--threads", threads != &[0]),
-                ("--submit-per-object", *submit_per_object),
-                ("--no-progress", *no_progress),
-            ];
-            let mut options = ashlar::bench::techniques::TechniqueBenchOptions::default();
-            options.sizes = sizes.clone().unwrap_or(options.sizes);
-            options.layers = layers.clone().unwrap_or(options.layers);
-            options.frames = frames.unwrap_or(options.frames);
-            options.warmup = warmup.unwrap_or(options.warmup);
-            match data_path_only.iter().find(|(_, given)| *given) {
-                Some((flag, _)) => wrong_suite(flag, "data-paths"),
-                None => bench_techniques(&cli.device, &options, out),
-            }
-        }
-        Command::Bench {
-            suite: BenchSuite::DataPaths,
-            sizes,
-            layers,
-            out,
-            ..
-        } if sizes.is_some() || layers.is_some() => {
-            let flag = if sizes.is_some() {
-                "--sizes"
-            } else {
-                "--layers"
-            };
-            wrong_suite(flag, "techniques")
-        }
-        Command::Bench {
-            suite: BenchSuite::DataPaths,
-            quick,
-            objects,
-            sides,
-            rings,
-            frames,
-            warmup,
-            strategies,
-            size,
-            out,
-            frames_in_flight,
-            recycle,
-            threads,
-            submit_per_object,
-            no_progress,
-            ..
-        } => {
-            let mut options = if *quick {
-                ashlar::bench::BenchOptions::quick()
-            } else {
-                ashlar::bench::BenchOptions::full()
-            };
-            if let Some(objects) = objects {
-                options.objects = objects.clone();
-            }
-            options.sides = sides.unwrap_or(options.sides);
-            options.rings = rings.unwrap_or(options.rings);
-            options.frames = frames.unwrap_or(options.frames);
-            options.warmup = warmup.unwrap_or(options.warmup);
-            if let Some(strategies) = strategies {
-                options.strategies = strategies.clone();
-            }
-            if let Some((w, h)) = size {
-                options.width = *w;
-                options.height = *h;
-            }
-            options.frames_in_flight = frames_in_flight.iter().map(|&f| usize::from(f)).collect();
-            options.recycle = recycle.clone();
-            options.threads = threads.iter().map(|&t| usize::from(t)).collect();
-            options.submit_per_object = *submit_per_object;
-            options.progress = !no_progress && std::io::IsTerminal::is_terminal(&std::io::stderr());
-            bench(&cli.device, &options, out)
-        }
+        Command::Bench(args) => bench_command(&cli.device, args),
     };
     let status = match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -6,6 +6,7 @@
 //! Besides the data paths the sweep covers submission variants ([`Variant`]): how command
 //! buffers are recycled, recording on 1..T threads into secondaries, and frames in flight.
 
+pub mod lighting;
 pub mod plot;
 pub mod scene;
 pub mod techniques;
@@ -20,7 +21,8 @@ use crate::gpu::query::QueryKind;
 use crate::gpu::CommandRecycle;
 use crate::render::{
     BufferDraw, BufferKind, BufferSource, Clear, ClientArray, DisplayLists, Elements, GlContext,
-    ListMode, ParallelRecorder, Renderer, UsageHint, VertexArrays, MAX_RECORDING_THREADS,
+    ListMode, ParallelRecorder, RasterState, Renderer, UsageHint, VertexArrays,
+    MAX_RECORDING_THREADS,
 };
 
 /// A data path.
@@ -178,6 +180,18 @@ impl BenchOptions {
         2 * self.sides * self.rings
     }
 
+    /// The strategies with cells in `variant`: all of them inline, those that can record on
+    /// threads in thread-recorded variants.
+    pub fn strategies_for<'s>(
+        &'s self,
+        variant: &'s Variant,
+    ) -> impl Iterator<Item = Strategy> + 's {
+        self.strategies
+            .iter()
+            .copied()
+            .filter(move |s| variant.threads == 0 || s.records_on_threads())
+    }
+
     /// Every submission variant of the sweep: recycle × threads × frames in flight, in the
     /// order given (the first is the baseline's).
     pub fn variants(&self) -> Vec<Variant> {
@@ -270,9 +284,26 @@ impl Stats {
     }
 }
 
-/// One (strategy, object count) cell.
+/// Least-squares slope of y over x (0 with fewer than two distinct x).
+pub(crate) fn slope(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    if points.len() < 2 {
+        return 0.0;
+    }
+    let mean_x = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let mean_y = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = points.iter().map(|p| (p.0 - mean_x).powi(2)).sum();
+    if sxx == 0.0 {
+        return 0.0;
+    }
+    let sxy: f64 = points.iter().map(|p| (p.0 - mean_x) * (p.1 - mean_y)).sum();
+    sxy / sxx
+}
+
+/// What every cell of a torus-grid sweep (data paths, lighting) says: which strategy,
+/// variant and object count it ran and how long its frames took.
 #[derive(Clone, Debug, Serialize)]
-pub struct Cell {
+pub struct Measured {
     /// Strategy.
     pub strategy: Strategy,
     /// Submission variant.
@@ -289,6 +320,14 @@ pub struct Cell {
     pub frame: Stats,
     /// GPU time between timestamps at the start and end of the frame, when supported.
     pub gpu: Option<Stats>,
+}
+
+/// One (strategy, object count) cell.
+#[derive(Clone, Debug, Serialize)]
+pub struct Cell {
+    /// What it ran and its times.
+    #[serde(flatten)]
+    pub measured: Measured,
     /// GPU memory the strategy's resources hold.
     pub memory_bytes: u64,
     /// Whether its final image equals the static-VBO baseline's, pixel for pixel.
@@ -319,128 +358,39 @@ pub struct Report {
 /// of thread-recorded variants exist only for strategies that can record on threads.
 pub fn run(renderer: &mut Renderer, options: &BenchOptions) -> crate::Result<Report> {
     options.check()?;
-    let torus = scene::torus(options.sides, options.rings);
-    let target = renderer.create_target(options.width, options.height)?;
-    let variants = options.variants();
-    let runs = |v: &Variant| {
-        options
-            .strategies
-            .iter()
-            .filter(|s| v.threads == 0 || s.records_on_threads())
-            .count()
-    };
-    let total = (variants.iter().map(runs).sum::<usize>()
-        * options.objects.len()
-        * (options.frames + options.warmup)) as u64;
-    let bar = if options.progress {
-        let bar = indicatif::ProgressBar::new(total);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames  {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        Some(bar)
-    } else {
-        None
-    };
-    let recycle_before = renderer.command_recycle();
-    let frames_in_flight_before = renderer.frames_in_flight();
+    let unlit = scene::unlit_state();
+    let sweep = Sweep::new(renderer, options, |v| {
+        options.strategies_for(v).count() * options.objects.len()
+    })?;
     // Baseline per object count: the first cell run at that count.
     let mut baselines: std::collections::HashMap<usize, (image::RgbaImage, f64)> =
         std::collections::HashMap::new();
     let mut cells = Vec::new();
-    // One unmeasured cell first: the run's first cell (the baseline) would otherwise pay for
-    // the process's cold start (first pipelines, allocations, driver shader compilation),
-    // which its own warm-up frames do not all cover.
-    if let (Some(&strategy), Some(&objects), Some(variant)) = (
-        options.strategies.first(),
-        options.objects.first(),
-        variants.first(),
-    ) {
-        let mut recorder = apply_variant(renderer, variant)?;
-        let placements = scene::grid(objects, options.width, options.height);
-        run_cell(
-            renderer,
-            &CellSetup {
-                target: &target,
-                timestamps: &[],
-                torus: &torus,
-                placements: &placements,
-                strategy,
-                frames_in_flight: variant.frames_in_flight,
-                options,
-            },
-            recorder.as_mut(),
-            None,
-        )?;
-    }
-    for variant in &variants {
-        let mut recorder = apply_variant(renderer, variant)?;
-        // One timestamp pool per frame in flight: a pool is reset only after its frame
-        // finished.
-        let timestamps = if renderer.device().features().timestamps {
-            (0..variant.frames_in_flight)
-                .map(|_| renderer.create_queries(QueryKind::Timestamp, 2))
-                .collect::<Result<Vec<_>, _>>()?
-        } else {
-            Vec::new()
-        };
+    sweep.run(renderer, |renderer, variant| {
+        let strategies: Vec<Strategy> = options.strategies_for(&variant.variant).collect();
         for &objects in &options.objects {
             let placements = scene::grid(objects, options.width, options.height);
-            for &strategy in &options.strategies {
-                if variant.threads > 0 && !strategy.records_on_threads() {
-                    continue;
-                }
-                if let Some(bar) = &bar {
-                    bar.set_message(format!(
-                        "{} × {objects}, {}",
-                        strategy.name(),
-                        variant.label()
-                    ));
-                }
-                let run = run_cell(
+            for &strategy in &strategies {
+                let run = variant.cell(
                     renderer,
-                    &CellSetup {
-                        target: &target,
-                        timestamps: &timestamps,
-                        torus: &torus,
-                        placements: &placements,
-                        strategy,
-                        frames_in_flight: variant.frames_in_flight,
-                        options,
-                    },
-                    recorder.as_mut(),
-                    bar.as_ref(),
+                    &placements,
+                    std::slice::from_ref(&unlit),
+                    strategy,
+                    &format!("{} × {objects}", strategy.name()),
                 )?;
-                let frame: Vec<f64> = run
-                    .record
-                    .iter()
-                    .zip(&run.submit)
-                    .map(|(r, s)| r + s)
-                    .collect();
-                let frame_stats = Stats::of(&frame);
+                let measured = run.measured(strategy, variant.variant, objects);
+                let median = measured.frame.median_ms;
                 let (differing_pixels, ratio) = match baselines.get(&objects) {
                     None => {
-                        baselines.insert(objects, (run.image.clone(), frame_stats.median_ms));
+                        baselines.insert(objects, (run.image.clone(), median));
                         (0, 1.0)
                     }
-                    Some((image, median)) => {
-                        let differing = image
-                            .pixels()
-                            .zip(run.image.pixels())
-                            .filter(|(a, b)| a != b)
-                            .count();
-                        (differing, frame_stats.median_ms / median.max(1e-9))
+                    Some((image, baseline)) => {
+                        (run.differing_pixels(image), median / baseline.max(1e-9))
                     }
                 };
                 cells.push(Cell {
-                    strategy,
-                    variant: *variant,
-                    objects,
-                    draws: run.draws,
-                    record: Stats::of(&run.record),
-                    submit_wait: Stats::of(&run.submit),
-                    frame: frame_stats,
-                    gpu: (!run.gpu.is_empty()).then(|| Stats::of(&run.gpu)),
+                    measured,
                     memory_bytes: run.memory,
                     identical: differing_pixels == 0,
                     differing_pixels,
@@ -448,12 +398,8 @@ pub fn run(renderer: &mut Renderer, options: &BenchOptions) -> crate::Result<Rep
                 });
             }
         }
-    }
-    if let Some(bar) = bar {
-        bar.finish_and_clear();
-    }
-    renderer.set_command_recycle(recycle_before)?;
-    renderer.set_frames_in_flight(frames_in_flight_before);
+        Ok(())
+    })?;
     Ok(Report {
         device: renderer.device().info().name.clone(),
         validation: renderer.device().instance().validation_enabled(),
@@ -463,17 +409,170 @@ pub fn run(renderer: &mut Renderer, options: &BenchOptions) -> crate::Result<Rep
     })
 }
 
-/// Sets the renderer up for `variant`; the recorder its thread-recorded cells use, if any.
-fn apply_variant(
-    renderer: &mut Renderer,
-    variant: &Variant,
-) -> crate::Result<Option<ParallelRecorder>> {
-    renderer.set_command_recycle(variant.recycle)?;
-    renderer.set_frames_in_flight(variant.frames_in_flight);
-    Ok(match variant.threads {
-        0 => None,
-        t => Some(ParallelRecorder::new(renderer.device(), t)?),
-    })
+/// What every sweep over the torus grid shares: the torus, the target, a progress bar, one
+/// unmeasured cell for the process's cold start, per submission variant the renderer's
+/// settings, recorder and timestamp pools, and the renderer's settings restored at the end.
+struct Sweep<'a> {
+    options: &'a BenchOptions,
+    torus: scene::Torus,
+    target: crate::render::Target,
+    bar: Option<indicatif::ProgressBar>,
+}
+
+/// One submission variant of a [`Sweep`], set up on the renderer.
+struct VariantRun<'s, 'a> {
+    sweep: &'s Sweep<'a>,
+    variant: Variant,
+    recorder: Option<ParallelRecorder>,
+    /// One timestamp pool per frame in flight (a pool is reset only after its frame
+    /// finished); empty without timestamps.
+    timestamps: Vec<std::sync::Arc<crate::gpu::query::QueryPool>>,
+}
+
+impl<'a> Sweep<'a> {
+    /// `cells_per_variant` sizes the progress bar.
+    fn new(
+        renderer: &mut Renderer,
+        options: &'a BenchOptions,
+        cells_per_variant: impl Fn(&Variant) -> usize,
+    ) -> crate::Result<Self> {
+        let total = (options
+            .variants()
+            .iter()
+            .map(cells_per_variant)
+            .sum::<usize>()
+            * (options.frames + options.warmup)) as u64;
+        let bar = options.progress.then(|| {
+            let bar = indicatif::ProgressBar::new(total);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames  {msg}")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            bar
+        });
+        Ok(Self {
+            options,
+            torus: scene::torus(options.sides, options.rings),
+            target: renderer.create_target(options.width, options.height)?,
+            bar,
+        })
+    }
+
+    /// Calls `each` once per variant, after one unmeasured cell: the run's first cell (the
+    /// baseline) would otherwise pay for the process's cold start (first pipelines,
+    /// allocations, driver shader compilation), which its own warm-up frames do not all
+    /// cover.
+    fn run(
+        &self,
+        renderer: &mut Renderer,
+        mut each: impl FnMut(&mut Renderer, &mut VariantRun<'_, 'a>) -> crate::Result<()>,
+    ) -> crate::Result<()> {
+        let recycle_before = renderer.command_recycle();
+        let frames_in_flight_before = renderer.frames_in_flight();
+        let options = self.options;
+        let result = (|| {
+            if let (Some(&strategy), Some(&objects), Some(&variant)) = (
+                options.strategies.first(),
+                options.objects.first(),
+                options.variants().first(),
+            ) {
+                let mut cold = self.variant(renderer, variant, false)?;
+                let placements = scene::grid(objects, options.width, options.height);
+                let unlit = scene::unlit_state();
+                cold.measure(
+                    renderer,
+                    &placements,
+                    std::slice::from_ref(&unlit),
+                    strategy,
+                    None,
+                )?;
+            }
+            for variant in options.variants() {
+                let mut run = self.variant(renderer, variant, true)?;
+                each(renderer, &mut run)?;
+            }
+            Ok(())
+        })();
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+        renderer.set_command_recycle(recycle_before)?;
+        renderer.set_frames_in_flight(frames_in_flight_before);
+        result
+    }
+
+    /// Sets the renderer up for `variant`, with timestamp pools when `timed` and the device
+    /// has timestamps.
+    fn variant(
+        &self,
+        renderer: &mut Renderer,
+        variant: Variant,
+        timed: bool,
+    ) -> crate::Result<VariantRun<'_, 'a>> {
+        renderer.set_command_recycle(variant.recycle)?;
+        renderer.set_frames_in_flight(variant.frames_in_flight);
+        let recorder = match variant.threads {
+            0 => None,
+            t => Some(ParallelRecorder::new(renderer.device(), t)?),
+        };
+        let timestamps = if timed && renderer.device().features().timestamps {
+            (0..variant.frames_in_flight)
+                .map(|_| renderer.create_queries(QueryKind::Timestamp, 2))
+                .collect::<Result<Vec<_>, _>>()?
+        } else {
+            Vec::new()
+        };
+        Ok(VariantRun {
+            sweep: self,
+            variant,
+            recorder,
+            timestamps,
+        })
+    }
+}
+
+impl VariantRun<'_, '_> {
+    /// One measured cell: `placements` drawn through `strategy`, each with its state of
+    /// `states` (or all with the one state given); `label` names it on the progress bar.
+    fn cell(
+        &mut self,
+        renderer: &mut Renderer,
+        placements: &[Mat4],
+        states: &[RasterState],
+        strategy: Strategy,
+        label: &str,
+    ) -> crate::Result<CellRun> {
+        let bar = self.sweep.bar.as_ref();
+        if let Some(bar) = bar {
+            bar.set_message(format!("{label}, {}", self.variant.label()));
+        }
+        self.measure(renderer, placements, states, strategy, bar)
+    }
+
+    fn measure(
+        &mut self,
+        renderer: &mut Renderer,
+        placements: &[Mat4],
+        states: &[RasterState],
+        strategy: Strategy,
+        bar: Option<&indicatif::ProgressBar>,
+    ) -> crate::Result<CellRun> {
+        run_cell(
+            renderer,
+            &CellSetup {
+                target: &self.sweep.target,
+                timestamps: &self.timestamps,
+                torus: &self.sweep.torus,
+                placements,
+                states,
+                strategy,
+                frames_in_flight: self.variant.frames_in_flight,
+                options: self.sweep.options,
+            },
+            self.recorder.as_mut(),
+            bar,
+        )
+    }
 }
 
 /// What one cell draws and measures with.
@@ -482,9 +581,31 @@ struct CellSetup<'a> {
     timestamps: &'a [std::sync::Arc<crate::gpu::query::QueryPool>],
     torus: &'a scene::Torus,
     placements: &'a [Mat4],
+    /// The state of each placement's draws, or one state shared by all of them.
+    states: &'a [RasterState],
     strategy: Strategy,
     frames_in_flight: usize,
     options: &'a BenchOptions,
+}
+
+impl<'a> CellSetup<'a> {
+    /// The state placement `i` is drawn with.
+    fn state(&self, i: usize) -> crate::Result<&'a RasterState> {
+        let index = if self.states.len() == 1 { 0 } else { i };
+        self.states.get(index).ok_or_else(|| {
+            crate::gpu::Error::Usage(format!(
+                "bench cell: {} states for {} placements",
+                self.states.len(),
+                self.placements.len()
+            ))
+            .into()
+        })
+    }
+
+    /// Whether any draw lights (and so needs normals from every data path).
+    fn lit(&self) -> bool {
+        self.states.iter().any(|s| s.shading.lighting)
+    }
 }
 
 struct CellRun {
@@ -492,8 +613,42 @@ struct CellRun {
     submit: Vec<f64>,
     gpu: Vec<f64>,
     draws: usize,
+    /// Vertex, index and uniform bytes streamed by the last measured frame.
+    bytes_streamed: u64,
     memory: u64,
     image: image::RgbaImage,
+}
+
+impl CellRun {
+    /// The cell's times: frame = record + submit_wait, GPU time if the device has
+    /// timestamps.
+    fn measured(&self, strategy: Strategy, variant: Variant, objects: usize) -> Measured {
+        let frame: Vec<f64> = self
+            .record
+            .iter()
+            .zip(&self.submit)
+            .map(|(r, s)| r + s)
+            .collect();
+        Measured {
+            strategy,
+            variant,
+            objects,
+            draws: self.draws,
+            record: Stats::of(&self.record),
+            submit_wait: Stats::of(&self.submit),
+            frame: Stats::of(&frame),
+            gpu: (!self.gpu.is_empty()).then(|| Stats::of(&self.gpu)),
+        }
+    }
+
+    /// How many pixels differ from `baseline`'s.
+    fn differing_pixels(&self, baseline: &image::RgbaImage) -> usize {
+        baseline
+            .pixels()
+            .zip(self.image.pixels())
+            .filter(|(a, b)| a != b)
+            .count()
+    }
 }
 
 fn ms(d: Duration) -> f64 {
@@ -514,7 +669,9 @@ fn run_cell(
         strategy,
         frames_in_flight,
         options,
+        ..
     } = *cell;
+    let lit = cell.lit();
     renderer.finish()?;
     let memory_before = renderer.device().memory_usage().allocated_bytes;
     let vertex_bytes: &[u8] = bytemuck::cast_slice(&torus.vertices);
@@ -535,7 +692,7 @@ fn run_cell(
     let list = if matches!(strategy, Strategy::ListPrimary | Strategy::ListSecondary) {
         let name = lists.gen_lists(1);
         gl.new_list(name, ListMode::Compile)?;
-        torus.immediate(&mut gl);
+        torus.immediate(&mut gl, lit);
         gl.end_list(renderer, &mut lists)?;
         name
     } else {
@@ -549,9 +706,12 @@ fn run_cell(
         .saturating_sub(memory_before);
     let positions: Vec<f32> = torus.vertices.iter().flat_map(|v| v.position).collect();
     let colors: Vec<f32> = torus.vertices.iter().flat_map(|v| v.color).collect();
+    let normals: Vec<f32> = torus.vertices.iter().flat_map(|v| v.normal).collect();
+    // Lit frames enable GL_NORMAL_ARRAY too; unlit ones only the arrays they use.
     let arrays = VertexArrays {
         position: Some(ClientArray::f32(&positions, 3)),
         color: Some(ClientArray::f32(&colors, 4)),
+        normal: lit.then(|| ClientArray::f32(&normals, 3)),
         ..Default::default()
     };
     let projection = crate::math::ortho(
@@ -563,7 +723,7 @@ fn run_cell(
         100.0,
     );
     let (mut record, mut submit, mut gpu) = (Vec::new(), Vec::new(), Vec::new());
-    let mut draws = 0;
+    let (mut draws, mut bytes_streamed) = (0, 0);
     let mut in_flight = std::collections::VecDeque::new();
     for frame in 0..options.warmup + options.frames {
         lists.begin_frame(renderer)?;
@@ -578,7 +738,7 @@ fn run_cell(
             renderer.reset_queries(pool)?;
             renderer.write_timestamp(pool, 0)?;
         }
-        let draws_before = renderer.stats().draws;
+        let stats_before = renderer.stats();
         // One render pass and submission per frame, or (--submit-per-object) one per object.
         let chunk = if options.submit_per_object {
             1
@@ -597,19 +757,19 @@ fn run_cell(
             };
             let mut pass = renderer.begin_pass(target, &clear)?;
             gl.projection.load(projection);
-            gl.state.depth_test = true;
-            // Buffer draws borrow the state for the whole chunk (threaded recording).
-            let vbo_state = gl.state;
             let mut threaded: Vec<BufferDraw<'_>> = Vec::new();
-            for placement in *objects {
+            for (k, placement) in objects.iter().enumerate() {
+                // Buffer draws borrow their state from the cell (threaded recording keeps
+                // them for the whole chunk); the other paths draw with GL's current state.
+                let state = cell.state(c * chunk + k)?;
+                gl.state = *state;
                 gl.modelview.load(*placement);
                 match strategy {
                     Strategy::Immediate => {
                         for strip in &torus.strips {
                             gl.begin(Primitive::QuadStrip)?;
                             for v in &torus.vertices[strip.clone()] {
-                                gl.color4(v.color[0], v.color[1], v.color[2], v.color[3]);
-                                gl.vertex3(v.position[0], v.position[1], v.position[2]);
+                                scene::vertex(&mut gl, v, lit);
                             }
                             gl.end(&mut pass)?;
                         }
@@ -646,7 +806,7 @@ fn run_cell(
                             },
                             modelview: *placement,
                             projection,
-                            state: &vbo_state,
+                            state,
                         });
                         if recorder.is_some() {
                             // Gathered for the whole chunk and recorded below.
@@ -700,7 +860,9 @@ fn run_cell(
         if frame >= options.warmup {
             record.push(ms(recorded - start));
             submit.push(ms(done - recorded));
-            draws = (renderer.stats().draws - draws_before) as usize;
+            let stats = renderer.stats();
+            draws = (stats.draws - stats_before.draws) as usize;
+            bytes_streamed = stats.bytes_streamed - stats_before.bytes_streamed;
         }
         if let Some(bar) = bar {
             bar.inc(1);
@@ -721,6 +883,7 @@ fn run_cell(
         submit,
         gpu,
         draws,
+        bytes_streamed,
         memory,
         image,
     })
@@ -729,7 +892,11 @@ fn run_cell(
 /// The report as a table.
 pub fn table(report: &Report) -> String {
     let baseline = report.cells.first().map_or(String::from("-"), |c| {
-        format!("{} [{}]", c.strategy.name(), c.variant.label())
+        format!(
+            "{} [{}]",
+            c.measured.strategy.name(),
+            c.measured.variant.label()
+        )
     });
     let mut out = format!(
         "{} tori of {} triangles on {} (validation {}), {} frames after {} warm-up, {}; ms per frame, median (min..max); ratio = frame median / {baseline} at the same object count\n",
@@ -745,62 +912,123 @@ pub fn table(report: &Report) -> String {
         "variant = command-buffer recycling, t = recording threads (0: inline in the primary; T: T threads into secondaries, VBO strategies only), f = frames in flight\n",
     );
     out.push_str(&format!(
-        "{:<15} {:<20} {:>7} {:>7} {:>26} {:>10} {:>12} {:>10} {:>7} {:>9} {:>4}\n",
-        "strategy",
-        "variant",
-        "objects",
-        "draws",
-        "frame ms (min..max)",
-        "record",
-        "submit+wait",
-        "gpu",
+        "{} {} {:>7} {:>9} {:>4}\n",
+        Measured::table_key_header(),
+        Measured::table_times_header(),
         "ratio",
         "memory",
         "same"
     ));
     for c in &report.cells {
-        let f = &c.frame;
+        let row = &c.measured;
         out.push_str(&format!(
-            "{:<15} {:<20} {:>7} {:>7} {:>9.3} ({:>6.3}..{:>7.3}) {:>10.3} {:>12.3} {:>10} {:>7.2} {:>8}K {:>4}\n",
-            c.strategy.name(),
-            c.variant.label(),
-            c.objects,
-            c.draws,
-            f.median_ms,
-            f.min_ms,
-            f.max_ms,
-            c.record.median_ms,
-            c.submit_wait.median_ms,
-            c.gpu.map_or("-".to_owned(), |g| format!("{:.3}", g.median_ms)),
+            "{} {} {:>7.2} {:>8}K {:>4}\n",
+            row.table_key(),
+            row.table_times(),
             c.ratio_to_baseline,
             c.memory_bytes / 1024,
-            if c.identical { "yes" } else { "NO" }
+            same(c.identical)
         ));
     }
     out
 }
 
+/// `yes` or `NO`, the table's `same` column.
+fn same(identical: bool) -> &'static str {
+    if identical {
+        "yes"
+    } else {
+        "NO"
+    }
+}
+
+/// The columns every torus-grid cell has, written alike by the tables and CSVs of the
+/// data-path and lighting suites: the key (strategy, variant, objects) first, then the suite's
+/// own key columns, then the times, then the suite's own figures.
+impl Measured {
+    /// Whether `other` ran the same strategy, variant and object count.
+    pub fn same_configuration(&self, other: &Measured) -> bool {
+        self.strategy == other.strategy
+            && self.variant == other.variant
+            && self.objects == other.objects
+    }
+
+    fn table_key_header() -> String {
+        format!("{:<15} {:<20} {:>7}", "strategy", "variant", "objects")
+    }
+
+    fn table_times_header() -> String {
+        format!(
+            "{:>7} {:>26} {:>10} {:>12} {:>10}",
+            "draws", "frame ms (min..max)", "record", "submit+wait", "gpu"
+        )
+    }
+    const CSV_KEY_HEADER: &'static str = "strategy,recycle,threads,frames_in_flight,objects";
+    const CSV_TIMES_HEADER: &'static str = "draws,frame_median_ms,frame_min_ms,frame_max_ms,record_median_ms,submit_wait_median_ms,gpu_median_ms";
+
+    fn table_key(&self) -> String {
+        format!(
+            "{:<15} {:<20} {:>7}",
+            self.strategy.name(),
+            self.variant.label(),
+            self.objects
+        )
+    }
+
+    fn table_times(&self) -> String {
+        let f = &self.frame;
+        format!(
+            "{:>7} {:>9.3} ({:>6.3}..{:>7.3}) {:>10.3} {:>12.3} {:>10}",
+            self.draws,
+            f.median_ms,
+            f.min_ms,
+            f.max_ms,
+            self.record.median_ms,
+            self.submit_wait.median_ms,
+            self.gpu
+                .map_or("-".to_owned(), |g| format!("{:.3}", g.median_ms)),
+        )
+    }
+
+    fn csv_key(&self) -> String {
+        format!(
+            "{},{},{},{},{}",
+            self.strategy.name(),
+            self.variant.recycle.name(),
+            self.variant.threads,
+            self.variant.frames_in_flight,
+            self.objects
+        )
+    }
+
+    fn csv_times(&self) -> String {
+        format!(
+            "{},{:.6},{:.6},{:.6},{:.6},{:.6},{}",
+            self.draws,
+            self.frame.median_ms,
+            self.frame.min_ms,
+            self.frame.max_ms,
+            self.record.median_ms,
+            self.submit_wait.median_ms,
+            self.gpu
+                .map_or(String::new(), |g| format!("{:.6}", g.median_ms)),
+        )
+    }
+}
+
 /// The report as CSV.
 pub fn csv(report: &Report) -> String {
-    let mut out = String::from(
-        "strategy,recycle,threads,frames_in_flight,objects,draws,frame_median_ms,frame_min_ms,frame_max_ms,record_median_ms,submit_wait_median_ms,gpu_median_ms,memory_bytes,identical,ratio_to_baseline\n",
+    let mut out = format!(
+        "{},{},memory_bytes,identical,ratio_to_baseline\n",
+        Measured::CSV_KEY_HEADER,
+        Measured::CSV_TIMES_HEADER
     );
     for c in &report.cells {
+        let row = &c.measured;
         out.push_str(&format!(
-            "{},{},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.4}\n",
-            c.strategy.name(),
-            c.variant.recycle.name(),
-            c.variant.threads,
-            c.variant.frames_in_flight,
-            c.objects,
-            c.draws,
-            c.frame.median_ms,
-            c.frame.min_ms,
-            c.frame.max_ms,
-            c.record.median_ms,
-            c.submit_wait.median_ms,
-            c.gpu
-                .map_or(String::new(), |g| format!("{:.6}", g.median_ms)),
+            "{},{},{},{},{:.4}\n",
+            row.csv_key(),
+            row.csv_times(),
             c.memory_bytes,
             c.identical,
             c.ratio_to_baseline
@@ -822,3 +1050,15 @@ pub fn placement(i: usize, n: usize, width: u32, height: u32) -> Mat4 {
 }
 
 pub use scene::Torus;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slope_of_a_line() {
+        let points = [(1.0, 3.0), (2.0, 5.0), (4.0, 9.0)];
+        assert!((slope(&points) - 2.0).abs() < 1e-12);
+        assert_eq!(slope(&[(1.0, 1.0)]), 0.0);
+    }
+}

@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::Stats;
+use super::{slope, Stats};
 use crate::render::technique::{
     render_frame, DepthPeeling, FrameResources, PlanarShadow, Reflection, SortedTransparency,
     Technique,
@@ -227,22 +227,6 @@ pub fn run(
 /// Most layers of the early-end cell (it stops at the first empty layer before that).
 pub const MAX_EARLY_END_LAYERS: u32 = 8;
 
-/// Least-squares slope of y over x (0 with fewer than two distinct x).
-fn slope(points: &[(f64, f64)]) -> f64 {
-    let n = points.len() as f64;
-    if points.len() < 2 {
-        return 0.0;
-    }
-    let mean_x = points.iter().map(|p| p.0).sum::<f64>() / n;
-    let mean_y = points.iter().map(|p| p.1).sum::<f64>() / n;
-    let sxx: f64 = points.iter().map(|p| (p.0 - mean_x).powi(2)).sum();
-    if sxx == 0.0 {
-        return 0.0;
-    }
-    let sxy: f64 = points.iter().map(|p| (p.0 - mean_x) * (p.1 - mean_y)).sum();
-    sxy / sxx
-}
-
 /// The report as a table.
 pub fn table(report: &TechniqueReport) -> String {
     let mut out = format!(
@@ -284,16 +268,4 @@ pub fn table(report: &TechniqueReport) -> String {
         }
     }
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn slope_of_a_line() {
-        let points = [(1.0, 3.0), (2.0, 5.0), (4.0, 9.0)];
-        assert!((slope(&points) - 2.0).abs() < 1e-12);
-        assert_eq!(slope(&[(1.0, 1.0)]), 0.0);
-    }
 }

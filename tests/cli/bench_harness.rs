@@ -22,12 +22,12 @@ fn every_strategy_renders_the_baseline_image() {
             assert!(
                 cell.identical,
                 "{:?} with {} objects differs from vbo_static",
-                cell.strategy, cell.objects
+                cell.measured.strategy, cell.measured.objects
             );
-            assert!(cell.draws >= cell.objects, "{cell:?}");
+            assert!(cell.measured.draws >= cell.measured.objects, "{cell:?}");
             assert!(
-                cell.frame.min_ms <= cell.frame.median_ms
-                    && cell.frame.median_ms <= cell.frame.max_ms
+                cell.measured.frame.min_ms <= cell.measured.frame.median_ms
+                    && cell.measured.frame.median_ms <= cell.measured.frame.max_ms
             );
         }
         let csv = bench::csv(&report);
@@ -157,7 +157,7 @@ fn frames_in_flight_keep_every_strategy_correct() {
             assert!(
                 cell.identical,
                 "{:?}: {} pixels differ",
-                cell.strategy, cell.differing_pixels
+                cell.measured.strategy, cell.differing_pixels
             );
         }
     });
@@ -187,24 +187,27 @@ fn submission_variants_are_swept_and_render_the_baseline_image() {
         let report = bench::run(r, &options).expect("bench runs");
         // Per recycle mode and object count: 3 inline cells + 2 threaded (no immediate).
         assert_eq!(report.cells.len(), 3 * 2 * (3 + 2));
-        assert!(report
-            .cells
-            .iter()
-            .all(|c| c.variant.threads == 0 || c.strategy != Strategy::Immediate));
+        assert!(
+            report
+                .cells
+                .iter()
+                .all(|c| c.measured.variant.threads == 0
+                    || c.measured.strategy != Strategy::Immediate)
+        );
         for cell in &report.cells {
             assert!(
                 cell.identical,
                 "{:?} [{}] with {} objects: {} pixels differ",
-                cell.strategy,
-                cell.variant.label(),
-                cell.objects,
+                cell.measured.strategy,
+                cell.measured.variant.label(),
+                cell.measured.objects,
                 cell.differing_pixels
             );
         }
         let threaded = report
             .cells
             .iter()
-            .filter(|c| c.variant.threads == 2 && c.objects == 6)
+            .filter(|c| c.measured.variant.threads == 2 && c.measured.objects == 6)
             .count();
         assert_eq!(threaded, 3 * 2);
         assert!(bench::table(&report).contains("reset-pool t2 f2"));
