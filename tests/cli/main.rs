@@ -7,4 +7,5 @@
 mod common;
 
 mod bench_harness;
+mod bench_lighting;
 mod commands;
