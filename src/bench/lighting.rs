@@ -19,7 +19,7 @@ use serde::Serialize;
 use super::{scene, slope, BenchOptions, Measured, Strategy, Variant};
 use crate::gpu::state::ShadeModel;
 use crate::render::shading::{
-    Faces, LightModelParam, LightParam, MaterialParam, ShadingOp, MAX_LIGHTS,
+    Faces, LightIndex, LightModelParam, LightParam, MaterialParam, ShadingOp, MAX_LIGHTS,
 };
 use crate::render::{RasterState, Renderer};
 
@@ -221,16 +221,16 @@ pub fn lit_state(lit: Lit, width: u32, height: u32) -> RasterState {
         ),
         ShadingOp::Material(Faces::FrontAndBack, MaterialParam::Shininess(SHININESS)),
     ];
-    for i in 0..lit.lights {
+    for (i, index) in (0..lit.lights).filter_map(|i| Some((i, LightIndex::new(i)?))) {
         let angle = std::f32::consts::TAU * (i as f32 + 0.25) / lit.lights as f32;
         let tint = hue(i as f32 / lit.lights as f32).map(|c| (0.6 + 0.4 * c) * intensity);
         let colour = [tint[0], tint[1], tint[2], 1.0];
         ops.extend([
-            ShadingOp::LightEnabled(i, true),
-            ShadingOp::Light(i, LightParam::Diffuse(colour)),
-            ShadingOp::Light(i, LightParam::Specular(colour)),
+            ShadingOp::LightEnabled(index, true),
+            ShadingOp::Light(index, LightParam::Diffuse(colour)),
+            ShadingOp::Light(index, LightParam::Specular(colour)),
             ShadingOp::Light(
-                i,
+                index,
                 LightParam::Position([
                     cx + 0.35 * size * angle.cos(),
                     cy + 0.35 * size * angle.sin(),
@@ -238,9 +238,9 @@ pub fn lit_state(lit: Lit, width: u32, height: u32) -> RasterState {
                     1.0,
                 ]),
             ),
-            ShadingOp::Light(i, LightParam::ConstantAttenuation(1.0)),
-            ShadingOp::Light(i, LightParam::LinearAttenuation(1.0 / size)),
-            ShadingOp::Light(i, LightParam::QuadraticAttenuation(1.0 / (size * size))),
+            ShadingOp::Light(index, LightParam::ConstantAttenuation(1.0)),
+            ShadingOp::Light(index, LightParam::LinearAttenuation(1.0 / size)),
+            ShadingOp::Light(index, LightParam::QuadraticAttenuation(1.0 / (size * size))),
         ]);
     }
     for op in ops {

@@ -130,9 +130,6 @@ fn lit_frames_render_alike_through_buffer_objects_inline_and_on_threads() {
 /// Immediate mode, client arrays and display lists send the torus's normals too (glNormal3f,
 /// GL_NORMAL_ARRAY), so their lit frames must be the VBO's.
 #[test]
-#[ignore = "GlContext drops glNormal3f and GL_NORMAL_ARRAY (src/render/gl.rs: vertex3 and \
-            VertexArrays::gather build every vertex with GL's initial normal), so these paths \
-            light with (0, 0, 1); gl.rs is outside the bench branch"]
 fn lit_frames_render_alike_through_every_data_path() {
     common::gpu(|r| {
         let options = tiny(vec![3], vec![2], Strategy::ALL.to_vec());
