@@ -51,11 +51,12 @@ struct Material {
 
 // gpu::shader::LightingBlock (set 2, a dynamic uniform buffer).
 layout(set = 2, binding = 0, std140) uniform LightingBlock {
+    // The enabled lights, packed first in GL's order (model.x of them).
     Light lights[8];
     // Front, back.
     Material materials[2];
     vec4 global_ambient;
-    // x: enabled-light mask, y: two-sided, z: local viewer, w: separate specular colour.
+    // x: enabled-light count, y: two-sided, z: local viewer, w: separate specular colour.
     uvec4 model;
     // x: colour-material mode (COLOR_MATERIAL_*, 0 off), y: its faces (bit 0 front, bit 1 back).
     uvec4 color_material;
@@ -118,11 +119,9 @@ Lit light_point(vec3 eye, vec3 n, Material m) {
     vec3 v = lighting.model.z != 0u ? normalize(-eye) : vec3(0.0, 0.0, 1.0);
     vec3 sum = m.emission.rgb + m.ambient.rgb * lighting.global_ambient.rgb;
     vec3 specular_sum = vec3(0.0);
-    uint mask = lighting.model.x;
-    for (int i = 0; i < 8; i++) {
-        if ((mask & (1u << uint(i))) == 0u) {
-            continue;
-        }
+    // The enabled lights, packed first in GL's order.
+    int count = int(min(lighting.model.x, 8u));
+    for (int i = 0; i < count; i++) {
         Light light = lighting.lights[i];
         vec3 l;
         float factor = 1.0;

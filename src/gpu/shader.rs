@@ -169,7 +169,8 @@ pub struct LightingBlock {
     pub materials: [MaterialBlock; 2],
     /// GL_LIGHT_MODEL_AMBIENT.
     pub global_ambient: [f32; 4],
-    /// x: enabled-light mask, y: two-sided, z: local viewer, w: separate specular colour.
+    /// x: the number of enabled lights (packed first in `lights`), y: two-sided, z: local
+    /// viewer, w: separate specular colour.
     pub model: [u32; 4],
     /// x: glColorMaterial's mode code (0: off), y: its faces (bit 0 front, bit 1 back).
     pub color_material: [u32; 4],

@@ -608,15 +608,14 @@ pub fn check(shading: &Shading) -> Result<(), String> {
     Ok(())
 }
 
-/// The lighting block of `shading` (std140, `shaders/shading.glsl`): enabled lights in their
-/// slots with the mask saying which, spot directions normalized, cos(cutoff) precomputed.
+/// The lighting block of `shading` (std140, `shaders/shading.glsl`): the enabled lights
+/// packed at the front in GL's order, their count, spot directions normalized, cos(cutoff)
+/// precomputed. The shader's loop runs over the enabled lights only: a SIMD rasterizer such as
+/// llvmpipe would evaluate every skipped light under a mask, a GPU branches per light.
 pub fn lighting_block(shading: &Shading) -> LightingBlock {
     let mut block = LightingBlock::default();
-    let mut mask = 0u32;
-    for (i, light) in shading.lights.iter().enumerate() {
-        if light.enabled {
-            mask |= 1 << i;
-        }
+    let mut count = 0u32;
+    for light in shading.lights.iter().filter(|l| l.enabled) {
         let direction = Vec3::from(light.spot_direction).normalize_or_zero();
         let cos_cutoff = if light.spot_cutoff == 180.0 {
             -2.0
@@ -624,7 +623,7 @@ pub fn lighting_block(shading: &Shading) -> LightingBlock {
             light.spot_cutoff.to_radians().cos()
         };
         let [k0, k1, k2] = light.attenuation;
-        block.lights[i] = LightBlock {
+        block.lights[count as usize] = LightBlock {
             ambient: light.ambient,
             diffuse: light.diffuse,
             specular: light.specular,
@@ -632,6 +631,7 @@ pub fn lighting_block(shading: &Shading) -> LightingBlock {
             spot: direction.extend(light.spot_exponent).to_array(),
             attenuation: [k0, k1, k2, cos_cutoff],
         };
+        count += 1;
     }
     for (face, m) in shading.materials.iter().enumerate() {
         block.materials[face] = MaterialBlock {
@@ -644,7 +644,7 @@ pub fn lighting_block(shading: &Shading) -> LightingBlock {
     }
     block.global_ambient = shading.model.global_ambient;
     block.model = [
-        mask,
+        count,
         u32::from(shading.model.two_side),
         u32::from(shading.model.local_viewer),
         u32::from(shading.model.separate_specular),
@@ -716,6 +716,28 @@ mod tests {
         assert_eq!(s.lights[1].position, [0.0, 1.0, 0.0, 0.0]);
         s.set_spot_direction(0, [0.0, 0.0, -1.0], mv);
         assert_eq!(s.lights[0].spot_direction, [0.0, 0.0, -1.0]);
+    }
+
+    #[test]
+    fn the_lighting_block_packs_the_enabled_lights_in_order() {
+        let mut s = Shading::default();
+        for (i, shade) in [(2, 0.25), (5, 0.5)] {
+            s.lights[i] = Light {
+                enabled: true,
+                diffuse: [shade, 0.0, 0.0, 1.0],
+                spot_cutoff: 60.0,
+                ..Light::gl_default(i)
+            };
+        }
+        let block = lighting_block(&s);
+        assert_eq!(block.model[0], 2);
+        assert_eq!(block.lights[0].diffuse, [0.25, 0.0, 0.0, 1.0]);
+        assert_eq!(block.lights[1].diffuse, [0.5, 0.0, 0.0, 1.0]);
+        assert!(
+            (block.lights[1].attenuation[3] - 0.5).abs() < 1e-6,
+            "cos 60°"
+        );
+        assert_eq!(block.lights[2], LightBlock::default());
     }
 
     #[test]
