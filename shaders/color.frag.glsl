@@ -38,6 +38,9 @@ vec4 shaded_color() {
         color = lit.primary;
         secondary = lit.secondary;
     }
+    // GL clamps colours to [0, 1] (unlit ones too: GL 2.1 §2.14.8), then sums and clamps
+    // the secondary colour.
+    color = clamp(color, 0.0, 1.0);
     color.rgb = min(color.rgb + secondary.rgb, vec3(1.0));
     if (FOG_MODE != 0u) {
         float f = PER_FRAGMENT_FOG ? fog_factor(fog_distance(v_eye, v_fog)) : v_fog;

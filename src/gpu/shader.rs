@@ -158,7 +158,7 @@ pub struct MaterialBlock {
     pub params: [f32; 4],
 }
 
-/// `LightingBlock` of `shaders/lighting.glsl` (std140, set [`LIGHTING_SET`]): GL's lights,
+/// `LightingBlock` of `shaders/shading.glsl` (std140, set [`LIGHTING_SET`]): GL's lights,
 /// light model and the two materials. Streamed only when it changes between draws.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]

@@ -213,6 +213,8 @@ pub struct AssemblyInput<'a, 'e> {
     pub edge_flags: Option<&'e [bool]>,
     /// GL_FLAT.
     pub flat: bool,
+    /// GL_LIGHTING (expanded flat lines are drawn from their provoking vertex then).
+    pub lit: bool,
     /// The path chosen by `raster::plan`.
     pub path: GeometryPath,
 }
@@ -310,13 +312,13 @@ pub fn assemble<'a>(
                 let provoking = vertices[element(s[1] as usize) as usize];
                 for &i in s {
                     let v = vertices[element(i as usize) as usize];
-                    // Flat: the provoking vertex's colour, normal and fog coordinate (as for
-                    // expanded flat lines below).
+                    // Flat: the provoking vertex's colour and normal (the fog coordinate stays
+                    // interpolated: flat shading selects colours only). Lit, the line is lit
+                    // along its length (this path has no flat variant; see the README).
                     out.push(if input.flat {
                         Vertex {
                             color: provoking.color,
                             normal: provoking.normal,
-                            fog_coord: provoking.fog_coord,
                             ..v
                         }
                     } else {
@@ -334,15 +336,20 @@ pub fn assemble<'a>(
                 let segments = primitive::to_segments(input.primitive, count);
                 let mut out = Vec::with_capacity(segments.len() * 2);
                 for s in &segments {
-                    // A segment keeps its direction (GL's line rule is not symmetric), so the
-                    // provoking vertex's colour, normal and fog coordinate are copied; lit
-                    // lines are lit at each end's own position (exact for directional lights).
+                    // Unlit, a segment keeps its direction (GL's line rule is not symmetric:
+                    // reversed, a different end fragment may be drawn) and every vertex takes
+                    // the provoking colour. Lit, the colour must be the one lit at the
+                    // provoking vertex, which flat interpolation takes from Vulkan's first
+                    // vertex: the segment is drawn reversed, from its provoking vertex.
                     let provoking = vertices[element(s[1] as usize) as usize];
-                    for &i in s {
+                    let order = if input.lit {
+                        [s[1], s[0]]
+                    } else {
+                        [s[0], s[1]]
+                    };
+                    for i in order {
                         out.push(Vertex {
                             color: provoking.color,
-                            normal: provoking.normal,
-                            fog_coord: provoking.fog_coord,
                             ..vertices[element(i as usize) as usize]
                         });
                     }
@@ -487,6 +494,7 @@ mod tests {
             range: None,
             edge_flags: None,
             flat: false,
+            lit: false,
             path: GeometryPath::Native,
         }
     }

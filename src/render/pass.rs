@@ -1291,6 +1291,7 @@ impl<'r> Pass<'r> {
             range,
             edge_flags: draw.edge_flags,
             flat: state.shade_model == ShadeModel::Flat,
+            lit: state.shading.lighting,
             path: plan.path,
         };
         let Some(geometry) = assemble::assemble(&input, caps)? else {

@@ -5,7 +5,7 @@
 //! scene loader both set lights through [`Shading::set_light_position`] and
 //! [`Shading::set_spot_direction`], so the two paths cannot disagree. Pure: no device.
 //!
-//! The equation these values feed is evaluated in `shaders/lighting.glsl` (the textbook's
+//! The equation these values feed is evaluated in `shaders/shading.glsl` (the textbook's
 //! 5.17, with GL's clamping); the std140 blocks the shaders read are packed by
 //! [`crate::gpu::shader::LightingBlock::new`] and [`crate::gpu::shader::DrawBlock`].
 
@@ -50,7 +50,7 @@ pub enum SpecularModel {
 }
 
 impl SpecularModel {
-    /// The code `shaders/lighting.glsl` switches on.
+    /// The code `shaders/shading.glsl` switches on.
     pub fn code(self) -> u32 {
         match self {
             Self::Blinn => 0,
@@ -200,7 +200,7 @@ pub enum ColorMaterialMode {
 }
 
 impl ColorMaterialMode {
-    /// The code `shaders/lighting.glsl` switches on (0 is "off").
+    /// The code `shaders/shading.glsl` switches on (0 is "off").
     pub fn code(self) -> u32 {
         match self {
             Self::Ambient => 1,
@@ -235,7 +235,7 @@ pub enum FogMode {
 }
 
 impl FogMode {
-    /// The specialization constant of `shaders/fog.glsl` (0 is "no fog").
+    /// The specialization constant of `shaders/shading.glsl` (0 is "no fog").
     pub fn code(self) -> u32 {
         match self {
             Self::Linear => 1,
@@ -328,7 +328,7 @@ impl Fog {
     /// is all fog.
     pub fn factor(&self, c: f32) -> f32 {
         let f = match self.mode {
-            FogMode::Linear => (self.end - c) / (self.end - self.start),
+            FogMode::Linear => (self.end - c) * linear_fog_scale(self),
             FogMode::Exp => (-self.density * c).exp(),
             FogMode::Exp2 => (-(self.density * c).powi(2)).exp(),
         };
@@ -598,12 +598,6 @@ pub fn check(shading: &Shading) -> Result<(), String> {
         if !(fog.density >= 0.0 && fog.density.is_finite()) {
             return Err(format!("fog density {}: expected >= 0", fog.density));
         }
-        if fog.mode == FogMode::Linear && fog.start == fog.end {
-            return Err(format!(
-                "fog start = end = {} in linear mode: expected start != end",
-                fog.start
-            ));
-        }
     }
     Ok(())
 }
@@ -660,16 +654,32 @@ pub fn lighting_block(shading: &Shading) -> LightingBlock {
     block
 }
 
+/// 1 / (end − start) of linear fog, 1 where start = end (as Mesa).
+fn linear_fog_scale(fog: &Fog) -> f32 {
+    if fog.end == fog.start {
+        1.0
+    } else {
+        1.0 / (fog.end - fog.start)
+    }
+}
+
 /// The draw block of a draw under `modelview` (std140, `shaders/common.glsl`): the normal
 /// matrix with GL_RESCALE_NORMAL's factor, the clip planes moved to object coordinates
 /// (`object_clip_planes`), the fog parameters.
 pub fn draw_block(shading: &Shading, modelview: Mat4, clip_planes: [[f32; 4]; 6]) -> DrawBlock {
-    let normal_matrix = glam::Mat3::from_mat4(modelview).inverse().transpose();
+    // GL leaves the inverse of a singular modelview (glScalef(1, 1, 0)) undefined; Mesa uses
+    // the identity, and so does Ashlar, rather than lighting with infinities.
+    let linear = glam::Mat3::from_mat4(modelview);
+    let inverse = if linear.determinant().abs() > f32::MIN_POSITIVE && linear.is_finite() {
+        linear.inverse()
+    } else {
+        glam::Mat3::IDENTITY
+    };
+    let normal_matrix = inverse.transpose();
     // GL_RESCALE_NORMAL: 1 / the length of the inverse modelview's third row (GL 2.1
     // §2.11.3), exact for uniform scales; GL_NORMALIZE makes it moot.
-    let rescale = if shading.rescale_normal && !shading.normalize {
-        let inverse = glam::Mat3::from_mat4(modelview).inverse();
-        let row = Vec3::new(inverse.x_axis.z, inverse.y_axis.z, inverse.z_axis.z);
+    let row = Vec3::new(inverse.x_axis.z, inverse.y_axis.z, inverse.z_axis.z);
+    let rescale = if shading.rescale_normal && !shading.normalize && row.length() > 0.0 {
         1.0 / row.length()
     } else {
         1.0
@@ -685,7 +695,10 @@ pub fn draw_block(shading: &Shading, modelview: Mat4, clip_planes: [[f32; 4]; 6]
         ],
         clip_planes,
         fog_color: fog.color,
-        fog_params: [fog.start, fog.end, fog.density, 1.0 / (fog.end - fog.start)],
+        // GL raises no error for start = end; Mesa then scales by 1 (the factor is a step at
+        // the end distance), and so does Ashlar. (The scene format refuses it: in a file it is
+        // a typo.)
+        fog_params: [fog.start, fog.end, fog.density, linear_fog_scale(&fog)],
         normal_params: [rescale, if shading.normalize { 1.0 } else { 0.0 }, 0.0, 0.0],
         codes: [fog.coord.code(), 0, 0, 0],
     }
@@ -769,13 +782,19 @@ mod tests {
         let s = Shading {
             fog_enabled: true,
             fog: Fog {
-                mode: FogMode::Linear,
-                start: 1.0,
-                end: 1.0,
+                density: -1.0,
                 ..Fog::default()
             },
             ..Shading::default()
         };
-        assert!(check(&s).is_err());
+        assert!(check(&s).is_err_and(|e| e.contains("fog density")));
+        // GL takes start = end (Mesa scales by 1).
+        let step = Fog {
+            mode: FogMode::Linear,
+            start: 1.0,
+            end: 1.0,
+            ..Fog::default()
+        };
+        assert_eq!((step.factor(0.5), step.factor(1.5)), (0.5, 0.0));
     }
 }

@@ -137,7 +137,14 @@ impl UniformArena {
             offset: offset as u32,
         };
         self.bytes_streamed += size;
-        self.last[slot] = Some((bytes.to_vec(), slice, serial));
+        // The previous copy's allocation is reused: no heap allocation per draw.
+        let mut copy = self.last[slot]
+            .take()
+            .map(|(v, _, _)| v)
+            .unwrap_or_default();
+        copy.clear();
+        copy.extend_from_slice(bytes);
+        self.last[slot] = Some((copy, slice, serial));
         Ok(slice)
     }
 

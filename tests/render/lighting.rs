@@ -1059,3 +1059,147 @@ fn per_draw_shading_changes_cost_no_pipeline() {
         );
     });
 }
+
+fn draw_lines(r: &mut Renderer, ends: &[Vertex], state: &RasterState) -> RgbaImage {
+    let target = r.create_target(W, H).expect("target");
+    {
+        let mut pass = r.begin_pass(&target, &Clear::default()).expect("pass");
+        pass.draw(&Draw {
+            primitive: Primitive::Lines,
+            vertices: ends,
+            edge_flags: None,
+            modelview: Mat4::IDENTITY,
+            projection: ashlar::math::ortho(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0),
+            state,
+        })
+        .expect("draw");
+        pass.end().expect("end");
+    }
+    r.read_color(&target).expect("read")
+}
+
+/// A flat lit line takes the colour lit at its provoking (last) vertex, and its fog
+/// coordinate stays interpolated (flat shading selects colours only): the same pixels with
+/// VK_EXT_provoking_vertex and with the expansion fallback (which draws lit segments from
+/// their provoking vertex; an end fragment may differ, as a reversed line's may).
+#[test]
+fn flat_lit_fogged_lines_are_lit_at_the_provoking_vertex_on_every_path() {
+    let y = (20.5 / H as f32) * 2.0 - 1.0;
+    let ends = [
+        Vertex::new([-0.8, y, 0.0], [1.0; 4]).with_fog_coord(0.0),
+        Vertex::new([0.8, y, 0.0], [1.0; 4]).with_fog_coord(10.0),
+    ];
+    let mut shading = Shading {
+        materials: [shiny(); 2],
+        fog_enabled: true,
+        fog: Fog {
+            mode: FogMode::Linear,
+            start: 0.0,
+            end: 10.0,
+            coord: FogCoord::FogCoord,
+            ..Fog::default()
+        },
+        ..Shading::default()
+    };
+    // Near the provoking vertex, strongly attenuated: the two ends light very differently.
+    shading.lights[0] = Light {
+        position: [0.8, y + 0.05, 0.3, 1.0],
+        attenuation: [0.2, 1.5, 0.0],
+        ..white_light()
+    };
+    let state = lit_state(shading, ShadeModel::Flat);
+    let mut images = Vec::new();
+    for force_flat_expansion in [false, true] {
+        let overrides = ashlar::render::PathOverrides {
+            force_flat_expansion,
+            ..Default::default()
+        };
+        crate::common::with_overrides(overrides, |r| images.push(draw_lines(r, &ends, &state)));
+    }
+    let lit = crate::lighting_oracle::lit(
+        &state.shading,
+        0,
+        glam::DVec3::new(0.8, f64::from(y), 0.0),
+        glam::DVec3::Z,
+        DVec4::ONE,
+    )
+    .0;
+    let window_x = |x: f64| (x + 1.0) * 0.5 * f64::from(W);
+    let row = H - 1 - 20;
+    for (path, image) in ["provoking-vertex extension", "expansion"]
+        .iter()
+        .zip(&images)
+    {
+        let mut checked = 0;
+        for column in 0..W {
+            let got = image.get_pixel(column, row).0;
+            let x = f64::from(column) + 0.5;
+            // Skip the two end fragments (which a reversed segment may swap).
+            if got == [0, 0, 0, 0] || x < window_x(-0.8) + 1.0 || x > window_x(0.8) - 1.0 {
+                continue;
+            }
+            checked += 1;
+            let t = (x - window_x(-0.8)) / (window_x(0.8) - window_x(-0.8));
+            // Fog colour black: the lit colour times the factor 1 - t.
+            let expected = (lit.truncate() * (1.0 - t) * 255.0).extend(lit.w * 255.0);
+            let error = (DVec4::from_array(got.map(f64::from)) - expected)
+                .abs()
+                .max_element();
+            assert!(
+                error <= TOLERANCE + 1.0,
+                "{path}: column {column}: got {got:?}, expected {expected:?}"
+            );
+        }
+        assert!(checked > 40, "{path}: {checked} pixels");
+    }
+}
+
+/// A singular modelview (glScalef(1, 1, 0), as squashing "shadows" use) has no inverse: Mesa
+/// lights with the identity normal matrix, and so does Ashlar, instead of infinities.
+#[test]
+fn a_singular_modelview_lights_with_the_identity_normal_matrix() {
+    let quad: Vec<Vertex> = [
+        [-0.8, -0.8],
+        [0.8, -0.8],
+        [0.8, 0.8],
+        [-0.8, -0.8],
+        [0.8, 0.8],
+        [-0.8, 0.8],
+    ]
+    .iter()
+    .map(|&[x, y]| Vertex::new([x, y, 0.0], [1.0; 4]).with_normal([0.0, 0.0, 1.0]))
+    .collect();
+    let mut shading = Shading {
+        materials: [shiny(); 2],
+        ..Shading::default()
+    };
+    shading.lights[0] = Light {
+        position: [0.3, 0.4, 1.0, 0.0],
+        ..white_light()
+    };
+    let state = lit_state(shading, ShadeModel::Smooth);
+    gpu(|r| {
+        let draw = |r: &mut Renderer, modelview: Mat4| {
+            let target = r.create_target(W, H).expect("target");
+            {
+                let mut pass = r.begin_pass(&target, &Clear::default()).expect("pass");
+                pass.draw(&Draw {
+                    primitive: Primitive::Triangles,
+                    vertices: &quad,
+                    edge_flags: None,
+                    modelview,
+                    projection: ashlar::math::ortho(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0),
+                    state: &state,
+                })
+                .expect("draw");
+                pass.end().expect("end");
+            }
+            r.read_color(&target).expect("read")
+        };
+        let squashed = draw(r, Mat4::from_scale(glam::Vec3::new(1.0, 1.0, 0.0)));
+        let identity = draw(r, Mat4::IDENTITY);
+        let centre = identity.get_pixel(W / 2, H / 2).0;
+        assert!(centre[0] > 100, "the quad is lit: {centre:?}");
+        assert!(squashed == identity, "the squashed quad is lit otherwise");
+    });
+}
