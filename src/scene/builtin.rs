@@ -172,7 +172,7 @@ pub fn all() -> Vec<Builtin> {
         },
         Builtin {
             name: "mirror_stencil",
-            description: "section 9.3.1: a cube over a mirror floor, the reflection kept inside the mirror by the stencil",
+            description: "section 9.3.1: a lit cube and torus over a mirror floor, the reflection (lit by the mirrored light) kept inside the mirror by the stencil",
             toml: mirror(true),
         },
         Builtin {
@@ -182,7 +182,7 @@ pub fn all() -> Vec<Builtin> {
         },
         Builtin {
             name: "shadow_stencil",
-            description: "section 9.4.1: a torus's projected shadow, on the receiver only, each pixel darkened once",
+            description: "section 9.4.1: a lit torus's projected shadow from its point light, on the receiver only, each pixel darkened once",
             toml: shadow(true),
         },
         Builtin {
@@ -199,6 +199,46 @@ pub fn all() -> Vec<Builtin> {
             name: "transparency_peeled",
             description: "section 5.4: the same quads by depth peeling, sorted per pixel",
             toml: transparent_quads("depth_peeling"),
+        },
+        Builtin {
+            name: "lit_glass",
+            description: "section 5.5, fig. 5.3: listing 5.4's glass lit as listing 5.5 sets it up, transparent (depth-peeled)",
+            toml: LIT_GLASS.into(),
+        },
+        Builtin {
+            name: "specular_grid",
+            description: "section 5.3.2: spheres with shininess rising to the right, Blinn, Phong and Schlick specular terms top to bottom",
+            toml: specular_grid(),
+        },
+        Builtin {
+            name: "shading_frequencies",
+            description: "section 5.3, fig. 5.1: one coarse sphere flat, Gouraud and Phong shaded (the highlight tells them apart)",
+            toml: shading_frequencies(),
+        },
+        Builtin {
+            name: "spot_and_point_lights",
+            description: "sections 5.1, 5.3.4: an attenuated point light and a spot light on a finely tessellated floor",
+            toml: spot_and_point_lights(),
+        },
+        Builtin {
+            name: "two_sided_cylinder",
+            description: "section 5.3: an open GLU cylinder with two-sided lighting, its inside lit with the back material",
+            toml: open_cylinder(true),
+        },
+        Builtin {
+            name: "one_sided_cylinder",
+            description: "the same cylinder lit one-sided: its inside takes the front material and the outward normal, so it stays dark",
+            toml: open_cylinder(false),
+        },
+        Builtin {
+            name: "fog_modes",
+            description: "section 5.6: receding spheres in linear, exponential and squared exponential fog (rows top to bottom)",
+            toml: fog_modes(),
+        },
+        Builtin {
+            name: "teapot_lit",
+            description: "GLUT's teapot lit by two directional lights, per-fragment shading, a brass material",
+            toml: TEAPOT_LIT.into(),
         },
     ]
 }
@@ -558,9 +598,78 @@ fn car_on_road() -> String {
     )
 }
 
+/// A material's colours and shininess (glMaterial), written as the scene format's inline
+/// table.
+#[derive(Clone, Copy)]
+struct Surface {
+    ambient: [f32; 3],
+    diffuse: [f32; 3],
+    specular: [f32; 3],
+    shininess: f32,
+}
+
+impl Surface {
+    /// The table's keys, without braces, so a caller can add more.
+    fn keys(&self) -> String {
+        format!(
+            "ambient = {:?}, diffuse = {:?}, specular = {:?}, shininess = {:?}",
+            self.ambient, self.diffuse, self.specular, self.shininess
+        )
+    }
+
+    /// `{ ambient = …, diffuse = …, specular = …, shininess = … }`.
+    fn table(&self) -> String {
+        format!("{{ {} }}", self.keys())
+    }
+}
+
+/// One `[[object]]` of a generated `shape` (the inside of `shape = { … }`) under `transform`
+/// (the inside of `transform = [ … ]`), followed by the lines of `keys`.
+fn shape_object(shape: &str, transform: &str, keys: &str) -> String {
+    format!("[[object]]\nshape = {{ {shape} }}\ntransform = [{transform}]\n{keys}\n")
+}
+
+/// The mirror's surface: pale blue, a little specular.
+const MIRROR_SURFACE: Surface = Surface {
+    ambient: [0.55, 0.7, 0.95],
+    diffuse: [0.55, 0.7, 0.95],
+    specular: [0.5, 0.5, 0.5],
+    shininess: 40.0,
+};
+/// Plastic-like materials: a saturated diffuse colour, a third of it ambient, white-ish
+/// specular.
+const RED_PLASTIC: Surface = Surface {
+    ambient: [0.3, 0.08, 0.05],
+    diffuse: [0.9, 0.25, 0.15],
+    specular: [0.6, 0.6, 0.6],
+    shininess: 30.0,
+};
+const GREEN_PLASTIC: Surface = Surface {
+    ambient: [0.08, 0.25, 0.1],
+    diffuse: [0.25, 0.8, 0.3],
+    specular: [0.8, 0.8, 0.8],
+    shininess: 50.0,
+};
+const ORANGE_PLASTIC: Surface = Surface {
+    ambient: [0.3, 0.12, 0.05],
+    diffuse: [0.9, 0.4, 0.15],
+    specular: [0.7, 0.7, 0.7],
+    shininess: 40.0,
+};
+/// The shadow scene's floor: matte off-white.
+const MATTE_FLOOR: Surface = Surface {
+    ambient: [0.85, 0.85, 0.8],
+    diffuse: [0.85, 0.85, 0.8],
+    specular: [0.0, 0.0, 0.0],
+    shininess: 0.0,
+};
+/// The shadow scene's point light, both its `[[light]]` and the `[shadow]` it casts from.
+const SHADOW_LIGHT: [f32; 4] = [-1.2, 3.0, -0.6, 1.0];
+
 /// Section 9.3.1: a mirror floor with a cube and a torus above it, the cube near the mirror's
-/// edge so its reflection would cross it. Nothing else is drawn there (an opaque ground drawn
-/// afterwards would hide the leak: the reflection lies below the floor's plane).
+/// edge so its reflection would cross it, lit by a point light. Nothing else is drawn there
+/// (an opaque ground drawn afterwards would hide the leak: the reflection lies below the
+/// floor's plane).
 fn mirror(stencil: bool) -> String {
     let what = if stencil {
         "the stencil keeps the reflection inside the mirror polygon"
@@ -582,6 +691,12 @@ projection = {{ perspective = {{ fovy = 45, aspect = 1.3333, near = 0.5, far = 2
 [state]
 depth_test = true
 cull_face = "back"
+lighting = true
+shade_model = "phong"
+
+# A point light above the front left; the reflection pass moves it with the mirrored scene.
+[[light]]
+position = [-1.5, 3, 2, 1]
 
 [reflection]
 mirror = 0
@@ -593,25 +708,29 @@ stencil = {stencil}
 [[object]]
 primitive = "quads"
 vertices = [[-1.2, 0, -1.2], [-1.2, 0, 1.2], [1.2, 0, 1.2], [1.2, 0, -1.2]]
-colors = [[0.55, 0.7, 0.95]]
+normals = [[0, 1, 0]]
+material = {mirror}
 
 # 1: a cube at the mirror's right edge.
 [[object]]
 shape = {{ glut_solid_cube = {{ size = 0.7 }} }}
-color = "normal"
+material = {cube}
 transform = [{{ translate = [1.05, 0.75, 0.2] }}, {{ rotate = [30, 0, 1, 0] }}, {{ rotate = [20, 1, 0, 0] }}]
 
 # 2: a torus over the middle.
 [[object]]
 shape = {{ glut_solid_torus = {{ inner = 0.12, outer = 0.4, sides = 12, rings = 24 }} }}
-color = "normal"
+material = {torus}
 transform = [{{ translate = [-0.4, 0.6, -0.2] }}, {{ rotate = [60, 1, 0, 0] }}]
-"#
+"#,
+        mirror = MIRROR_SURFACE.table(),
+        cube = RED_PLASTIC.table(),
+        torus = GREEN_PLASTIC.table(),
     )
 }
 
-/// Section 9.4.1: a torus over a small floor lit by a point light, its shadow partly off the
-/// floor.
+/// Section 9.4.1: a torus over a small floor lit by a point light, its shadow from that
+/// light partly off the floor.
 fn shadow(stencil: bool) -> String {
     let what = if stencil {
         "the stencil darkens each floor pixel once and keeps the shadow on the floor"
@@ -633,11 +752,17 @@ projection = {{ perspective = {{ fovy = 45, aspect = 1.3333, near = 0.5, far = 2
 [state]
 depth_test = true
 cull_face = "back"
+lighting = true
+shade_model = "phong"
+
+# The light the shadow is cast from, lighting the scene.
+[[light]]
+position = {light:?}
 
 [shadow]
 receiver = 0
 plane = [0, 1, 0, 0]
-light = [-1.2, 3.0, -0.6, 1]
+light = {light:?}
 color = [0, 0, 0, 0.5]
 stencil = {stencil}
 
@@ -645,14 +770,18 @@ stencil = {stencil}
 [[object]]
 primitive = "quads"
 vertices = [[-1.2, 0, -1.2], [-1.2, 0, 1.2], [1.2, 0, 1.2], [1.2, 0, -1.2]]
-colors = [[0.85, 0.85, 0.8]]
+normals = [[0, 1, 0]]
+material = {floor}
 
 # 1: the occluder.
 [[object]]
 shape = {{ glut_solid_torus = {{ inner = 0.15, outer = 0.5, sides = 12, rings = 24 }} }}
-color = "normal"
+material = {torus}
 transform = [{{ translate = [0.3, 0.9, 0.3] }}, {{ rotate = [50, 1, 0, 0] }}]
-"#
+"#,
+        light = SHADOW_LIGHT,
+        floor = MATTE_FLOOR.table(),
+        torus = ORANGE_PLASTIC.table(),
     )
 }
 
@@ -699,6 +828,320 @@ colors = [[0.1, 0.3, 1, 0.5]]
 "#
     )
 }
+
+/// Section 5.5, fig. 5.3: listing 5.4's glass (`Uveg_kulso(800, 40, 40, 160)` and
+/// `Uveg_belso(800, 39.9, 39.9, 160)` with listing 5.1's normals) lit as listing 5.5's
+/// SetupRC sets it up. Listing 5.4 draws it blended, back faces culled, depth writes off, in
+/// file order: outer wall, then inner wall, which is back to front only where the inner
+/// wall is the farther one. Depth peeling composites the two visible layers (the near
+/// outer wall, the far inner wall) in depth order per pixel instead; the object keeps the
+/// listing's state, so `transparency = "none"` would draw the listing's own picture.
+const LIT_GLASS: &str = r#"# Section 5.5, fig. 5.3: the glass of listings 5.2-5.4, lit by listing 5.5's light 0 at
+# (0, 0, 75) in eye space (SetupRC sets it under the identity modelview; the scene has no
+# gluLookAt, so world space is eye space), glColor4f(0.7, 0.1, 0.3, 0.35) through
+# glColorMaterial(GL_AMBIENT_AND_DIFFUSE), white specular with shininess 20, on grey.
+# Look for the highlight on the near outer wall, the far inner wall seen through it and the
+# rim of the open top. xRot = 20 tilts the top towards the viewer; the listing's ChangeSize
+# is not printed, so the window is an orthographic +-120 high.
+[output]
+width = 400
+height = 300
+clear_color = [0.5, 0.5, 0.5, 1]
+
+[camera]
+projection = { ortho = { left = -160, right = 160, bottom = -120, top = 120, near = -200, far = 200 } }
+
+[state]
+depth_test = true
+front_face = "ccw"
+shade_model = "smooth"
+lighting = true
+# Listing 5.5 asks for glColorMaterial(GL_FRONT, ...); the format's is GL_FRONT_AND_BACK,
+# the same here: one-sided lighting never reads the back material.
+color_material = "ambient_and_diffuse"
+
+[lighting]
+global_ambient = [0.3, 0.3, 0.3, 1]
+
+[[light]]
+position = [0, 0, 75, 1]
+ambient = [0.3, 0.3, 0.3, 1]
+diffuse = [0.7, 0.7, 0.7, 1]
+specular = [1, 1, 1, 1]
+
+[transparency]
+method = "depth_peeling"
+
+[[object]]
+shape = { textbook_glass = {} }
+color = [0.7, 0.1, 0.3, 0.35]
+front_material = { specular = [1, 1, 1, 1], shininess = 20 }
+# glRotatef(xRot, 1, 0, 0); glRotatef(90, 1, 0, 0); glTranslatef(0, 0, 80).
+transform = [{ rotate = [20, 1, 0, 0] }, { rotate = [90, 1, 0, 0] }, { translate = [0, 0, 80] }]
+state = { cull_face = "back", depth_mask = false, blend = { src = "src_alpha", dst = "one_minus_src_alpha" } }
+"#;
+
+/// Section 5.3.2: a grid of spheres lit per fragment by one directional light, the same
+/// dull blue with a white specular colour, shininess rising across, one specular term per
+/// row: Blinn's (n·h)^s, Phong's (r·v)^s and Schlick's approximation of the latter.
+fn specular_grid() -> String {
+    const SHININESS: [f32; 5] = [5.0, 10.0, 20.0, 40.0, 80.0];
+    const MODELS: [&str; 3] = ["blinn", "phong", "schlick"];
+    let surface = |shininess| Surface {
+        ambient: [0.1, 0.12, 0.2],
+        diffuse: [0.25, 0.35, 0.75],
+        specular: [1.0, 1.0, 1.0],
+        shininess,
+    };
+    let mut objects = String::new();
+    for (row, model) in MODELS.iter().enumerate() {
+        for (column, &shininess) in SHININESS.iter().enumerate() {
+            let (x, y) = (2 * column as i32 - 4, 2 - 2 * row as i32);
+            objects += &shape_object(
+                "glu_sphere = { radius = 0.8, slices = 32, stacks = 24 }",
+                &format!("{{ translate = [{x}, {y}, 0] }}"),
+                &format!(
+                    "material = {{ {}, specular_model = \"{model}\" }}",
+                    surface(shininess).keys()
+                ),
+            );
+        }
+    }
+    format!(
+        "# Section 5.3.2: the specular term. Shininess 5, 10, 20, 40, 80 left to right; Blinn's\n\
+         # (n.h)^s (GL's, eq. 5.5), Phong's (r.v)^s (5.3) and Schlick's approximation (5.9) top to\n\
+         # bottom. For one exponent Blinn's highlight is the widest; Schlick's follows Phong's with a\n\
+         # softer rim. Orthographic, so every sphere sees the light and the eye alike.\n\
+         [output]\nwidth = 400\nheight = 300\nclear_color = [0.08, 0.08, 0.1, 1]\n\n\
+         [camera]\nprojection = {{ ortho = {{ left = -5, right = 5, bottom = -3.75, top = 3.75, near = -10, far = 10 }} }}\n\n\
+         [state]\ndepth_test = true\nlighting = true\nshade_model = \"phong\"\n\n\
+         [[light]]\nposition = [-1, 1, 1.5, 0]\n\n{objects}"
+    )
+}
+
+/// Section 5.3, fig. 5.1: one coarse GLU sphere three times, flat, Gouraud and Phong shaded:
+/// the same equation (5.17) per polygon at its provoking vertex, per vertex, per fragment.
+fn shading_frequencies() -> String {
+    let surface = Surface {
+        ambient: [0.2, 0.1, 0.05],
+        diffuse: [0.8, 0.35, 0.1],
+        specular: [1.0, 1.0, 1.0],
+        shininess: 40.0,
+    };
+    let objects: String = ["flat", "smooth", "phong"]
+        .iter()
+        .zip([-3.2f32, 0.0, 3.2])
+        .map(|(shade_model, x)| {
+            shape_object(
+                "glu_sphere = { radius = 1.3, slices = 12, stacks = 8 }",
+                &format!("{{ translate = [{x}, 0, 0] }}, {{ rotate = [-70, 1, 0, 0] }}"),
+                &format!(
+                    "material = {}\nstate = {{ shade_model = \"{shade_model}\" }}",
+                    surface.table()
+                ),
+            )
+        })
+        .collect();
+    format!(
+        "# Section 5.3, fig. 5.1: gluSphere(1.3, 12, 8) flat (left: one colour per facet, lit at its\n\
+         # provoking vertex), Gouraud (middle: vertex colours interpolated, the highlight smeared\n\
+         # over the facets around the vertex nearest it) and Phong (right: lit per fragment, a round\n\
+         # highlight between the vertices).\n\
+         [output]\nwidth = 480\nheight = 180\nclear_color = [0.08, 0.08, 0.1, 1]\n\n\
+         [camera]\nprojection = {{ ortho = {{ left = -4.8, right = 4.8, bottom = -1.8, top = 1.8, near = -10, far = 10 }} }}\n\n\
+         [state]\ndepth_test = true\ncull_face = \"back\"\nlighting = true\n\n\
+         [[light]]\nposition = [-0.6, 0.7, 1, 0]\n\n{objects}"
+    )
+}
+
+/// Sections 5.1 and 5.3.4: a warm point light with constant, linear and quadratic
+/// attenuation (5.12) and a cool spot light (5.14) over a floor of 96 × 96 quads (glMap2 +
+/// glEvalMesh2 of a flat patch), lit per vertex as GL does: the tessellation is what lets
+/// Gouraud shading show a round pool and the spot's cone (fig. 5.1's point).
+fn spot_and_point_lights() -> String {
+    const POINT: [f32; 3] = [-1.8, 0.6, 0.8];
+    const POINT_COLOR: [f32; 3] = [1.0, 0.7, 0.35];
+    const SPOT: [f32; 3] = [1.8, 2.4, -0.6];
+    const SPOT_COLOR: [f32; 3] = [0.5, 0.75, 1.0];
+    let floor = Surface {
+        ambient: [0.6, 0.6, 0.6],
+        diffuse: [0.8, 0.8, 0.8],
+        specular: [0.3, 0.3, 0.3],
+        shininess: 30.0,
+    };
+    // Each light's position marked by a small unlit sphere of its colour.
+    let marker = |at: [f32; 3], color: [f32; 3]| {
+        shape_object(
+            "glu_sphere = { radius = 0.08, slices = 12, stacks = 8 }",
+            &format!("{{ translate = {at:?} }}"),
+            &format!("color = {color:?}\nstate = {{ lighting = false }}"),
+        )
+    };
+    format!(
+        "# Sections 5.1, 5.3.4: a warm point light low on the left, attenuated as 1 / (0.3 + 0.4 d + 0.4 d^2),\n\
+         # and a cool spot light on the right (cutoff 25 degrees, exponent 8) aimed down and forward,\n\
+         # over a floor of 96 x 96 quads lit per vertex; small spheres mark the lights. Look for the\n\
+         # pool fading with distance on the left and the spot's cone, brightest at its axis, on the right.\n\
+         [output]\nwidth = 400\nheight = 300\nclear_color = [0.02, 0.02, 0.03, 1]\n\n\
+         [camera]\nlook_at = {{ eye = [0, 3.6, 7], center = [0, 0.4, 0], up = [0, 1, 0] }}\n\
+         projection = {{ perspective = {{ fovy = 45, aspect = 1.3333, near = 0.5, far = 30 }} }}\n\n\
+         [state]\ndepth_test = true\ncull_face = \"back\"\nlighting = true\n\n\
+         [lighting]\nglobal_ambient = [0.05, 0.05, 0.05, 1]\n\n\
+         [[light]]\nposition = [{}, {}, {}, 1]\ndiffuse = {POINT_COLOR:?}\nspecular = {POINT_COLOR:?}\n\
+         constant_attenuation = 0.3\nlinear_attenuation = 0.4\nquadratic_attenuation = 0.4\n\n\
+         [[light]]\nposition = [{}, {}, {}, 1]\ndiffuse = {SPOT_COLOR:?}\nspecular = {SPOT_COLOR:?}\n\
+         spot_direction = [0, -1, 0.3]\nspot_cutoff = 25\nspot_exponent = 8\n\n\
+         # The floor, y = 0: its counter-clockwise side faces up, and GL_AUTO_NORMAL's dP/du x dP/dv\n\
+         # of this net would point down (glEvalMesh2's quads wind against it), so the normal comes\n\
+         # from a GL_MAP2_NORMAL net instead.\n\
+         [[object]]\nshape = {{ bezier_surface = {{ points = [[[-4, 0, -4], [4, 0, -4]], [[-4, 0, 4], [4, 0, 4]]], segments = [96, 96], \
+         auto_normal = false, normal_map = [[[0, 1, 0], [0, 1, 0]], [[0, 1, 0], [0, 1, 0]]] }} }}\n\
+         material = {}\n\n{}\n{}",
+        POINT[0],
+        POINT[1],
+        POINT[2],
+        SPOT[0],
+        SPOT[1],
+        SPOT[2],
+        floor.table(),
+        marker(POINT, POINT_COLOR),
+        marker(SPOT, SPOT_COLOR),
+    )
+}
+
+/// Section 5.3: an open gluCylinder seen from above, so its inside shows, orange outside and
+/// blue inside. Two-sided (GL_LIGHT_MODEL_TWO_SIDE), the inside is lit with the back material
+/// and the negated normal; one-sided, with the front material and the outward normal, which
+/// faces away from the light there. The light model is scene-wide in the format, so the two
+/// are separate figures.
+fn open_cylinder(two_side: bool) -> String {
+    let what = if two_side {
+        "two-sided lighting: the inside takes the blue back material, lit where it faces the light"
+    } else {
+        "one-sided lighting: the inside takes the orange front material with the outward normal (dark)"
+    };
+    let front = Surface {
+        ambient: [0.25, 0.15, 0.05],
+        diffuse: [0.9, 0.55, 0.15],
+        specular: [0.6, 0.6, 0.6],
+        shininess: 30.0,
+    };
+    let back = Surface {
+        ambient: [0.05, 0.15, 0.25],
+        diffuse: [0.2, 0.5, 0.9],
+        ..front
+    };
+    format!(
+        "# Section 5.3: an open gluCylinder(0.9, 0.9, 1.4, 32, 6), no caps, seen from above;\n\
+         # {what}.\n\
+         [output]\nwidth = 400\nheight = 300\nclear_color = [0.1, 0.1, 0.12, 1]\n\n\
+         [camera]\nlook_at = {{ eye = [0, 3.2, 4.2], center = [0, 0.1, 0], up = [0, 1, 0] }}\n\
+         projection = {{ perspective = {{ fovy = 40, aspect = 1.3333, near = 0.5, far = 20 }} }}\n\n\
+         [state]\ndepth_test = true\nlighting = true\n\n\
+         [lighting]\ntwo_side = {two_side}\n\n\
+         [[light]]\nposition = [1.5, 3, 3, 0]\n\n{}",
+        shape_object(
+            "glu_cylinder = { base = 0.9, top = 0.9, height = 1.4, slices = 32, stacks = 6 }",
+            "{ translate = [0, -0.7, 0] }, { rotate = [-90, 1, 0, 0] }",
+            &format!(
+                "front_material = {}\nback_material = {}",
+                front.table(),
+                back.table()
+            ),
+        )
+    )
+}
+
+/// Section 5.6: three rows of seven lit spheres receding from 4 to 25 units, each row in one
+/// fog mode (set per object), the fog colour the background's. The spheres are placed on
+/// rays through fixed points of the window, so the rows stay level and evenly spaced on screen
+/// while the spheres shrink with distance.
+fn fog_modes() -> String {
+    const FOG_COLOR: &str = "[0.6, 0.65, 0.7]";
+    const ROWS: [&str; 3] = [
+        "mode = \"linear\", start = 3, end = 26",
+        "mode = \"exp\", density = 0.1",
+        "mode = \"exp2\", density = 0.07",
+    ];
+    let surface = Surface {
+        ambient: [0.5, 0.1, 0.1],
+        diffuse: [0.85, 0.2, 0.15],
+        specular: [0.5, 0.5, 0.5],
+        shininess: 25.0,
+    };
+    let mut objects = String::new();
+    for (row, fog) in ROWS.iter().enumerate() {
+        // The ray's slope in y: 0.22 of the distance (the window's half-height is tan 20°).
+        let up = 0.22 - 0.22 * row as f64;
+        for k in 0..7 {
+            let distance = 4.0 + 3.5 * k as f64;
+            let across = -0.36 + 0.13 * k as f64;
+            objects += &shape_object(
+                "glu_sphere = { radius = 0.28, slices = 20, stacks = 14 }",
+                &format!(
+                    "{{ translate = [{:.3}, {:.3}, {:.3}] }}",
+                    across * distance,
+                    up * distance,
+                    -distance
+                ),
+                &format!(
+                    "material = {}\nstate = {{ fog = {{ {fog}, color = {FOG_COLOR} }} }}",
+                    surface.table()
+                ),
+            );
+        }
+    }
+    format!(
+        "# Section 5.6: the three fog modes on rows of receding spheres, from 4 to 25 units away.\n\
+         # Top: linear from 3 to 26 (eq. 5.20); middle: exp, density 0.1 (5.21), already hazy up\n\
+         # close; bottom: exp2, density 0.07 (5.22), clear up close and gone sooner. The fog colour\n\
+         # is the background's, so the farthest spheres fade into it.\n\
+         [output]\nwidth = 400\nheight = 300\nclear_color = [0.6, 0.65, 0.7, 1]\n\n\
+         [camera]\nprojection = {{ perspective = {{ fovy = 40, aspect = 1.3333, near = 1, far = 40 }} }}\n\n\
+         [state]\ndepth_test = true\ncull_face = \"back\"\nlighting = true\n\n\
+         [[light]]\nposition = [-1, 1, 1, 0]\n\n{objects}"
+    )
+}
+
+/// GLUT's teapot (Newell's patches) lit: a key light from the upper left and a dim blue
+/// fill light from the right and behind, a brass material, per-fragment shading.
+const TEAPOT_LIT: &str = r#"# glutSolidTeapot(0.85) lit: a white key light from the upper left front and a dim blue fill
+# light from the right, brass (ambient 0.33 0.22 0.03, diffuse 0.78 0.57 0.11, specular 0.99
+# 0.94 0.81, shininess 28), lit per fragment. Look for the key light's highlight on the body
+# and the lid, the blue fill on the right of the spout and handle.
+[output]
+width = 400
+height = 300
+clear_color = [0.12, 0.12, 0.14, 1]
+
+[camera]
+look_at = { eye = [0, 1.6, 4.2], center = [0, 0.05, 0], up = [0, 1, 0] }
+projection = { perspective = { fovy = 35, aspect = 1.3333, near = 0.5, far = 20 } }
+
+[state]
+depth_test = true
+cull_face = "back"
+lighting = true
+shade_model = "phong"
+
+[lighting]
+global_ambient = [0.15, 0.15, 0.15, 1]
+
+[[light]]
+position = [-2, 3, 2.5, 0]
+diffuse = [0.9, 0.9, 0.85]
+specular = [1, 1, 1]
+
+[[light]]
+position = [3, 0.5, -1, 0]
+diffuse = [0.25, 0.3, 0.45]
+specular = [0.3, 0.35, 0.5]
+
+[[object]]
+shape = { glut_solid_teapot = { size = 0.85 } }
+transform = [{ rotate = [-30, 0, 1, 0] }]
+material = { ambient = [0.33, 0.22, 0.03], diffuse = [0.78, 0.57, 0.11], specular = [0.99, 0.94, 0.81], shininess = 28 }
+"#;
 
 #[cfg(test)]
 mod tests {

@@ -21,6 +21,7 @@ use crate::image_diff::{
 use std::path::{Path, PathBuf};
 
 use ashlar::gpu::state::{CullFace, FrontFace, PolygonMode, ShadeModel};
+use ashlar::render::shading::{FogMode, SpecularModel};
 use ashlar::render::technique::Transparency;
 use ashlar::render::{RasterState, Renderer};
 use ashlar::scene::{builtin, Scene};
@@ -53,12 +54,26 @@ const DEPTH_TEST_TOGGLED: Wrong =
 const CULL_BACK: Wrong = Wrong::State("back faces culled", |s| s.cull_face = CullFace::Back);
 const CULL_NONE: Wrong = Wrong::State("culling off", |s| s.cull_face = CullFace::None);
 const CULL_FRONT: Wrong = Wrong::State("front faces culled", |s| s.cull_face = CullFace::Front);
-const FRONT_FACE_FLIPPED: Wrong = Wrong::State("front face flipped", |s| {
-    s.front_face = match s.front_face {
+const fn flipped(front_face: FrontFace) -> FrontFace {
+    match front_face {
         FrontFace::Ccw => FrontFace::Cw,
         FrontFace::Cw => FrontFace::Ccw,
     }
+}
+const FRONT_FACE_FLIPPED: Wrong = Wrong::State("front face flipped", |s| {
+    s.front_face = flipped(s.front_face)
 });
+/// The state's glFrontFace does not reach generated shapes, which carry their generator's
+/// (`SceneDraw::front_face`): this flips every draw's own.
+const EVERY_DRAW_FRONT_FACE_FLIPPED: Wrong =
+    Wrong::Scene("every draw's front face flipped", |scene| {
+        for object in &mut scene.objects {
+            let inherited = object.state.front_face;
+            for draw in &mut object.draws {
+                draw.front_face = Some(flipped(draw.front_face.unwrap_or(inherited)));
+            }
+        }
+    });
 const SHADE_MODEL_FLIPPED: Wrong = Wrong::State("shade model flipped", |s| {
     s.shade_model = match s.shade_model {
         ShadeModel::Smooth => ShadeModel::Flat,
@@ -105,6 +120,43 @@ const SORTED: Wrong = Wrong::Scene("sorted instead", |scene| {
 });
 const PEELED: Wrong = Wrong::Scene("peeled instead", |scene| {
     scene.transparency = Transparency::DepthPeeling { layers: 8 }
+});
+
+const LIGHTING_OFF: Wrong = Wrong::State("lighting off", |s| s.shading.lighting = false);
+const TWO_SIDE_TOGGLED: Wrong = Wrong::State("two-sided lighting toggled", |s| {
+    s.shading.model.two_side = !s.shading.model.two_side
+});
+const SPECULAR_MODELS_ROTATED: Wrong = Wrong::State("specular models rotated", |s| {
+    for material in &mut s.shading.materials {
+        material.specular_model = match material.specular_model {
+            SpecularModel::Blinn => SpecularModel::Phong,
+            SpecularModel::Phong => SpecularModel::Schlick,
+            SpecularModel::Schlick => SpecularModel::Blinn,
+        }
+    }
+});
+const GOURAUD_PER_FRAGMENT: Wrong = Wrong::State("Gouraud lit per fragment", |s| {
+    if s.shade_model == ShadeModel::Smooth {
+        s.shade_model = ShadeModel::Phong;
+    }
+});
+const NO_ATTENUATION: Wrong = Wrong::State("attenuation off", |s| {
+    for light in &mut s.shading.lights {
+        light.attenuation = [1.0, 0.0, 0.0];
+    }
+});
+const NO_SPOT_CONE: Wrong = Wrong::State("spot cone off", |s| {
+    for light in &mut s.shading.lights {
+        light.spot_cutoff = 180.0;
+    }
+});
+const FOG_OFF: Wrong = Wrong::State("fog off", |s| s.shading.fog_enabled = false);
+const FOG_MODES_ROTATED: Wrong = Wrong::State("fog modes rotated", |s| {
+    s.shading.fog.mode = match s.shading.fog.mode {
+        FogMode::Linear => FogMode::Exp,
+        FogMode::Exp => FogMode::Exp2,
+        FogMode::Exp2 => FogMode::Linear,
+    }
 });
 
 const fn entry(name: &'static str, tolerance: Tolerance, wrong: &'static [Wrong]) -> Figure {
@@ -236,37 +288,49 @@ pub const FIGURES: &[Figure] = &[
             BACK_MODE_SWAPPED,
         ],
     ),
-    // Nearest wrong: shifted 1 px in x 4324/0; outside the band: mirror stencil toggled 3912/3912.
+    // Nearest wrong: shifted 1 px in x 2143/0; outside the band: mirror stencil toggled 3912/3912.
     entry(
         "mirror_stencil",
-        tolerance(2162, 1956),
+        tolerance(1071, 1071),
         &[
             REFLECTION_STENCIL_TOGGLED,
             NO_REFLECTION,
             FRONT_FACE_FLIPPED,
+            LIGHTING_OFF,
         ],
     ),
-    // Nearest wrong: shifted 1 px in x 5034/0; outside the band: mirror stencil toggled 3912/3912.
+    // Nearest wrong: shifted 1 px in x 2668/0; outside the band: mirror stencil toggled 3912/3912.
     entry(
         "mirror_no_stencil",
-        tolerance(2517, 1956),
+        tolerance(1334, 1334),
         &[
             REFLECTION_STENCIL_TOGGLED,
             NO_REFLECTION,
             FRONT_FACE_FLIPPED,
+            LIGHTING_OFF,
         ],
     ),
-    // Nearest wrong: shifted 1 px in x 2534/0; outside the band: depth test toggled 13/13.
+    // Nearest wrong: shifted 1 px in x 1641/0; outside the band: depth test toggled 10/9.
     entry(
         "shadow_stencil",
-        tolerance(1267, 6),
-        &[SHADOW_STENCIL_TOGGLED, NO_SHADOW, DEPTH_TEST_TOGGLED],
+        tolerance(820, 4),
+        &[
+            SHADOW_STENCIL_TOGGLED,
+            NO_SHADOW,
+            DEPTH_TEST_TOGGLED,
+            LIGHTING_OFF,
+        ],
     ),
-    // Nearest wrong: shifted 1 px in x 2715/0; outside the band: shifted 1 px in y 6635/6.
+    // Nearest wrong: shifted 1 px in x 1822/0; outside the band: shifted 1 px in y 3145/6.
     entry(
         "shadow_no_stencil",
-        tolerance(1357, 3),
-        &[SHADOW_STENCIL_TOGGLED, NO_SHADOW, DEPTH_TEST_TOGGLED],
+        tolerance(911, 3),
+        &[
+            SHADOW_STENCIL_TOGGLED,
+            NO_SHADOW,
+            DEPTH_TEST_TOGGLED,
+            LIGHTING_OFF,
+        ],
     ),
     // Nearest wrong: shifted 1 px in x 1161/0; outside the band: peeled instead 10645/10645.
     // The depth test is moot: the wall is drawn first and the quads, in front of it, are
@@ -281,6 +345,79 @@ pub const FIGURES: &[Figure] = &[
         "transparency_peeled",
         tolerance(641, 641),
         &[SORTED, UNSORTED],
+    ),
+    // Sorting the glass whole draws its outer wall before the inner one (back to front only
+    // where the inner wall is nearer); in file order it is listing 5.4's own picture (the
+    // object's blending, alpha included). Unculled, the near inner and far outer walls add
+    // two more layers. Nearest wrong: shifted 1 px in y 376/0; outside the band: sorted
+    // instead 18790/18790.
+    entry(
+        "lit_glass",
+        tolerance(188, 188),
+        &[SORTED, UNSORTED, CULL_NONE, LIGHTING_OFF],
+    ),
+    // Nearest wrong: shifted 1 px in x 32823/0; outside the band: shade model flipped (lit per
+    // vertex) 5533/3807.
+    entry(
+        "specular_grid",
+        tolerance(16411, 1903),
+        &[SPECULAR_MODELS_ROTATED, SHADE_MODEL_FLIPPED, LIGHTING_OFF],
+    ),
+    // Nearest wrong: shifted 1 px in x 11022/0; outside the band: Gouraud lit per fragment
+    // 8459/5154.
+    entry(
+        "shading_frequencies",
+        tolerance(5511, 2577),
+        &[SHADE_MODEL_FLIPPED, GOURAUD_PER_FRAGMENT, LIGHTING_OFF],
+    ),
+    // Nearest wrong: shifted 1 px in x 4632/0; outside the band: shade model flipped 12878/8946.
+    entry(
+        "spot_and_point_lights",
+        tolerance(2316, 2316),
+        &[
+            NO_ATTENUATION,
+            NO_SPOT_CONE,
+            SHADE_MODEL_FLIPPED,
+            LIGHTING_OFF,
+        ],
+    ),
+    // Nearest wrong: shifted 1 px in y 524/0; outside the band: two-sided lighting toggled
+    // 9662/9662. Two-sided, a flipped winding swaps the materials: the outside blue, the
+    // inside orange.
+    entry(
+        "two_sided_cylinder",
+        tolerance(262, 262),
+        &[
+            TWO_SIDE_TOGGLED,
+            EVERY_DRAW_FRONT_FACE_FLIPPED,
+            CULL_BACK,
+            LIGHTING_OFF,
+        ],
+    ),
+    // Nearest wrong: shifted 1 px in y 520/0; outside the band: back faces culled 9662/9659.
+    // Flipping the winding is moot here: one-sided lighting lights both faces alike.
+    entry(
+        "one_sided_cylinder",
+        tolerance(260, 260),
+        &[TWO_SIDE_TOGGLED, CULL_BACK, LIGHTING_OFF],
+    ),
+    // Nearest wrong: shifted 1 px in y 8280/0; outside the band: fog modes rotated 13112/13110.
+    entry(
+        "fog_modes",
+        tolerance(4140, 4140),
+        &[FOG_OFF, FOG_MODES_ROTATED, LIGHTING_OFF],
+    ),
+    // Nearest wrong: shifted 1 px in y 10976/0; outside the band: shade model flipped (lit per
+    // vertex) 11242/8155.
+    entry(
+        "teapot_lit",
+        tolerance(5488, 4077),
+        &[
+            SHADE_MODEL_FLIPPED,
+            SPECULAR_MODELS_ROTATED,
+            EVERY_DRAW_FRONT_FACE_FLIPPED,
+            LIGHTING_OFF,
+        ],
     ),
 ];
 
