@@ -609,6 +609,27 @@ struct Surface {
 }
 
 impl Surface {
+    /// Plastic-like: `diffuse`, a third of it as the ambient colour, a grey highlight.
+    const fn plastic(diffuse: [f32; 3], specular: f32, shininess: f32) -> Self {
+        Self {
+            ambient: [diffuse[0] / 3.0, diffuse[1] / 3.0, diffuse[2] / 3.0],
+            diffuse,
+            specular: [specular; 3],
+            shininess,
+        }
+    }
+
+    /// The same colour ambient and diffuse, so the side away from the light keeps its colour
+    /// under the global ambient light.
+    const fn uniform(color: [f32; 3], specular: f32, shininess: f32) -> Self {
+        Self {
+            ambient: color,
+            diffuse: color,
+            specular: [specular; 3],
+            shininess,
+        }
+    }
+
     /// The table's keys, without braces, so a caller can add more.
     fn keys(&self) -> String {
         format!(
@@ -630,39 +651,14 @@ fn shape_object(shape: &str, transform: &str, keys: &str) -> String {
 }
 
 /// The mirror's surface: pale blue, a little specular.
-const MIRROR_SURFACE: Surface = Surface {
-    ambient: [0.55, 0.7, 0.95],
-    diffuse: [0.55, 0.7, 0.95],
-    specular: [0.5, 0.5, 0.5],
-    shininess: 40.0,
-};
-/// Plastic-like materials: a saturated diffuse colour, a third of it ambient, white-ish
-/// specular.
-const RED_PLASTIC: Surface = Surface {
-    ambient: [0.3, 0.08, 0.05],
-    diffuse: [0.9, 0.25, 0.15],
-    specular: [0.6, 0.6, 0.6],
-    shininess: 30.0,
-};
-const GREEN_PLASTIC: Surface = Surface {
-    ambient: [0.08, 0.25, 0.1],
-    diffuse: [0.25, 0.8, 0.3],
-    specular: [0.8, 0.8, 0.8],
-    shininess: 50.0,
-};
-const ORANGE_PLASTIC: Surface = Surface {
-    ambient: [0.3, 0.12, 0.05],
-    diffuse: [0.9, 0.4, 0.15],
-    specular: [0.7, 0.7, 0.7],
-    shininess: 40.0,
-};
+const MIRROR_SURFACE: Surface = Surface::uniform([0.55, 0.7, 0.95], 0.5, 40.0);
+/// The mirror scene's cube and torus.
+const RED_PLASTIC: Surface = Surface::plastic([0.9, 0.25, 0.15], 0.6, 30.0);
+const GREEN_PLASTIC: Surface = Surface::plastic([0.25, 0.8, 0.3], 0.8, 50.0);
+/// The shadow scene's torus.
+const ORANGE_PLASTIC: Surface = Surface::plastic([0.9, 0.4, 0.15], 0.7, 40.0);
 /// The shadow scene's floor: matte off-white.
-const MATTE_FLOOR: Surface = Surface {
-    ambient: [0.85, 0.85, 0.8],
-    diffuse: [0.85, 0.85, 0.8],
-    specular: [0.0, 0.0, 0.0],
-    shininess: 0.0,
-};
+const MATTE_FLOOR: Surface = Surface::uniform([0.85, 0.85, 0.8], 0.0, 0.0);
 /// The shadow scene's point light, both its `[[light]]` and the `[shadow]` it casts from.
 const SHADOW_LIGHT: [f32; 4] = [-1.2, 3.0, -0.6, 1.0];
 
@@ -887,12 +883,7 @@ state = { cull_face = "back", depth_mask = false, blend = { src = "src_alpha", d
 fn specular_grid() -> String {
     const SHININESS: [f32; 5] = [5.0, 10.0, 20.0, 40.0, 80.0];
     const MODELS: [&str; 3] = ["blinn", "phong", "schlick"];
-    let surface = |shininess| Surface {
-        ambient: [0.1, 0.12, 0.2],
-        diffuse: [0.25, 0.35, 0.75],
-        specular: [1.0, 1.0, 1.0],
-        shininess,
-    };
+    let surface = |shininess| Surface::plastic([0.25, 0.35, 0.75], 1.0, shininess);
     let mut objects = String::new();
     for (row, model) in MODELS.iter().enumerate() {
         for (column, &shininess) in SHININESS.iter().enumerate() {
@@ -922,12 +913,7 @@ fn specular_grid() -> String {
 /// Section 5.3, fig. 5.1: one coarse GLU sphere three times, flat, Gouraud and Phong shaded:
 /// the same equation (5.17) per polygon at its provoking vertex, per vertex, per fragment.
 fn shading_frequencies() -> String {
-    let surface = Surface {
-        ambient: [0.2, 0.1, 0.05],
-        diffuse: [0.8, 0.35, 0.1],
-        specular: [1.0, 1.0, 1.0],
-        shininess: 40.0,
-    };
+    let surface = Surface::plastic([0.8, 0.35, 0.1], 1.0, 40.0);
     let objects: String = ["flat", "smooth", "phong"]
         .iter()
         .zip([-3.2f32, 0.0, 3.2])
@@ -963,12 +949,7 @@ fn spot_and_point_lights() -> String {
     const POINT_COLOR: [f32; 3] = [1.0, 0.7, 0.35];
     const SPOT: [f32; 3] = [1.8, 2.4, -0.6];
     const SPOT_COLOR: [f32; 3] = [0.5, 0.75, 1.0];
-    let floor = Surface {
-        ambient: [0.6, 0.6, 0.6],
-        diffuse: [0.8, 0.8, 0.8],
-        specular: [0.3, 0.3, 0.3],
-        shininess: 30.0,
-    };
+    let floor = Surface::plastic([0.8, 0.8, 0.8], 0.3, 30.0);
     // Each light's position marked by a small unlit sphere of its colour.
     let marker = |at: [f32; 3], color: [f32; 3]| {
         shape_object(
@@ -1020,17 +1001,8 @@ fn open_cylinder(two_side: bool) -> String {
     } else {
         "one-sided lighting: the inside takes the orange front material with the outward normal (dark)"
     };
-    let front = Surface {
-        ambient: [0.25, 0.15, 0.05],
-        diffuse: [0.9, 0.55, 0.15],
-        specular: [0.6, 0.6, 0.6],
-        shininess: 30.0,
-    };
-    let back = Surface {
-        ambient: [0.05, 0.15, 0.25],
-        diffuse: [0.2, 0.5, 0.9],
-        ..front
-    };
+    let front = Surface::plastic([0.9, 0.55, 0.15], 0.6, 30.0);
+    let back = Surface::plastic([0.2, 0.5, 0.9], 0.6, 30.0);
     format!(
         "# Section 5.3: an open gluCylinder(0.9, 0.9, 1.4, 32, 6), no caps, seen from above;\n\
          # {what}.\n\
@@ -1063,12 +1035,7 @@ fn fog_modes() -> String {
         "mode = \"exp\", density = 0.1",
         "mode = \"exp2\", density = 0.07",
     ];
-    let surface = Surface {
-        ambient: [0.5, 0.1, 0.1],
-        diffuse: [0.85, 0.2, 0.15],
-        specular: [0.5, 0.5, 0.5],
-        shininess: 25.0,
-    };
+    let surface = Surface::plastic([0.85, 0.2, 0.15], 0.5, 25.0);
     let mut objects = String::new();
     for (row, fog) in ROWS.iter().enumerate() {
         // The ray's slope in y: 0.22 of the distance (the window's half-height is tan 20°).

@@ -356,21 +356,21 @@ pub const FIGURES: &[Figure] = &[
         tolerance(188, 188),
         &[SORTED, UNSORTED, CULL_NONE, LIGHTING_OFF],
     ),
-    // Nearest wrong: shifted 1 px in x 32823/0; outside the band: shade model flipped (lit per
-    // vertex) 5533/3807.
+    // Nearest wrong: shifted 1 px in x 32847/0; outside the band: shade model flipped (lit per
+    // vertex) 5393/3747.
     entry(
         "specular_grid",
-        tolerance(16411, 1903),
+        tolerance(16423, 1873),
         &[SPECULAR_MODELS_ROTATED, SHADE_MODEL_FLIPPED, LIGHTING_OFF],
     ),
-    // Nearest wrong: shifted 1 px in x 11022/0; outside the band: Gouraud lit per fragment
-    // 8459/5154.
+    // Nearest wrong: shifted 1 px in x 10999/0; outside the band: Gouraud lit per fragment
+    // 8452/5109.
     entry(
         "shading_frequencies",
-        tolerance(5511, 2577),
+        tolerance(5499, 2554),
         &[SHADE_MODEL_FLIPPED, GOURAUD_PER_FRAGMENT, LIGHTING_OFF],
     ),
-    // Nearest wrong: shifted 1 px in x 4632/0; outside the band: shade model flipped 12878/8946.
+    // Nearest wrong: shifted 1 px in x 4632/0; outside the band: shade model flipped 12964/8952.
     entry(
         "spot_and_point_lights",
         tolerance(2316, 2316),
@@ -381,12 +381,12 @@ pub const FIGURES: &[Figure] = &[
             LIGHTING_OFF,
         ],
     ),
-    // Nearest wrong: shifted 1 px in y 524/0; outside the band: two-sided lighting toggled
+    // Nearest wrong: shifted 1 px in y 526/0; outside the band: two-sided lighting toggled
     // 9662/9662. Two-sided, a flipped winding swaps the materials: the outside blue, the
     // inside orange.
     entry(
         "two_sided_cylinder",
-        tolerance(262, 262),
+        tolerance(263, 263),
         &[
             TWO_SIDE_TOGGLED,
             EVERY_DRAW_FRONT_FACE_FLIPPED,
@@ -394,17 +394,17 @@ pub const FIGURES: &[Figure] = &[
             LIGHTING_OFF,
         ],
     ),
-    // Nearest wrong: shifted 1 px in y 520/0; outside the band: back faces culled 9662/9659.
+    // Nearest wrong: shifted 1 px in y 519/0; outside the band: back faces culled 9662/9659.
     // Flipping the winding is moot here: one-sided lighting lights both faces alike.
     entry(
         "one_sided_cylinder",
-        tolerance(260, 260),
+        tolerance(259, 259),
         &[TWO_SIDE_TOGGLED, CULL_BACK, LIGHTING_OFF],
     ),
-    // Nearest wrong: shifted 1 px in y 8280/0; outside the band: fog modes rotated 13112/13110.
+    // Nearest wrong: shifted 1 px in y 8316/0; outside the band: fog modes rotated 13108/13106.
     entry(
         "fog_modes",
-        tolerance(4140, 4140),
+        tolerance(4158, 4158),
         &[FOG_OFF, FOG_MODES_ROTATED, LIGHTING_OFF],
     ),
     // Nearest wrong: shifted 1 px in y 10976/0; outside the band: shade model flipped (lit per
