@@ -678,32 +678,19 @@ fn gl_program(vertices: &[Vertex], state: &RasterState) -> String {
         ));
     }
     if let Some(cm) = shading.color_material {
-        let face = match cm.faces {
-            Faces::Front => "GL_FRONT",
-            Faces::Back => "GL_BACK",
-            Faces::FrontAndBack => "GL_FRONT_AND_BACK",
-        };
-        let mode = match cm.mode {
-            ColorMaterialMode::Ambient => "GL_AMBIENT",
-            ColorMaterialMode::Diffuse => "GL_DIFFUSE",
-            ColorMaterialMode::Specular => "GL_SPECULAR",
-            ColorMaterialMode::Emission => "GL_EMISSION",
-            ColorMaterialMode::AmbientAndDiffuse => "GL_AMBIENT_AND_DIFFUSE",
-        };
         line(format!(
-            "glColorMaterial({face}, {mode}); glEnable(GL_COLOR_MATERIAL);"
+            "{} glEnable(GL_COLOR_MATERIAL);",
+            crate::real_gl::gl_color_material(cm)
         ));
     }
     if shading.normalize {
         line("glEnable(GL_NORMALIZE);".into());
     }
     if let Some(fog) = shading.active_fog() {
-        let mode = match fog.mode {
-            FogMode::Linear => "GL_LINEAR",
-            FogMode::Exp => "GL_EXP",
-            FogMode::Exp2 => "GL_EXP2",
-        };
-        line(format!("glEnable(GL_FOG); glFogi(GL_FOG_MODE, {mode});"));
+        line(format!(
+            "glEnable(GL_FOG); glFogi(GL_FOG_MODE, {});",
+            crate::real_gl::gl_fog_mode(fog.mode)
+        ));
         line(format!(
             "{{ GLfloat v[] = {}; glFogfv(GL_FOG_COLOR, v); }}",
             c_array(&fog.color)
@@ -712,12 +699,10 @@ fn gl_program(vertices: &[Vertex], state: &RasterState) -> String {
             "glFogf(GL_FOG_START, {:?}f); glFogf(GL_FOG_END, {:?}f); glFogf(GL_FOG_DENSITY, {:?}f);",
             fog.start, fog.end, fog.density
         ));
-        let hint = match fog.hint {
-            Hint::Fastest => "GL_FASTEST",
-            Hint::Nicest => "GL_NICEST",
-            Hint::DontCare => "GL_DONT_CARE",
-        };
-        line(format!("glHint(GL_FOG_HINT, {hint});"));
+        line(format!(
+            "glHint(GL_FOG_HINT, {});",
+            crate::real_gl::gl_hint(fog.hint)
+        ));
         assert_eq!(
             fog.coord,
             FogCoord::Depth,

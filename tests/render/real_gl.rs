@@ -28,9 +28,12 @@ use std::sync::OnceLock;
 
 use ashlar::geometry::Primitive;
 use ashlar::gpu::state::{CompareFunc, CullFace, FrontFace, PolygonMode, ShadeModel};
+use ashlar::render::shading::{
+    ColorMaterial, ColorMaterialMode, Faces, FogCoord, FogMode, Hint, Shading, SpecularModel,
+};
 use ashlar::render::{RasterState, Renderer};
-use ashlar::scene::format::{ProjectionSpec, SceneFile, TransformSpec};
-use ashlar::scene::Scene;
+use ashlar::scene::format::{ObjectSpec, ProjectionSpec, SceneFile, TransformSpec};
+use ashlar::scene::{Scene, SceneDraw};
 use image::RgbaImage;
 
 use crate::image_diff::{difference_picture, distance, save_for_inspection, shifted, Tolerance};
@@ -312,6 +315,249 @@ fn state_calls(state: &RasterState, width: u32, height: u32) -> String {
     c
 }
 
+/// A colour key of the scene format as GL's four floats: `[r, g, b]` has alpha 1.
+fn rgba(value: &[f32]) -> Vec<f32> {
+    let mut rgba = value.to_vec();
+    if rgba.len() == 3 {
+        rgba.push(1.0);
+    }
+    rgba
+}
+
+/// A `gl*fv` call with `values` as a static array: `call` is the call up to its last
+/// argument, e.g. `glLightfv(GL_LIGHT0, GL_POSITION`.
+fn vector_call(call: &str, values: &[f32]) -> String {
+    format!(
+        "    {{ static const GLfloat v[] = {{{}}}; {call}, v); }}\n",
+        c_floats(values)
+    )
+}
+
+/// The `[[light]]` and `[lighting]` tables as the glLight and glLightModel calls a GL program
+/// makes right after gluLookAt: GL itself takes the world-space positions and spot directions
+/// through the modelview current at the call (the view) into eye space. Keys a table leaves
+/// out are not set and keep GL's initial values.
+fn light_calls(file: &SceneFile) -> String {
+    let mut c = String::new();
+    for (i, light) in file.lights.iter().map(|l| l.get_ref()).enumerate() {
+        let id = format!("GL_LIGHT0 + {i}");
+        c += &gl_enable(&id, true);
+        for (pname, value) in [
+            ("GL_AMBIENT", &light.ambient),
+            ("GL_DIFFUSE", &light.diffuse),
+            ("GL_SPECULAR", &light.specular),
+        ] {
+            if let Some(value) = value {
+                c += &vector_call(&format!("glLightfv({id}, {pname}"), &rgba(value.get_ref()));
+            }
+        }
+        if let Some(position) = &light.position {
+            c += &vector_call(&format!("glLightfv({id}, GL_POSITION"), position.get_ref());
+        }
+        if let Some(direction) = &light.spot_direction {
+            c += &vector_call(
+                &format!("glLightfv({id}, GL_SPOT_DIRECTION"),
+                direction.get_ref(),
+            );
+        }
+        for (pname, value) in [
+            ("GL_SPOT_EXPONENT", &light.spot_exponent),
+            ("GL_SPOT_CUTOFF", &light.spot_cutoff),
+            ("GL_CONSTANT_ATTENUATION", &light.constant_attenuation),
+            ("GL_LINEAR_ATTENUATION", &light.linear_attenuation),
+            ("GL_QUADRATIC_ATTENUATION", &light.quadratic_attenuation),
+        ] {
+            if let Some(value) = value {
+                let _ = writeln!(
+                    c,
+                    "    glLightf({id}, {pname}, {});",
+                    c_float(*value.get_ref())
+                );
+            }
+        }
+    }
+    if let Some(model) = file.lighting.as_ref().map(|m| m.get_ref()) {
+        if let Some(ambient) = &model.global_ambient {
+            c += &vector_call(
+                "glLightModelfv(GL_LIGHT_MODEL_AMBIENT",
+                &rgba(ambient.get_ref()),
+            );
+        }
+        for (pname, value) in [
+            ("GL_LIGHT_MODEL_TWO_SIDE", model.two_side),
+            ("GL_LIGHT_MODEL_LOCAL_VIEWER", model.local_viewer),
+        ] {
+            if let Some(on) = value {
+                let _ = writeln!(c, "    glLightModeli({pname}, {});", u8::from(on));
+            }
+        }
+        if let Some(separate) = model.separate_specular {
+            let control = if separate {
+                "GL_SEPARATE_SPECULAR_COLOR"
+            } else {
+                "GL_SINGLE_COLOR"
+            };
+            let _ = writeln!(
+                c,
+                "    glLightModeli(GL_LIGHT_MODEL_COLOR_CONTROL, {control});"
+            );
+        }
+    }
+    c
+}
+
+/// GL's initial material (GL 2.1 §2.14.2), where every scene object starts.
+const GL_INITIAL_MATERIAL: [(&str, [f32; 4]); 4] = [
+    ("GL_AMBIENT", [0.2, 0.2, 0.2, 1.0]),
+    ("GL_DIFFUSE", [0.8, 0.8, 0.8, 1.0]),
+    ("GL_SPECULAR", [0.0, 0.0, 0.0, 1.0]),
+    ("GL_EMISSION", [0.0, 0.0, 0.0, 1.0]),
+];
+
+/// An object's `material`, `front_material` and `back_material` as glMaterial calls, from
+/// GL's initial material, with colour tracking off while they are made (an enabled
+/// glColorMaterial would overwrite its colour at once).
+fn material_calls(spec: &ObjectSpec) -> String {
+    let mut c = gl_enable("GL_COLOR_MATERIAL", false);
+    for (pname, value) in GL_INITIAL_MATERIAL {
+        c += &vector_call(&format!("glMaterialfv(GL_FRONT_AND_BACK, {pname}"), &value);
+    }
+    c += "    glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, 0);\n";
+    for (face, material) in [
+        ("GL_FRONT_AND_BACK", &spec.material),
+        ("GL_FRONT", &spec.front_material),
+        ("GL_BACK", &spec.back_material),
+    ] {
+        let Some(material) = material.as_ref().map(|m| m.get_ref()) else {
+            continue;
+        };
+        assert!(
+            matches!(material.specular_model, None | Some(SpecularModel::Blinn)),
+            "GL has only Blinn's specular term"
+        );
+        for (pname, value) in [
+            ("GL_AMBIENT", &material.ambient),
+            ("GL_DIFFUSE", &material.diffuse),
+            ("GL_SPECULAR", &material.specular),
+            ("GL_EMISSION", &material.emission),
+        ] {
+            if let Some(value) = value {
+                c += &vector_call(
+                    &format!("glMaterialfv({face}, {pname}"),
+                    &rgba(value.get_ref()),
+                );
+            }
+        }
+        if let Some(shininess) = &material.shininess {
+            let _ = writeln!(
+                c,
+                "    glMaterialf({face}, GL_SHININESS, {});",
+                c_float(*shininess.get_ref())
+            );
+        }
+    }
+    c
+}
+
+/// The glColorMaterial call of colour tracking.
+pub fn gl_color_material(tracking: ColorMaterial) -> String {
+    let face = match tracking.faces {
+        Faces::Front => "GL_FRONT",
+        Faces::Back => "GL_BACK",
+        Faces::FrontAndBack => "GL_FRONT_AND_BACK",
+    };
+    let mode = match tracking.mode {
+        ColorMaterialMode::Ambient => "GL_AMBIENT",
+        ColorMaterialMode::Diffuse => "GL_DIFFUSE",
+        ColorMaterialMode::Specular => "GL_SPECULAR",
+        ColorMaterialMode::Emission => "GL_EMISSION",
+        ColorMaterialMode::AmbientAndDiffuse => "GL_AMBIENT_AND_DIFFUSE",
+    };
+    format!("glColorMaterial({face}, {mode});")
+}
+
+/// GL_FOG_MODE's value.
+pub fn gl_fog_mode(mode: FogMode) -> &'static str {
+    match mode {
+        FogMode::Linear => "GL_LINEAR",
+        FogMode::Exp => "GL_EXP",
+        FogMode::Exp2 => "GL_EXP2",
+    }
+}
+
+/// glHint's value.
+pub fn gl_hint(hint: Hint) -> &'static str {
+    match hint {
+        Hint::Fastest => "GL_FASTEST",
+        Hint::Nicest => "GL_NICEST",
+        Hint::DontCare => "GL_DONT_CARE",
+    }
+}
+
+/// The lighting switches, colour tracking and fog of an object's settled state (its
+/// `[state]` keys with its own), each set or reset so objects do not inherit each other's.
+fn shading_calls(shading: &Shading) -> String {
+    let mut c = gl_enable("GL_LIGHTING", shading.lighting);
+    c += &gl_enable("GL_NORMALIZE", shading.normalize);
+    c += &gl_enable("GL_RESCALE_NORMAL", shading.rescale_normal);
+    if let Some(tracking) = shading.color_material {
+        let _ = writeln!(c, "    {}", gl_color_material(tracking));
+        c += &gl_enable("GL_COLOR_MATERIAL", true);
+    }
+    let fog = shading.active_fog();
+    c += &gl_enable("GL_FOG", fog.is_some());
+    if let Some(fog) = fog {
+        assert_eq!(
+            fog.coord,
+            FogCoord::Depth,
+            "scene_program translates the eye-depth fog distance only"
+        );
+        let _ = writeln!(
+            c,
+            "    glFogi(GL_FOG_MODE, {});\n    glHint(GL_FOG_HINT, {});",
+            gl_fog_mode(fog.mode),
+            gl_hint(fog.hint)
+        );
+        c += &vector_call("glFogfv(GL_FOG_COLOR", &fog.color);
+        for (pname, value) in [
+            ("GL_FOG_START", fog.start),
+            ("GL_FOG_END", fog.end),
+            ("GL_FOG_DENSITY", fog.density),
+        ] {
+            let _ = writeln!(c, "    glFogf({pname}, {});", c_float(value));
+        }
+    }
+    c
+}
+
+/// The primitive and vertex order the program draws `draw` with. GL leaves the split of a
+/// quad into triangles to the implementation (GL 2.1 §3.5.1 asks only for a convex
+/// combination of the vertices' values), and Gouraud colours show the split wherever they
+/// are not planar over a quad. Mesa splits quad (a, b, c, d) along a–c and quad q of a strip
+/// along 2q–(2q+3); Ashlar, smooth-shaded, along b–d and draws a quad strip as the triangle
+/// strip of its vertices, along (2q+1)–(2q+2). So a filled, smooth-shaded draw without edge
+/// flags goes to GL as those triangles, and the comparison sees the lighting rather than
+/// the split; elsewhere the split shows in no pixel (flat colours, edges drawn as lines) and
+/// the draw goes as it is.
+fn gl_split(draw: &SceneDraw, state: &RasterState) -> (Primitive, Vec<usize>) {
+    let as_is = (draw.primitive, (0..draw.vertices.len()).collect());
+    let filled = state.polygon_mode.front == PolygonMode::Fill
+        && state.polygon_mode.back == PolygonMode::Fill;
+    if !filled || state.shade_model != ShadeModel::Smooth || draw.edge_flags.is_some() {
+        return as_is;
+    }
+    match draw.primitive {
+        Primitive::Quads => {
+            let triangles = (0..draw.vertices.len() / 4)
+                .flat_map(|q| [0, 1, 3, 1, 2, 3].map(|k| 4 * q + k))
+                .collect();
+            (Primitive::Triangles, triangles)
+        }
+        Primitive::QuadStrip => (Primitive::TriangleStrip, as_is.1),
+        _ => as_is,
+    }
+}
+
 /// The GL call of one modelling step, as the scene format names them after GL.
 fn transform_call(step: &TransformSpec) -> String {
     match step {
@@ -328,11 +574,14 @@ fn transform_call(step: &TransformSpec) -> String {
 
 /// The GL program (a `draw()` body for [`render_gl`]) that draws `scene`, parsed from `toml`:
 /// glClear with its clear values; its projection as glOrtho, glFrustum or gluPerspective and
-/// its gluLookAt, with the TOML's parameters; per object its state, its transform steps as
-/// glTranslatef/glRotatef/glScalef/glMultMatrixf between glPushMatrix and glPopMatrix, and
-/// each draw as glBegin, per vertex glEdgeFlag (when the draw has edge flags), glColor4f and
-/// glVertex3f, glEnd. Panics on what it does not translate yet (techniques, blending,
-/// stencil, stipples, clip planes, Euler/quaternion steps): a later test extends it.
+/// its gluLookAt, with the TOML's parameters; its lights and light model as the TOML gives
+/// them, after gluLookAt ([`light_calls`]); per object its state, its TOML materials and its
+/// lighting and fog switches, its transform steps as glTranslatef/glRotatef/glScalef/
+/// glMultMatrixf between glPushMatrix and glPopMatrix, and each draw as glBegin, per vertex
+/// glEdgeFlag (when the draw has edge flags), glColor4f, glNormal3f and glVertex3f, glEnd.
+/// Panics on what it does not translate yet (techniques, blending, stencil, stipples, clip
+/// planes, Euler/quaternion steps, fog coordinates) and on what GL lacks (the phong shade
+/// model, specular terms other than Blinn's).
 pub fn scene_program(toml: &str, scene: &Scene) -> String {
     assert!(
         scene.reflection.is_none()
@@ -380,6 +629,7 @@ pub fn scene_program(toml: &str, scene: &Scene) -> String {
         let args: Vec<f32> = [look.eye, look.center, look.up].concat();
         let _ = writeln!(c, "    gluLookAt({});", c_floats(&args));
     }
+    c += &light_calls(&file);
     assert_eq!(file.objects.len(), scene.objects.len(), "objects");
     for (spec, object) in file.objects.iter().zip(&scene.objects) {
         assert!(
@@ -388,6 +638,8 @@ pub fn scene_program(toml: &str, scene: &Scene) -> String {
         );
         let _ = writeln!(c, "    /* object {} */", object.index);
         c += &state_calls(&object.state, scene.width, scene.height);
+        c += &material_calls(spec.get_ref());
+        c += &shading_calls(&object.state.shading);
         c += "    glPushMatrix();\n";
         for step in &spec.get_ref().transform {
             c += &transform_call(step);
@@ -395,16 +647,19 @@ pub fn scene_program(toml: &str, scene: &Scene) -> String {
         for draw in &object.draws {
             let front_face = draw.front_face.unwrap_or(object.state.front_face);
             let _ = writeln!(c, "    glFrontFace({});", gl_front_face(front_face));
-            let _ = writeln!(c, "    glBegin({});", gl_primitive(draw.primitive));
-            for (i, vertex) in draw.vertices.iter().enumerate() {
+            let (primitive, order) = gl_split(draw, &object.state);
+            let _ = writeln!(c, "    glBegin({});", gl_primitive(primitive));
+            for i in order {
+                let vertex = &draw.vertices[i];
                 if let Some(flags) = &draw.edge_flags {
                     let flag = if flags[i] { "GL_TRUE" } else { "GL_FALSE" };
                     let _ = writeln!(c, "    glEdgeFlag({flag});");
                 }
                 let _ = writeln!(
                     c,
-                    "    glColor4f({});\n    glVertex3f({});",
+                    "    glColor4f({});\n    glNormal3f({});\n    glVertex3f({});",
                     c_floats(&vertex.color),
+                    c_floats(&vertex.normal),
                     c_floats(&vertex.position)
                 );
             }
@@ -526,13 +781,35 @@ const GL_FIGURES: &[GlFigure] = &[
     gl_figure("cylinder_smooth", Channels::Rgba, 16, 16),
 ];
 
-#[test]
-fn chapter_4_figures_match_real_gl() {
+/// The lit figures real GL can draw (Blinn's specular term, no phong shade model, no
+/// techniques) against llvmpipe, by the same rule. GL is exact nowhere here: Mesa lights in
+/// f32 too, in its own order of operations, and rounds its own way, so the tolerance is
+/// derived as for the chapter-4 figures: halfway to the nearest wrong variant.
+///
+/// Measured: Ashlar and Mesa agree within the channel tolerance at every pixel of all four
+/// (0/0), once the quads go to GL split as Ashlar splits them ([`gl_split`]). Outside the edge
+/// band nothing may differ, as in `lighting::lighting_matches_real_gl`; in all, halfway to
+/// the nearest wrong variant (a 1-px shift each time: every other variant differs outside the
+/// band).
+const LIT_GL_FIGURES: &[GlFigure] = &[
+    // Nearest wrong: shifted 1 px in x 4632/0.
+    gl_figure("spot_and_point_lights", Channels::Rgba, 2316, 0),
+    // Nearest wrong: shifted 1 px in y 526/0.
+    gl_figure("two_sided_cylinder", Channels::Rgba, 263, 0),
+    // Nearest wrong: shifted 1 px in y 519/0.
+    gl_figure("one_sided_cylinder", Channels::Rgba, 259, 0),
+    // Nearest wrong: shifted 1 px in y 8316/0.
+    gl_figure("fog_modes", Channels::Rgba, 4158, 0),
+];
+
+/// Each figure of `figures` by Ashlar and by real GL within its tolerance, and each of its
+/// demo wrong variants (and the 1-px shifts) outside it.
+fn figures_match_real_gl(figures: &[GlFigure]) {
     use crate::demo;
     let mut failures = Vec::new();
     common::gpu(|r| {
         println!("figure | GL tolerance | Ashlar vs GL | wrong variants vs GL");
-        for figure in GL_FIGURES {
+        for figure in figures {
             let builtin = demo::builtin(figure.name);
             let scene = builtin.scene().expect("parses");
             let Some((ours, gl)) = ashlar_and_gl(r, &builtin.toml, &scene) else {
@@ -592,6 +869,89 @@ fn chapter_4_figures_match_real_gl() {
         }
     });
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn chapter_4_figures_match_real_gl() {
+    figures_match_real_gl(GL_FIGURES);
+}
+
+#[test]
+fn lit_figures_match_real_gl() {
+    figures_match_real_gl(LIT_GL_FIGURES);
+}
+
+#[test]
+fn quads_split_as_ashlar_or_mesa_does_and_the_program_sends_ashlars_split() {
+    // A deliberate difference GL allows (GL 2.1 §3.5.1): a quad strip and a quad of 4 × 4
+    // pixels, smooth, each red at its first vertex only, black elsewhere. Where the split
+    // leaves that vertex alone in one triangle (Ashlar: quads along b–d, strips as triangle
+    // strips) its colour at (u, v) from it is 1 − (u + v) / 4, 0 beyond the diagonal; where
+    // the diagonal runs through it (Mesa: quads along a–c, strips along 2q–(2q+3)) it is
+    // 1 − max(u, v) / 4. Tolerance: one level (interpolation rounding).
+    let draws: [(&str, [[f32; 2]; 4]); 2] = [
+        (
+            "quad_strip",
+            [[0.0, 0.0], [0.0, 4.0], [4.0, 0.0], [4.0, 4.0]],
+        ),
+        ("quads", [[4.0, 0.0], [8.0, 0.0], [8.0, 4.0], [4.0, 4.0]]),
+    ];
+    let mut toml = "[output]\nwidth = 8\nheight = 4\nclear_color = [0, 0, 0, 1]\n\n[camera]\n\
+                    projection = { ortho = { left = 0, right = 8, bottom = 0, top = 4, near = -1, far = 1 } }\n"
+        .to_owned();
+    let mut body = "    glClearColor(0, 0, 0, 1);\n    glClear(GL_COLOR_BUFFER_BIT);\n\
+                    glMatrixMode(GL_PROJECTION);\n    glLoadIdentity();\n    glOrtho(0, 8, 0, 4, -1, 1);\n"
+        .to_owned();
+    for (primitive, corners) in &draws {
+        let vertices: Vec<String> = corners
+            .iter()
+            .map(|[x, y]| format!("[{x}, {y}, 0]"))
+            .collect();
+        let _ = write!(
+            toml,
+            "\n[[object]]\nprimitive = \"{primitive}\"\nvertices = [{}]\ncolors = [[1, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0]]\n",
+            vertices.join(", ")
+        );
+        let _ = writeln!(body, "    glBegin(GL_{});", primitive.to_uppercase());
+        for (k, [x, y]) in corners.iter().enumerate() {
+            let red = if k == 0 { 1 } else { 0 };
+            let _ = writeln!(
+                body,
+                "    glColor3f({red}, 0, 0);\n    glVertex2f({x}, {y});"
+            );
+        }
+        body += "    glEnd();\n";
+    }
+    let scene = scene_from(&toml);
+    // The red the split gives at pixel (x, row), 8-bit, from the quad's first vertex.
+    let expected = |x: u32, row: u32, through_first_vertex: bool| {
+        let (u, v) = (f64::from(x % 4) + 0.5, f64::from(3 - row) + 0.5);
+        let red = if through_first_vertex {
+            1.0 - u.max(v) / 4.0
+        } else {
+            (1.0 - (u + v) / 4.0).max(0.0)
+        };
+        red * 255.0
+    };
+    let matches = |image: &RgbaImage, through_first_vertex: bool| {
+        image.enumerate_pixels().all(|(x, row, p)| {
+            (f64::from(p.0[0]) - expected(x, row, through_first_vertex)).abs() <= 1.0
+        })
+    };
+    common::gpu(|r| {
+        let ours = scene.render(r).expect("renders");
+        assert!(matches(&ours, false), "Ashlar's split: {:?}", ours.as_raw());
+        let Some(mesa) = render_gl(&body, 8, 4) else {
+            return;
+        };
+        assert!(matches(&mesa, true), "Mesa's split: {:?}", mesa.as_raw());
+        let sent = render_gl(&scene_program(&toml, &scene), 8, 4).expect("GL is available");
+        assert_eq!(
+            distance(&sent, &ours, 1).differing,
+            0,
+            "the program's split"
+        );
+    });
 }
 
 #[test]
