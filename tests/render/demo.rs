@@ -346,9 +346,9 @@ pub const FIGURES: &[Figure] = &[
         tolerance(641, 641),
         &[SORTED, UNSORTED],
     ),
-    // Sorting the glass whole draws its outer wall before the inner one (back to front only
-    // where the inner wall is nearer); in file order it is listing 5.4's own picture (the
-    // object's blending, alpha included). Unculled, the near inner and far outer walls add
+    // Sorting the glass whole draws its outer wall before the inner one: the near outer wall
+    // under the far inner wall wherever both cover a pixel; in file order it is listing 5.4's
+    // own picture (the object's blending, alpha included). Unculled, the near inner and far outer walls add
     // two more layers. Nearest wrong: shifted 1 px in y 376/0; outside the band: sorted
     // instead 18790/18790.
     entry(
