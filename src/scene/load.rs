@@ -1561,7 +1561,12 @@ fn shape_draws(
                 primitive: d.primitive,
                 vertices,
                 edge_flags: d.edge_flags.filter(|_| spec.edge_flags.unwrap_or(true)),
-                front_face: Some(d.front_face),
+                // Generators start from GL's CCW and call glFrontFace(GL_CW) only for parts
+                // wound the other way (the glass's inner wall, the teapot's patches), as the
+                // GL code does between saving and restoring the state: those keep it; the
+                // rest follow the object's `front_face`, as they would in GL.
+                front_face: (d.front_face == crate::gpu::state::FrontFace::Cw)
+                    .then_some(d.front_face),
             }
         })
         .collect())

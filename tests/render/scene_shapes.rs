@@ -138,3 +138,43 @@ shape = {{ glut_wire_torus = {{ inner = {inner}, outer = {outer}, sides = {sides
         );
     });
 }
+
+/// A shape follows the object's glFrontFace: a counter-clockwise GLU disk seen from the front
+/// is culled as a back face under `front_face = "cw"` with back faces culled, as in GL, and
+/// drawn under "ccw".
+#[test]
+fn shapes_follow_the_states_front_face() {
+    let scene = |front_face: &str| {
+        let toml = format!(
+            r#"[output]
+width = 40
+height = 40
+clear_color = [0, 0, 0, 1]
+
+[state]
+front_face = "{front_face}"
+cull_face = "back"
+
+[[object]]
+shape = {{ glu_disk = {{ inner = 0, outer = 0.8, slices = 16, loops = 1 }} }}
+color = [1, 1, 1]
+"#
+        );
+        ashlar::scene::parse(&toml, std::path::Path::new("disk.toml")).expect("scene parses")
+    };
+    gpu(|r| {
+        let lit = |image: &image::RgbaImage| image.pixels().filter(|p| p.0[0] == 255).count();
+        let front = scene("ccw").render(r).expect("renders");
+        let back = scene("cw").render(r).expect("renders");
+        assert!(
+            lit(&front) > 500,
+            "the disk faces the viewer: {} px",
+            lit(&front)
+        );
+        assert_eq!(
+            lit(&back),
+            0,
+            "under GL_CW the disk is a back face and culled"
+        );
+    });
+}
