@@ -621,21 +621,38 @@ pub fn scene_program(toml: &str, scene: &Scene) -> String {
             let _ = writeln!(c, "    glFrontFace({});", gl_front_face(front_face));
             // Ashlar splits quads and quad strips as Mesa does (`quad_split`): the draw goes
             // to GL as it is.
-            let _ = writeln!(c, "    glBegin({});", gl_primitive(draw.primitive));
-            for (i, vertex) in draw.vertices.iter().enumerate() {
-                if let Some(flags) = &draw.edge_flags {
-                    let flag = if flags[i] { "GL_TRUE" } else { "GL_FALSE" };
-                    let _ = writeln!(c, "    glEdgeFlag({flag});");
-                }
+            // The vertices as static data (colour, normal, position) and one loop of the
+            // immediate-mode calls over them: the same calls, and a program that compiles in
+            // a fraction of the time of one statement per call for the large meshes.
+            c += "    {\n        static const GLfloat v[][10] = {\n";
+            for vertex in &draw.vertices {
                 let _ = writeln!(
                     c,
-                    "    glColor4f({});\n    glNormal3f({});\n    glVertex3f({});",
+                    "            {{{}, {}, {}}},",
                     c_floats(&vertex.color),
                     c_floats(&vertex.normal),
                     c_floats(&vertex.position)
                 );
             }
-            c += "    glEnd();\n    glEdgeFlag(GL_TRUE);\n";
+            c += "        };\n";
+            if let Some(flags) = &draw.edge_flags {
+                let flags: Vec<&str> = flags
+                    .iter()
+                    .map(|&f| if f { "GL_TRUE" } else { "GL_FALSE" })
+                    .collect();
+                let _ = writeln!(
+                    c,
+                    "        static const GLboolean e[] = {{{}}};",
+                    flags.join(", ")
+                );
+            }
+            let _ = writeln!(c, "        glBegin({});", gl_primitive(draw.primitive));
+            c += "        for (unsigned i = 0; i < sizeof v / sizeof v[0]; ++i) {\n";
+            if draw.edge_flags.is_some() {
+                c += "            glEdgeFlag(e[i]);\n";
+            }
+            c += "            glColor4fv(v[i]);\n            glNormal3fv(v[i] + 4);\n            glVertex3fv(v[i] + 7);\n        }\n";
+            c += "        glEnd();\n        glEdgeFlag(GL_TRUE);\n    }\n";
         }
         c += "    glPopMatrix();\n";
     }
