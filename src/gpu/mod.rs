@@ -35,4 +35,4 @@ pub use pipeline::{
 };
 pub use render_pass::{Framebuffer, Load, RenderPass, RenderPassDesc};
 pub use sampler::Sampler;
-pub use vertex::{StippleVertex, Vertex};
+pub use vertex::{StippleVertex, Vertex, VertexInputs};

@@ -24,7 +24,7 @@ use super::state::{
     BlendEquation, BlendFactor, BlendState, ColorMask, CompareFunc, CullFace, F32Bits, FrontFace,
     LineStipple, PolygonMode, StencilState, Topology,
 };
-use super::vertex::{StippleVertex, Vertex};
+use super::vertex::{StippleVertex, Vertex, VertexInputs};
 
 /// How a program applies user clip planes (GL: glClipPlane).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -163,8 +163,15 @@ impl Program {
         }
     }
 
-    fn reads_flags(self) -> bool {
-        matches!(self, Self::PolygonModes { .. })
+    /// The vertex attributes its vertex stage reads (every program but the instanced one of
+    /// list secondaries, which are never lit or fogged, reads the normal and fog coordinate;
+    /// no program reads texture coordinates yet).
+    fn vertex_inputs(self) -> VertexInputs {
+        VertexInputs {
+            shading: !matches!(self, Self::ColorInstanced { .. }),
+            flags: matches!(self, Self::PolygonModes { .. }),
+            tex_units: 0,
+        }
     }
 
     /// Whether the program has a geometry stage.
@@ -749,7 +756,7 @@ impl CacheInner {
         }
 
         let mut bindings = vec![Vertex::binding()];
-        let mut attributes = Vertex::attributes(desc.program.reads_flags());
+        let mut attributes = Vertex::attributes(desc.program.vertex_inputs());
         if matches!(desc.program, Program::ColorInstanced { .. }) {
             bindings.push(vk::VertexInputBindingDescription {
                 binding: 1,
@@ -878,6 +885,24 @@ impl Drop for CacheInner {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pipelines_declare_the_attributes_their_vertex_stage_reads() {
+        let locations = |program: Program| -> Vec<u32> {
+            let mut l: Vec<u32> = Vertex::attributes(program.vertex_inputs())
+                .iter()
+                .map(|a| a.location)
+                .collect();
+            l.sort_unstable();
+            l
+        };
+        assert_eq!(locations(Program::color(false)), [0, 1, 3, 4]);
+        assert_eq!(
+            locations(Program::PolygonModes { flat: true }),
+            [0, 1, 2, 3, 4]
+        );
+        assert_eq!(locations(Program::ColorInstanced { flat: false }), [0, 1]);
+    }
 
     #[test]
     fn every_program_names_compiled_stages() {

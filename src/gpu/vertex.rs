@@ -89,9 +89,11 @@ impl Vertex {
         }
     }
 
-    /// Attribute descriptions: position, colour, normal, fog coordinate, the texture
-    /// coordinates and, with `with_flags`, the flags.
-    pub fn attributes(with_flags: bool) -> Vec<vk::VertexInputAttributeDescription> {
+    /// Attribute descriptions of what a vertex stage reads: position and colour always; the
+    /// normal and fog coordinate (`inputs.shading`), the polygon flags (`inputs.flags`) and
+    /// the texture coordinates of the first `inputs.tex_units` units when asked. Declaring
+    /// only what the shader consumes keeps the validation layer quiet and the fetch small.
+    pub fn attributes(inputs: VertexInputs) -> Vec<vk::VertexInputAttributeDescription> {
         let attribute = |location, format, offset: usize| vk::VertexInputAttributeDescription {
             location,
             binding: 0,
@@ -102,18 +104,39 @@ impl Vertex {
         let mut attributes = vec![
             attribute(0, vk::Format::R32G32B32_SFLOAT, offset_of!(Self, position)),
             attribute(1, vec4, offset_of!(Self, color)),
-            attribute(3, vk::Format::R32G32B32_SFLOAT, offset_of!(Self, normal)),
-            attribute(4, vk::Format::R32_SFLOAT, offset_of!(Self, fog_coord)),
         ];
-        for unit in 0..MAX_TEXTURE_UNITS {
+        if inputs.shading {
+            attributes.push(attribute(
+                3,
+                vk::Format::R32G32B32_SFLOAT,
+                offset_of!(Self, normal),
+            ));
+            attributes.push(attribute(
+                4,
+                vk::Format::R32_SFLOAT,
+                offset_of!(Self, fog_coord),
+            ));
+        }
+        for unit in 0..inputs.tex_units.min(MAX_TEXTURE_UNITS) {
             let offset = offset_of!(Self, tex_coords) + unit * size_of::<[f32; 4]>();
             attributes.push(attribute(5 + unit as u32, vec4, offset));
         }
-        if with_flags {
+        if inputs.flags {
             attributes.push(attribute(2, vk::Format::R32_UINT, offset_of!(Self, flags)));
         }
         attributes
     }
+}
+
+/// Which of [`Vertex`]'s attributes a program's vertex stage reads.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct VertexInputs {
+    /// The normal and the fog coordinate (lighting and fog).
+    pub shading: bool,
+    /// The polygon flags (the polygon-mode path).
+    pub flags: bool,
+    /// Texture units whose coordinates are read.
+    pub tex_units: usize,
 }
 
 const _: () = assert!(size_of::<Vertex>() == 80);
