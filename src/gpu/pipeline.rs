@@ -68,7 +68,11 @@ pub enum Program {
     },
     /// Line segments with per-segment stipple data in vertex binding 1 (`StippleVertex`),
     /// tested per fragment: GL line stipple where the device cannot stipple lines.
-    ColorStipple,
+    ColorStipple {
+        /// GL_FLAT: the first vertex's colours (the assembly puts GL's provoking vertex
+        /// first where it matters: lit segments).
+        flat: bool,
+    },
 }
 
 /// Which depth-peeling layer a vertex-colour program's fragments belong to.
@@ -148,9 +152,13 @@ impl Program {
                 stage(vk::ShaderStageFlags::GEOMETRY, "polygon_modes.geom")?,
                 stage(FRAGMENT, "polygon_modes.frag")?,
             ],
-            Self::ColorStipple => vec![
+            Self::ColorStipple { flat: false } => vec![
                 stage(VERTEX, "color_stipple.vert")?,
                 stage(FRAGMENT, "color_stipple.frag")?,
+            ],
+            Self::ColorStipple { flat: true } => vec![
+                stage(VERTEX, "color_stipple_flat.vert")?,
+                stage(FRAGMENT, "color_stipple_flat.frag")?,
             ],
         })
     }
@@ -770,7 +778,7 @@ impl CacheInner {
                 offset: 16 * column,
             }));
         }
-        if desc.program == Program::ColorStipple {
+        if matches!(desc.program, Program::ColorStipple { .. }) {
             bindings.push(StippleVertex::binding());
             attributes.push(StippleVertex::attribute());
         }
@@ -907,7 +915,8 @@ mod tests {
     #[test]
     fn every_program_names_compiled_stages() {
         let mut programs = vec![
-            Program::ColorStipple,
+            Program::ColorStipple { flat: false },
+            Program::ColorStipple { flat: true },
             Program::ColorInstanced { flat: false },
             Program::ColorInstanced { flat: true },
             Program::PolygonModes { flat: false },

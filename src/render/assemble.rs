@@ -310,15 +310,20 @@ pub fn assemble<'a>(
             let mut out = Vec::with_capacity(segments.len() * 2);
             for s in &segments {
                 let provoking = vertices[element(s[1] as usize) as usize];
-                for &i in s {
+                // Flat: the provoking colour copied (unlit); lit, the segment drawn from its
+                // provoking vertex, whose colour the flat program takes, as for expanded
+                // lines below. Each segment's stipple origin is computed for GL's order
+                // (`reversed_lit_segments`), so the pattern does not move.
+                let order = if reversed_lit_segments(input) {
+                    [s[1], s[0]]
+                } else {
+                    [s[0], s[1]]
+                };
+                for i in order {
                     let v = vertices[element(i as usize) as usize];
-                    // Flat: the provoking vertex's colour and normal (the fog coordinate stays
-                    // interpolated: flat shading selects colours only). Lit, the line is lit
-                    // along its length (this path has no flat variant; see the README).
                     out.push(if input.flat {
                         Vertex {
                             color: provoking.color,
-                            normal: provoking.normal,
                             ..v
                         }
                     } else {
@@ -342,7 +347,7 @@ pub fn assemble<'a>(
                     // provoking vertex, which flat interpolation takes from Vulkan's first
                     // vertex: the segment is drawn reversed, from its provoking vertex.
                     let provoking = vertices[element(s[1] as usize) as usize];
-                    let order = if input.lit {
+                    let order = if reversed_lit_segments(input) {
                         [s[1], s[0]]
                     } else {
                         [s[0], s[1]]
@@ -375,6 +380,19 @@ pub fn assemble<'a>(
         assembled.indices = Some(IndexData::U32(primitive::fan_to_list(&fan, input.flat)));
     }
     Ok(Some(assembled))
+}
+
+/// Whether the expanded segments of a draw run from GL's provoking vertex (their second)
+/// to the first: flat lit lines on the expansion and line-stipple paths, whose flat programs
+/// take Vulkan's first vertex.
+pub(crate) fn reversed_lit_segments(input: &AssemblyInput<'_, '_>) -> bool {
+    input.flat
+        && input.lit
+        && matches!(
+            input.path,
+            GeometryPath::FlatExpanded | GeometryPath::StippledLines
+        )
+        && input.primitive.is_line()
 }
 
 /// Whether indices are 0, 1, 2, … (drawable without an index buffer).

@@ -526,7 +526,7 @@ impl DrawContext<'_> {
                 line_width: state.line_width,
                 face_modes: plan.face_modes,
                 line_stipple: match (plan.pipeline.program, state.line_stipple) {
-                    (crate::gpu::Program::ColorStipple, Some(stipple)) => stipple.packed(),
+                    (crate::gpu::Program::ColorStipple { .. }, Some(stipple)) => stipple.packed(),
                     _ => 0,
                 },
             },
@@ -1302,10 +1302,18 @@ impl<'r> Pass<'r> {
         let stipple = (path == raster::GeometryPath::StippledLines).then(|| {
             let mvp = Mat4::from_cols_array(&setup.push.mvp);
             let clip = |v: &Vertex| mvp * glam::Vec3::from(v.position).extend(1.0);
+            // In GL's order, also where the assembly drew the segments reversed.
+            let reversed = assemble::reversed_lit_segments(&input);
             let segments: Vec<[glam::Vec4; 2]> = geometry
                 .vertices
                 .chunks_exact(2)
-                .map(|s| [clip(&s[0]), clip(&s[1])])
+                .map(|s| {
+                    if reversed {
+                        [clip(&s[1]), clip(&s[0])]
+                    } else {
+                        [clip(&s[0]), clip(&s[1])]
+                    }
+                })
                 .collect();
             let per_segment = crate::geometry::stipple::segment_stipple(
                 &segments,

@@ -414,7 +414,7 @@ pub fn plan_with_edge_flags(
             pipeline.line_stipple = Some(stipple);
         } else {
             path = GeometryPath::StippledLines;
-            pipeline.program = Program::ColorStipple;
+            pipeline.program = Program::ColorStipple { flat };
         }
     }
     pipeline.provoking_last = flat && path == GeometryPath::Native;
@@ -663,7 +663,10 @@ mod tests {
         )
         .expect("drawn");
         assert_eq!(shader.path, GeometryPath::StippledLines);
-        assert_eq!(shader.pipeline.program, Program::ColorStipple);
+        assert_eq!(
+            shader.pipeline.program,
+            Program::ColorStipple { flat: false }
+        );
         assert_eq!(shader.pipeline.line_stipple, None);
         // Stipple does not apply to filled polygons or points.
         let fill = plan(

@@ -12,7 +12,7 @@ use ashlar::render::shading::{
     ColorMaterial, ColorMaterialMode, Faces, Fog, FogCoord, FogMode, Hint, Light, Material,
     Shading, SpecularModel,
 };
-use ashlar::render::{Clear, Draw, RasterState, Renderer};
+use ashlar::render::{Clear, Draw, PathOverrides, RasterState, Renderer};
 use glam::{DVec4, Mat4, Vec3};
 use image::RgbaImage;
 
@@ -1093,12 +1093,33 @@ fn flat_lit_fogged_lines_are_lit_at_the_provoking_vertex_on_every_path() {
         ..white_light()
     };
     let state = lit_state(shading, ShadeModel::Flat);
+    // A stipple with every bit set takes the stipple path without hiding a fragment.
+    let solid_stipple = RasterState {
+        line_stipple: Some(ashlar::gpu::state::LineStipple {
+            factor: 1,
+            pattern: 0xffff,
+        }),
+        ..state
+    };
     let mut images = Vec::new();
-    for force_flat_expansion in [false, true] {
-        let overrides = ashlar::render::PathOverrides {
-            force_flat_expansion,
-            ..Default::default()
-        };
+    let paths = [
+        (PathOverrides::default(), state),
+        (
+            PathOverrides {
+                force_flat_expansion: true,
+                ..Default::default()
+            },
+            state,
+        ),
+        (
+            PathOverrides {
+                force_line_stipple_shader: true,
+                ..Default::default()
+            },
+            solid_stipple,
+        ),
+    ];
+    for (overrides, state) in paths {
         crate::common::with_overrides(overrides, |r| images.push(draw_lines(r, &ends, &state)));
     }
     let lit = crate::lighting_oracle::lit(
@@ -1111,10 +1132,12 @@ fn flat_lit_fogged_lines_are_lit_at_the_provoking_vertex_on_every_path() {
     .0;
     let window_x = |x: f64| (x + 1.0) * 0.5 * f64::from(W);
     let row = H - 1 - 20;
-    for (path, image) in ["provoking-vertex extension", "expansion"]
-        .iter()
-        .zip(&images)
-    {
+    let names = [
+        "provoking-vertex extension",
+        "expansion",
+        "line-stipple shader",
+    ];
+    for (path, image) in names.iter().zip(&images) {
         let mut checked = 0;
         for column in 0..W {
             let got = image.get_pixel(column, row).0;
@@ -1137,6 +1160,58 @@ fn flat_lit_fogged_lines_are_lit_at_the_provoking_vertex_on_every_path() {
         }
         assert!(checked > 40, "{path}: {checked} pixels");
     }
+}
+
+/// The line-stipple shader draws a flat lit segment from its provoking vertex, with the
+/// stipple counted from GL's first vertex as before: the same fragments as the unlit,
+/// unreversed segment.
+#[test]
+fn reversed_flat_lit_stippled_lines_keep_their_pattern() {
+    let y = (20.5 / H as f32) * 2.0 - 1.0;
+    let ends = [
+        Vertex::new([-0.83, y, 0.0], [1.0; 4]),
+        Vertex::new([0.77, y, 0.0], [1.0; 4]),
+    ];
+    let mut shading = Shading {
+        materials: [Material {
+            emission: [1.0; 4],
+            ..shiny()
+        }; 2],
+        ..Shading::default()
+    };
+    shading.lights[0] = white_light();
+    let stipple = Some(ashlar::gpu::state::LineStipple {
+        factor: 2,
+        pattern: 0x31f5,
+    });
+    let lit = RasterState {
+        line_stipple: stipple,
+        ..lit_state(shading, ShadeModel::Flat)
+    };
+    let unlit = RasterState {
+        shading: Shading::default(),
+        ..lit
+    };
+    let overrides = PathOverrides {
+        force_line_stipple_shader: true,
+        ..Default::default()
+    };
+    crate::common::with_overrides(overrides, |r| {
+        let drawn = |image: &RgbaImage| -> Vec<bool> {
+            image.pixels().map(|p| p.0 != [0, 0, 0, 0]).collect()
+        };
+        let lit_image = draw_lines(r, &ends, &lit);
+        let unlit_image = draw_lines(r, &ends, &unlit);
+        let (a, b) = (drawn(&lit_image), drawn(&unlit_image));
+        let count = a.iter().filter(|&&d| d).count();
+        assert!(
+            count > 20 && count < 90,
+            "{count} fragments: a pattern, not all or none"
+        );
+        // The two may differ only in the end fragment a reversed segment may add or drop.
+        let differing = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+        assert!(differing <= 2, "{differing} fragments differ");
+    });
 }
 
 /// A singular modelview (glScalef(1, 1, 0), as squashing "shadows" use) has no inverse: Mesa
