@@ -200,6 +200,8 @@ pub struct Pass<'r> {
     open_queries: u32,
     /// Which depth-peeling layer draws peel ([`Pass::set_depth_peeling`]).
     peel: crate::gpu::Peel,
+    /// Applied after the modelview where lighting and fog see the eye ([`Pass::set_eye_transform`]).
+    eye_transform: Mat4,
 }
 
 /// VkDrawIndexedIndirectCommand, byte for byte, as a plain-old-data value to stream.
@@ -340,14 +342,21 @@ fn object_clip_planes(state: &RasterState, modelview: Mat4) -> [[f32; 4]; 6] {
 }
 
 /// The blocks a draw under `state` and `modelview` reads (every program of the cache does).
-pub(crate) fn draw_blocks(state: &RasterState, modelview: Mat4) -> DrawBlocks {
+/// Lighting and fog see eye coordinates `eye_transform · modelview · v`; clip planes apply
+/// to `modelview · v` (a planar shadow: the shadow where it lies, the planes on the
+/// occluder).
+pub(crate) fn draw_blocks(state: &RasterState, modelview: Mat4, eye_transform: Mat4) -> DrawBlocks {
     let read = true;
     let shading = &state.shading;
     let own_draw = read && (shading.is_active() || state.clips());
     DrawBlocks {
         read,
         draw: own_draw.then(|| {
-            super::shading::draw_block(shading, modelview, object_clip_planes(state, modelview))
+            super::shading::draw_block(
+                shading,
+                eye_transform * modelview,
+                object_clip_planes(state, modelview),
+            )
         }),
         lighting: (read && shading.lighting).then(|| super::shading::lighting_block(shading)),
     }
@@ -361,6 +370,8 @@ pub(crate) struct DrawContext<'a> {
     pub(crate) target: &'a Target,
     /// Which depth-peeling layer draws peel ([`Pass::set_depth_peeling`]).
     pub(crate) peel: crate::gpu::Peel,
+    /// [`Pass::set_eye_transform`].
+    pub(crate) eye_transform: Mat4,
     /// Whether draws may stream vertices rebuilt on the CPU (not on the threads recording
     /// secondaries, whose streaming arena is the primary's).
     pub(crate) can_stream: bool,
@@ -530,7 +541,7 @@ impl DrawContext<'_> {
                     _ => 0,
                 },
             },
-            blocks: draw_blocks(state, draw.modelview),
+            blocks: draw_blocks(state, draw.modelview, self.eye_transform),
         })
     }
 
@@ -872,6 +883,7 @@ impl<'r> Pass<'r> {
             contents: vk::SubpassContents::INLINE,
             open_queries: 0,
             peel: crate::gpu::Peel::Off,
+            eye_transform: Mat4::IDENTITY,
         }
     }
 
@@ -1256,6 +1268,7 @@ impl<'r> Pass<'r> {
             target: &self.target,
             peel: self.peel,
             can_stream: true,
+            eye_transform: self.eye_transform,
         }
     }
 
@@ -1698,6 +1711,15 @@ impl<'r> Pass<'r> {
     }
 
     /// After secondaries ran (or a new pass instance began) nothing bound is known.
+    /// Makes lighting and fog of the following draws see `transform · modelview` as eye
+    /// coordinates while clip planes keep the modelview: a technique whose matrix is folded
+    /// into the projection (a planar shadow's, so that clip planes see the occluder) still
+    /// fogs the shadow where it lies, as GL does with the matrix on GL_MODELVIEW. The
+    /// identity restores the default.
+    pub(crate) fn set_eye_transform(&mut self, transform: Mat4) {
+        self.eye_transform = transform;
+    }
+
     pub(crate) fn forget_bound_state(&mut self) {
         self.bound = BoundState::default();
     }

@@ -2785,3 +2785,78 @@ fn six_clip_planes_clip_on_the_native_and_the_polygon_mode_shader_paths() {
         }
     });
 }
+
+/// A fogged projected shadow is fogged where it lies, as GL fogs it with the shadow matrix on
+/// GL_MODELVIEW: on the receiver, the shadow's fragment (its colour fogged by the floor
+/// point's depth) blended over the fogged receiver, per pixel; fogging at the occluder's
+/// depth instead is rejected.
+#[test]
+fn fogged_shadows_are_fogged_where_they_lie() {
+    let floor = Receiver::FLOOR;
+    let camera = floor.camera();
+    let receiver = floor.quad();
+    let occluders = edge_cube(&floor);
+    let fog = ashlar::render::shading::Fog {
+        mode: ashlar::render::shading::FogMode::Linear,
+        color: [0.9, 0.6, 0.3, 1.0],
+        start: 1.0,
+        end: 6.0,
+        ..ashlar::render::shading::Fog::default()
+    };
+    let fogged = |state: RasterState| RasterState {
+        shading: Shading {
+            fog_enabled: true,
+            fog,
+            ..state.shading
+        },
+        ..state
+    };
+    with_renderer(RendererOptions::default(), |r| {
+        let shadow = floor.shadow(POINT_LIGHT, true);
+        let plain_frame = camera.frame(shadow_scene(&receiver, &occluders), SHADOW_CLEAR);
+        let (plain, _) = draw_frame(r, &plain_frame, &[&shadow]);
+        let mut objects = shadow_scene(&receiver, &occluders);
+        for object in &mut objects {
+            object.state = fogged(object.state);
+        }
+        let (image, _) = draw_frame(r, &camera.frame(objects, SHADOW_CLEAR), &[&shadow]);
+        let fog_rgb = rgb_f(fog.color);
+        let (mut checked, mut wrong) = (0, Vec::new());
+        for (x, y) in pixels() {
+            // The shadow's pixels: darkened grey in the unfogged frame, away from its edges.
+            let shadow_pixel = shadowed(rgb8(GREY));
+            let all_shadow = (x.saturating_sub(1)..=(x + 1).min(W - 1)).all(|i| {
+                (y.saturating_sub(1)..=(y + 1).min(H - 1))
+                    .all(|j| rgb_at(&plain, i, j) == shadow_pixel)
+            });
+            if !all_shadow {
+                continue;
+            }
+            // The floor point under the pixel centre and its eye depth.
+            let (origin, direction) = camera.ray(x as f64 + 0.5, y as f64 + 0.5);
+            let t = -origin.y / direction.y;
+            let point = origin + t * direction;
+            let eye = camera.view.as_dmat4().transform_point3(point);
+            let f = ((f64::from(fog.end) - eye.z.abs()) / f64::from(fog.end - fog.start))
+                .clamp(0.0, 1.0);
+            let fog_mix = |c: DVec3| c * f + fog_rgb * (1.0 - f);
+            let expected = over(
+                fog_mix(rgb_f(SHADOW)),
+                f64::from(SHADOW[3]),
+                fog_mix(rgb_f(GREY)),
+            );
+            checked += 1;
+            let got = rgb_at(&image, x, y);
+            if diff(got, to8(expected)) > 2 {
+                wrong.push((x, y, got, to8(expected)));
+            }
+        }
+        assert!(checked > 100, "{checked} shadow pixels checked");
+        assert!(
+            wrong.is_empty(),
+            "{} of {checked} differ, first {:?}",
+            wrong.len(),
+            &wrong[..wrong.len().min(5)]
+        );
+    });
+}

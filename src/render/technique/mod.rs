@@ -323,8 +323,26 @@ fn draw_shapes(
         }
         ColorOverride::Keep => {}
     }
+    // Lighting and fog see the eye coordinates of the projected shape.
+    let eye_transform = how
+        .post_clip
+        .map_or(Mat4::IDENTITY, |m| frame.view * m * frame.view.inverse());
+    pass.set_eye_transform(eye_transform);
+    let result = draw_each_shape(pass, object, &base, how, modelview, projection);
+    pass.set_eye_transform(Mat4::IDENTITY);
+    result
+}
+
+fn draw_each_shape(
+    pass: &mut Pass<'_>,
+    object: &Object<'_>,
+    base: &RasterState,
+    how: &ObjectDraw,
+    modelview: Mat4,
+    projection: Mat4,
+) -> crate::gpu::Result<()> {
     for shape in &object.shapes {
-        let mut state = base;
+        let mut state = *base;
         if let Some(front_face) = shape.front_face {
             state.front_face = front_face;
         }
