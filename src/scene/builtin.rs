@@ -537,7 +537,7 @@ fn gallery() -> String {
     format!(
         "# GLU quadrics (sphere, cylinder, cone, disk, partial disk) and GLUT solids (sphere, cube,\n\
          # cone, torus, tetrahedron, octahedron, dodecahedron, icosahedron, teapot): filled with\n\
-         # normals as colours (top), as lines (bottom). No lighting yet.\n\
+         # normals as colours (top), as lines (bottom); the lit scenes are the other builtins.\n\
          [output]\nwidth = 700\nheight = 400\nclear_color = [0.1, 0.1, 0.12, 1]\n\n\
          [camera]\nprojection = {{ ortho = {{ left = 0, right = 7, bottom = 0, top = 4, near = -10, far = 10 }} }}\n\n\
          [state]\ndepth_test = true\n\n{objects}"
