@@ -95,42 +95,37 @@ impl DescriptorPool {
         layout: &DescriptorSetLayout,
         max_sets: u32,
     ) -> Result<Self> {
+        let kinds = layout.bindings().iter().map(|b| (b.kind, max_sets));
+        Self::with_descriptors(device, kinds, max_sets)
+    }
+
+    /// A pool for one set of each of `layouts`.
+    pub fn for_layouts(device: &Arc<Device>, layouts: &[&DescriptorSetLayout]) -> Result<Self> {
+        let kinds = layouts
+            .iter()
+            .flat_map(|l| l.bindings())
+            .map(|b| (b.kind, 1));
+        Self::with_descriptors(device, kinds, layouts.len() as u32)
+    }
+
+    /// A pool for `max_sets` sets holding `kinds` descriptors (type, count) in all.
+    fn with_descriptors(
+        device: &Arc<Device>,
+        kinds: impl Iterator<Item = (vk::DescriptorType, u32)>,
+        max_sets: u32,
+    ) -> Result<Self> {
         let mut sizes: Vec<vk::DescriptorPoolSize> = Vec::new();
-        for b in layout.bindings() {
-            match sizes.iter_mut().find(|s| s.ty == b.kind) {
-                Some(size) => size.descriptor_count += max_sets,
+        for (ty, count) in kinds {
+            match sizes.iter_mut().find(|s| s.ty == ty) {
+                Some(size) => size.descriptor_count += count,
                 None => sizes.push(vk::DescriptorPoolSize {
-                    ty: b.kind,
-                    descriptor_count: max_sets,
+                    ty,
+                    descriptor_count: count,
                 }),
             }
         }
         let info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(max_sets)
-            .pool_sizes(&sizes);
-        // SAFETY: valid device and create info; destroyed in Drop.
-        let raw = unsafe { device.handle().create_descriptor_pool(&info, None) }
-            .vk("vkCreateDescriptorPool")?;
-        Ok(Self {
-            device: Arc::clone(device),
-            raw,
-        })
-    }
-
-    /// A pool for one set of each of `layouts`.
-    pub fn for_layouts(device: &Arc<Device>, layouts: &[&DescriptorSetLayout]) -> Result<Self> {
-        let mut sizes: Vec<vk::DescriptorPoolSize> = Vec::new();
-        for b in layouts.iter().flat_map(|l| l.bindings()) {
-            match sizes.iter_mut().find(|s| s.ty == b.kind) {
-                Some(size) => size.descriptor_count += 1,
-                None => sizes.push(vk::DescriptorPoolSize {
-                    ty: b.kind,
-                    descriptor_count: 1,
-                }),
-            }
-        }
-        let info = vk::DescriptorPoolCreateInfo::default()
-            .max_sets(layouts.len() as u32)
             .pool_sizes(&sizes);
         // SAFETY: valid device and create info; destroyed in Drop.
         let raw = unsafe { device.handle().create_descriptor_pool(&info, None) }

@@ -305,61 +305,19 @@ pub fn assemble<'a>(
             }
             Some(expanded(Topology::TriangleList, out))
         }
-        GeometryPath::StippledLines => {
-            let segments = primitive::to_segments(input.primitive, count);
-            let mut out = Vec::with_capacity(segments.len() * 2);
-            for s in &segments {
-                let provoking = vertices[element(s[1] as usize) as usize];
-                // Flat: the provoking colour copied (unlit); lit, the segment drawn from its
-                // provoking vertex, whose colour the flat program takes, as for expanded
-                // lines below. Each segment's stipple origin is computed for GL's order
-                // (`reversed_lit_segments`), so the pattern does not move.
-                let order = if reversed_lit_segments(input) {
-                    [s[1], s[0]]
-                } else {
-                    [s[0], s[1]]
-                };
-                for i in order {
-                    let v = vertices[element(i as usize) as usize];
-                    out.push(if input.flat {
-                        Vertex {
-                            color: provoking.color,
-                            ..v
-                        }
-                    } else {
-                        v
-                    });
-                }
-            }
-            Some(expanded(Topology::LineList, out))
-        }
+        GeometryPath::StippledLines => Some(expanded(
+            Topology::LineList,
+            expanded_segments(input, count, &element),
+        )),
         GeometryPath::PolygonModes | GeometryPath::FlatExpanded => {
             if input.primitive == Primitive::Points {
                 let out: Vec<Vertex> = (0..count).map(|i| vertices[element(i) as usize]).collect();
                 Some(expanded(Topology::PointList, out))
             } else {
-                let segments = primitive::to_segments(input.primitive, count);
-                let mut out = Vec::with_capacity(segments.len() * 2);
-                for s in &segments {
-                    // Unlit, a segment keeps its direction (GL's line rule is not symmetric:
-                    // reversed, a different end fragment may be drawn) and every vertex takes
-                    // the provoking colour. Lit, the colour must be the one lit at the
-                    // provoking vertex, which flat interpolation takes from Vulkan's first
-                    // vertex: the segment is drawn reversed, from its provoking vertex.
-                    let provoking = vertices[element(s[1] as usize) as usize];
-                    let order = if reversed_lit_segments(input) {
-                        [s[1], s[0]]
-                    } else {
-                        [s[0], s[1]]
-                    };
-                    for i in order {
-                        out.push(Vertex {
-                            color: provoking.color,
-                            ..vertices[element(i as usize) as usize]
-                        });
-                    }
-                }
-                Some(expanded(Topology::LineList, out))
+                Some(expanded(
+                    Topology::LineList,
+                    expanded_segments(input, count, &element),
+                ))
             }
         }
     };
@@ -380,6 +338,42 @@ pub fn assemble<'a>(
         assembled.indices = Some(IndexData::U32(primitive::fan_to_list(&fan, input.flat)));
     }
     Ok(Some(assembled))
+}
+
+/// The line primitives of a draw as independent segments (the line-stipple and flat-expansion
+/// paths). Flat, every vertex takes the provoking (second) vertex's colour; unlit segments
+/// keep their direction (GL's line rule is not symmetric: reversed, a different end fragment
+/// may be drawn); lit ones are drawn from their provoking vertex, whose colour the flat
+/// programs take from Vulkan's first vertex (`reversed_lit_segments`; the stipple origin is
+/// computed in GL's order, so the pattern does not move).
+fn expanded_segments(
+    input: &AssemblyInput<'_, '_>,
+    count: usize,
+    element: &impl Fn(usize) -> u32,
+) -> Vec<Vertex> {
+    let vertex = |i: u32| input.vertices[element(i as usize) as usize];
+    let segments = primitive::to_segments(input.primitive, count);
+    let mut out = Vec::with_capacity(segments.len() * 2);
+    for s in &segments {
+        let provoking = vertex(s[1]);
+        let order = if reversed_lit_segments(input) {
+            [s[1], s[0]]
+        } else {
+            [s[0], s[1]]
+        };
+        for i in order {
+            let v = vertex(i);
+            out.push(if input.flat {
+                Vertex {
+                    color: provoking.color,
+                    ..v
+                }
+            } else {
+                v
+            });
+        }
+    }
+    out
 }
 
 /// Whether the expanded segments of a draw run from GL's provoking vertex (their second)

@@ -1379,31 +1379,30 @@ impl<'r> Pass<'r> {
             return Ok(None);
         }
         let renderer = &mut *self.renderer;
-        let [mut draw, mut lighting] = renderer.default_blocks.slices;
+        let mut slices = renderer.default_blocks.slices;
         if blocks.streamed() {
             let serial = renderer.commands.open_serial()?;
             let completed = renderer.commands.completed_serial();
             let layouts = renderer.pipelines.block_set_layouts();
-            if let Some(block) = &blocks.draw {
-                draw = renderer.uniforms.push(
+            let own = [
+                (
                     BlockKind::Draw,
-                    bytemuck::bytes_of(block),
-                    serial,
-                    completed,
-                    layouts,
-                )?;
-            }
-            if let Some(block) = &blocks.lighting {
-                lighting = renderer.uniforms.push(
+                    blocks.draw.as_ref().map(bytemuck::bytes_of),
+                ),
+                (
                     BlockKind::Lighting,
-                    bytemuck::bytes_of(block),
-                    serial,
-                    completed,
-                    layouts,
-                )?;
+                    blocks.lighting.as_ref().map(bytemuck::bytes_of),
+                ),
+            ];
+            for (slice, (kind, bytes)) in slices.iter_mut().zip(own) {
+                if let Some(bytes) = bytes {
+                    *slice = renderer
+                        .uniforms
+                        .push(kind, bytes, serial, completed, layouts)?;
+                }
             }
         }
-        Ok(Some([draw, lighting]))
+        Ok(Some(slices))
     }
 
     /// Makes the current render pass instance record `contents`. Vulkan 1.0 cannot mix inline

@@ -644,11 +644,7 @@ pub fn lighting_block(shading: &Shading) -> LightingBlock {
         u32::from(shading.model.separate_specular),
     ];
     if let Some(cm) = shading.color_material {
-        let faces = match cm.faces {
-            Faces::Front => 1,
-            Faces::Back => 2,
-            Faces::FrontAndBack => 3,
-        };
+        let faces = cm.faces.indices().iter().map(|&i| 1u32 << i).sum();
         block.color_material = [cm.mode.code(), faces, 0, 0];
     }
     block

@@ -14,6 +14,11 @@ use crate::gpu::{Device, Result};
 
 const CHUNK_SIZE: u64 = 4 << 20;
 const ALIGNMENT: u64 = 16;
+const VERTEX_USAGE: vk::BufferUsageFlags = vk::BufferUsageFlags::from_raw(
+    vk::BufferUsageFlags::VERTEX_BUFFER.as_raw()
+        | vk::BufferUsageFlags::INDEX_BUFFER.as_raw()
+        | vk::BufferUsageFlags::INDIRECT_BUFFER.as_raw(),
+);
 
 struct Chunk {
     buffer: Buffer,
@@ -34,16 +39,34 @@ pub struct StreamSlice {
 /// Host-visible streaming memory for vertex and index data.
 pub struct StreamArena {
     device: Arc<Device>,
+    /// What the chunks are made for, how data in them is aligned, how large they are made.
+    usage: vk::BufferUsageFlags,
+    alignment: u64,
+    chunk_size: u64,
     chunks: Vec<Chunk>,
     open: Option<usize>,
     bytes_streamed: u64,
 }
 
 impl StreamArena {
-    /// An empty arena.
+    /// An empty arena for vertex, index and indirect data.
     pub fn new(device: &Arc<Device>) -> Self {
+        Self::with_usage(device, VERTEX_USAGE, ALIGNMENT, CHUNK_SIZE)
+    }
+
+    /// An empty arena of `chunk_size`-byte chunks for `usage`, every push at a multiple of
+    /// `alignment` (at least 16).
+    pub fn with_usage(
+        device: &Arc<Device>,
+        usage: vk::BufferUsageFlags,
+        alignment: u64,
+        chunk_size: u64,
+    ) -> Self {
         Self {
             device: Arc::clone(device),
+            usage,
+            alignment: alignment.max(ALIGNMENT),
+            chunk_size,
             chunks: Vec::new(),
             open: None,
             bytes_streamed: 0,
@@ -60,11 +83,20 @@ impl StreamArena {
         self.chunks.iter().map(|c| c.buffer.size()).sum()
     }
 
+    /// The chunk whose raw handle a [`StreamSlice`] names (chunks live as long as the arena).
+    pub(crate) fn chunk_buffer(&self, raw: vk::Buffer) -> Option<&Buffer> {
+        self.chunks
+            .iter()
+            .map(|c| &c.buffer)
+            .find(|b| b.raw() == raw)
+    }
+
     /// Copies `bytes` into the arena for use by submission `serial` (the open one) and
     /// returns where they are. `completed` is the highest serial known complete.
     pub fn push(&mut self, bytes: &[u8], serial: Serial, completed: Serial) -> Result<StreamSlice> {
         let size = bytes.len() as u64;
-        let fits = |c: &Chunk| c.cursor.next_multiple_of(ALIGNMENT) + size <= c.buffer.size();
+        let alignment = self.alignment;
+        let fits = |c: &Chunk| c.cursor.next_multiple_of(alignment) + size <= c.buffer.size();
         let index = match self.open {
             Some(i) if fits(&self.chunks[i]) => i,
             _ => {
@@ -79,15 +111,13 @@ impl StreamArena {
                         i
                     }
                     None => {
-                        let capacity = CHUNK_SIZE.max(size.next_multiple_of(ALIGNMENT));
+                        let capacity = self.chunk_size.max(size.next_multiple_of(alignment));
                         let buffer = Buffer::new(
                             &self.device,
                             BufferDesc::upload(
                                 format!("stream chunk {}", self.chunks.len()),
                                 capacity,
-                                vk::BufferUsageFlags::VERTEX_BUFFER
-                                    | vk::BufferUsageFlags::INDEX_BUFFER
-                                    | vk::BufferUsageFlags::INDIRECT_BUFFER,
+                                self.usage,
                             ),
                         )?;
                         self.chunks.push(Chunk {
@@ -102,7 +132,7 @@ impl StreamArena {
         };
         self.open = Some(index);
         let chunk = &mut self.chunks[index];
-        let offset = chunk.cursor.next_multiple_of(ALIGNMENT);
+        let offset = chunk.cursor.next_multiple_of(alignment);
         chunk.buffer.write(offset, bytes)?;
         chunk.cursor = offset + size;
         chunk.last_use = chunk.last_use.max(serial);

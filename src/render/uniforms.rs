@@ -1,21 +1,23 @@
-//! A ring of host-visible uniform buffers that per-draw blocks ([`DrawBlock`],
-//! [`LightingBlock`]) are streamed into, each chunk with its own descriptor sets.
+//! Per-draw uniform blocks ([`DrawBlock`], [`LightingBlock`]) streamed into a ring of
+//! host-visible uniform buffers, each ring chunk with its own descriptor sets.
 //!
 //! A draw binds its blocks as dynamic uniform buffers: one descriptor set per block kind per
-//! chunk, written once when the chunk is made, and a dynamic offset per draw. So streaming a
-//! block costs a copy and a `vkCmdBindDescriptorSets`, never a descriptor write or a
-//! pipeline. Chunks are reused only once the submission that last read them completed, as
-//! in [`super::stream::StreamArena`].
+//! chunk, written once when the chunk first holds a block, and a dynamic offset per draw. So
+//! streaming a block costs a copy and a `vkCmdBindDescriptorSets`, never a descriptor write
+//! or a pipeline. The ring itself is a [`StreamArena`] of uniform buffers (chunks reused only
+//! once the submission that last read them completed).
 
+use std::collections::HashMap;
 use std::sync::Arc;
 
 use ash::vk;
 
+use super::stream::StreamArena;
 use crate::gpu::buffer::{Buffer, BufferDesc};
 use crate::gpu::command::Serial;
 use crate::gpu::descriptor::{DescriptorPool, DescriptorSetLayout};
 use crate::gpu::shader::{DrawBlock, LightingBlock};
-use crate::gpu::{Device, Result};
+use crate::gpu::{Device, Error, Result};
 
 const CHUNK_SIZE: u64 = 1 << 20;
 
@@ -37,16 +39,6 @@ impl BlockKind {
     }
 }
 
-struct Chunk {
-    buffer: Buffer,
-    /// Owns the sets below.
-    _pool: DescriptorPool,
-    draw_set: vk::DescriptorSet,
-    lighting_set: vk::DescriptorSet,
-    cursor: u64,
-    last_use: Serial,
-}
-
 /// Where a streamed block landed: the set to bind and its dynamic offset.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct BlockSlice {
@@ -54,38 +46,65 @@ pub(crate) struct BlockSlice {
     pub(crate) offset: u32,
 }
 
+/// Where dynamic uniform offsets may start on `device`.
+fn offset_alignment(device: &Device) -> u64 {
+    device
+        .info()
+        .limits
+        .min_uniform_buffer_offset_alignment
+        .max(16)
+}
+
+/// A pool with one set per block kind over `buffer`, each binding the block's size from the
+/// start of the buffer (dynamic offsets move the window): (pool, [draw set, lighting set]).
+fn block_sets(
+    device: &Arc<Device>,
+    [draw_layout, lighting_layout]: [&DescriptorSetLayout; 2],
+    buffer: &Buffer,
+) -> Result<(DescriptorPool, [vk::DescriptorSet; 2])> {
+    let pool = DescriptorPool::for_layouts(device, &[draw_layout, lighting_layout])?;
+    let sets = [pool.allocate(draw_layout)?, pool.allocate(lighting_layout)?];
+    for (set, kind) in sets.into_iter().zip([BlockKind::Draw, BlockKind::Lighting]) {
+        pool.write_buffer_range(
+            set,
+            0,
+            vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC,
+            buffer,
+            kind.size(),
+        );
+    }
+    Ok((pool, sets))
+}
+
 /// Host-visible streaming memory for uniform blocks.
 pub(crate) struct UniformArena {
     device: Arc<Device>,
-    alignment: u64,
-    chunks: Vec<Chunk>,
-    open: Option<usize>,
+    ring: StreamArena,
+    /// Per ring chunk: the pool owning its sets and the sets (draw, lighting).
+    sets: HashMap<vk::Buffer, (DescriptorPool, [vk::DescriptorSet; 2])>,
     /// The last block of each kind, where it went and for which submission: a draw with the
     /// same block in the same submission binds it again instead of streaming a copy.
     last: [Option<(Vec<u8>, BlockSlice, Serial)>; 2],
-    bytes_streamed: u64,
 }
 
 impl UniformArena {
     pub(crate) fn new(device: &Arc<Device>) -> Self {
-        let alignment = device
-            .info()
-            .limits
-            .min_uniform_buffer_offset_alignment
-            .max(16);
         Self {
             device: Arc::clone(device),
-            alignment,
-            chunks: Vec::new(),
-            open: None,
+            ring: StreamArena::with_usage(
+                device,
+                vk::BufferUsageFlags::UNIFORM_BUFFER,
+                offset_alignment(device),
+                CHUNK_SIZE,
+            ),
+            sets: HashMap::new(),
             last: [None, None],
-            bytes_streamed: 0,
         }
     }
 
     /// Bytes of blocks streamed so far (repeats bound again not counted).
     pub(crate) fn bytes_streamed(&self) -> u64 {
-        self.bytes_streamed
+        self.ring.bytes_streamed()
     }
 
     /// Copies `bytes` (a block of `kind`) for submission `serial`; `completed` is the highest
@@ -98,45 +117,28 @@ impl UniformArena {
         completed: Serial,
         layouts: [&DescriptorSetLayout; 2],
     ) -> Result<BlockSlice> {
-        let size = kind.size();
-        debug_assert_eq!(bytes.len() as u64, size);
+        debug_assert_eq!(bytes.len() as u64, kind.size());
         let slot = kind as usize;
         if let Some((last, slice, last_serial)) = &self.last[slot] {
             if *last_serial == serial && last.as_slice() == bytes {
                 return Ok(*slice);
             }
         }
-        let alignment = self.alignment;
-        let fits = |c: &Chunk| c.cursor.next_multiple_of(alignment) + size <= c.buffer.size();
-        let index = match self.open {
-            Some(i) if fits(&self.chunks[i]) => i,
-            _ => match self.chunks.iter().position(|c| c.last_use <= completed) {
-                Some(i) => {
-                    self.chunks[i].cursor = 0;
-                    i
-                }
-                None => {
-                    let chunk = self.new_chunk(layouts)?;
-                    self.chunks.push(chunk);
-                    self.chunks.len() - 1
-                }
-            },
-        };
-        self.open = Some(index);
-        let chunk = &mut self.chunks[index];
-        let offset = chunk.cursor.next_multiple_of(alignment);
-        chunk.buffer.write(offset, bytes)?;
-        chunk.cursor = offset + size;
-        chunk.last_use = chunk.last_use.max(serial);
+        let streamed = self.ring.push(bytes, serial, completed)?;
+        if !self.sets.contains_key(&streamed.buffer) {
+            let buffer = self
+                .ring
+                .chunk_buffer(streamed.buffer)
+                .ok_or_else(|| Error::Usage("uniform ring chunk not found".into()))?;
+            let sets = block_sets(&self.device, layouts, buffer)?;
+            self.sets.insert(streamed.buffer, sets);
+        }
+        let sets = self.sets[&streamed.buffer].1;
         let slice = BlockSlice {
-            set: match kind {
-                BlockKind::Draw => chunk.draw_set,
-                BlockKind::Lighting => chunk.lighting_set,
-            },
-            // A chunk is 1 MiB: offsets fit u32.
-            offset: offset as u32,
+            set: sets[slot],
+            // Chunks are 1 MiB: offsets fit u32.
+            offset: streamed.offset as u32,
         };
-        self.bytes_streamed += size;
         // The previous copy's allocation is reused: no heap allocation per draw.
         let mut copy = self.last[slot]
             .take()
@@ -146,43 +148,6 @@ impl UniformArena {
         copy.extend_from_slice(bytes);
         self.last[slot] = Some((copy, slice, serial));
         Ok(slice)
-    }
-
-    fn new_chunk(
-        &self,
-        [draw_layout, lighting_layout]: [&DescriptorSetLayout; 2],
-    ) -> Result<Chunk> {
-        let buffer = Buffer::new(
-            &self.device,
-            BufferDesc::upload(
-                format!("uniform chunk {}", self.chunks.len()),
-                CHUNK_SIZE,
-                vk::BufferUsageFlags::UNIFORM_BUFFER,
-            ),
-        )?;
-        let pool = DescriptorPool::for_layouts(&self.device, &[draw_layout, lighting_layout])?;
-        let draw_set = pool.allocate(draw_layout)?;
-        let lighting_set = pool.allocate(lighting_layout)?;
-        for (set, kind) in [
-            (draw_set, BlockKind::Draw),
-            (lighting_set, BlockKind::Lighting),
-        ] {
-            pool.write_buffer_range(
-                set,
-                0,
-                vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC,
-                &buffer,
-                kind.size(),
-            );
-        }
-        Ok(Chunk {
-            buffer,
-            _pool: pool,
-            draw_set,
-            lighting_set,
-            cursor: 0,
-            last_use: 0,
-        })
     }
 }
 
@@ -196,16 +161,10 @@ pub(crate) struct DefaultBlocks {
 }
 
 impl DefaultBlocks {
-    pub(crate) fn new(
-        device: &Arc<Device>,
-        [draw_layout, lighting_layout]: [&DescriptorSetLayout; 2],
-    ) -> Result<Self> {
-        let alignment = device
-            .info()
-            .limits
-            .min_uniform_buffer_offset_alignment
-            .max(16);
-        let lighting_offset = BlockKind::Draw.size().next_multiple_of(alignment);
+    pub(crate) fn new(device: &Arc<Device>, layouts: [&DescriptorSetLayout; 2]) -> Result<Self> {
+        let lighting_offset = BlockKind::Draw
+            .size()
+            .next_multiple_of(offset_alignment(device));
         let mut buffer = Buffer::new(
             device,
             BufferDesc::upload(
@@ -223,21 +182,7 @@ impl DefaultBlocks {
         let lighting = crate::render::shading::lighting_block(&shading);
         buffer.write(0, bytemuck::bytes_of(&draw))?;
         buffer.write(lighting_offset, bytemuck::bytes_of(&lighting))?;
-        let pool = DescriptorPool::for_layouts(device, &[draw_layout, lighting_layout])?;
-        let draw_set = pool.allocate(draw_layout)?;
-        let lighting_set = pool.allocate(lighting_layout)?;
-        for (set, kind) in [
-            (draw_set, BlockKind::Draw),
-            (lighting_set, BlockKind::Lighting),
-        ] {
-            pool.write_buffer_range(
-                set,
-                0,
-                vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC,
-                &buffer,
-                kind.size(),
-            );
-        }
+        let (pool, [draw_set, lighting_set]) = block_sets(device, layouts, &buffer)?;
         Ok(Self {
             _buffer: buffer,
             _pool: pool,

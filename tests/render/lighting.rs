@@ -97,27 +97,49 @@ fn lit_state(shading: Shading, shade_model: ShadeModel) -> RasterState {
     }
 }
 
-fn draw_triangles(
+/// One draw into a fresh cleared `W × H` target, read back.
+fn render_draw(
     r: &mut Renderer,
+    primitive: Primitive,
     vertices: &[Vertex],
-    modelview: Mat4,
+    (modelview, projection): (Mat4, Mat4),
     state: &RasterState,
 ) -> RgbaImage {
     let target = r.create_target(W, H).expect("target");
     {
         let mut pass = r.begin_pass(&target, &Clear::default()).expect("pass");
         pass.draw(&Draw {
-            primitive: Primitive::Triangles,
+            primitive,
             vertices,
             edge_flags: None,
             modelview,
-            projection: projection(),
+            projection,
             state,
         })
         .expect("draw");
         pass.end().expect("end");
     }
     r.read_color(&target).expect("read")
+}
+
+/// The square orthographic projection of the line and quad tests.
+fn unit_ortho() -> Mat4 {
+    ashlar::math::ortho(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0)
+}
+
+fn draw_triangles(
+    r: &mut Renderer,
+    vertices: &[Vertex],
+    modelview: Mat4,
+    state: &RasterState,
+) -> RgbaImage {
+    render_draw(
+        r,
+        Primitive::Triangles,
+        vertices,
+        (modelview, projection()),
+        state,
+    )
 }
 
 /// What comparing an image with the oracle found.
@@ -909,21 +931,7 @@ fn check_lit_line(r: &mut Renderer, stippled: bool, shader: bool) {
     };
     let (c0, c1) = (lit_end(&ends[0]), lit_end(&ends[1]));
     let window_x = |x: f32| (f64::from(x) + 1.0) * 0.5 * f64::from(W);
-    let target = r.create_target(W, H).expect("target");
-    {
-        let mut pass = r.begin_pass(&target, &Clear::default()).expect("pass");
-        pass.draw(&Draw {
-            primitive: Primitive::Lines,
-            vertices: &ends,
-            edge_flags: None,
-            modelview: Mat4::IDENTITY,
-            projection: ashlar::math::ortho(-1.0, 1.0, -1.0, 1.0, 0.0, 2.0),
-            state: &state,
-        })
-        .expect("draw");
-        pass.end().expect("end");
-    }
-    let image = r.read_color(&target).expect("read");
+    let image = draw_lines(r, &ends, &state);
     let mut drawn = 0;
     for (column, row, pixel) in image.enumerate_pixels() {
         if pixel.0 == [0, 0, 0, 0] {
@@ -1046,21 +1054,13 @@ fn per_draw_shading_changes_cost_no_pipeline() {
 }
 
 fn draw_lines(r: &mut Renderer, ends: &[Vertex], state: &RasterState) -> RgbaImage {
-    let target = r.create_target(W, H).expect("target");
-    {
-        let mut pass = r.begin_pass(&target, &Clear::default()).expect("pass");
-        pass.draw(&Draw {
-            primitive: Primitive::Lines,
-            vertices: ends,
-            edge_flags: None,
-            modelview: Mat4::IDENTITY,
-            projection: ashlar::math::ortho(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0),
-            state,
-        })
-        .expect("draw");
-        pass.end().expect("end");
-    }
-    r.read_color(&target).expect("read")
+    render_draw(
+        r,
+        Primitive::Lines,
+        ends,
+        (Mat4::IDENTITY, unit_ortho()),
+        state,
+    )
 }
 
 /// A flat lit line takes the colour lit at its provoking (last) vertex, and its fog
@@ -1240,21 +1240,13 @@ fn a_singular_modelview_lights_with_the_identity_normal_matrix() {
     let state = lit_state(shading, ShadeModel::Smooth);
     gpu(|r| {
         let draw = |r: &mut Renderer, modelview: Mat4| {
-            let target = r.create_target(W, H).expect("target");
-            {
-                let mut pass = r.begin_pass(&target, &Clear::default()).expect("pass");
-                pass.draw(&Draw {
-                    primitive: Primitive::Triangles,
-                    vertices: &quad,
-                    edge_flags: None,
-                    modelview,
-                    projection: ashlar::math::ortho(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0),
-                    state: &state,
-                })
-                .expect("draw");
-                pass.end().expect("end");
-            }
-            r.read_color(&target).expect("read")
+            render_draw(
+                r,
+                Primitive::Triangles,
+                &quad,
+                (modelview, unit_ortho()),
+                &state,
+            )
         };
         let squashed = draw(r, Mat4::from_scale(glam::Vec3::new(1.0, 1.0, 0.0)));
         let identity = draw(r, Mat4::IDENTITY);

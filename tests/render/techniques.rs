@@ -344,6 +344,29 @@ pub(crate) fn on_all_clip_paths(mut body: impl FnMut(&mut Renderer, &str)) {
     );
 }
 
+/// The window-filling `quad` drawn under `state` over black in pixel coordinates.
+fn window_quad(
+    r: &mut Renderer,
+    target: &ashlar::render::Target,
+    quad: &[Vertex],
+    state: RasterState,
+) -> RgbaImage {
+    common::render(
+        r,
+        target,
+        Clear {
+            color: Some(BLACK),
+            ..Clear::default()
+        },
+        pixel_ortho(W, H),
+        &[common::Object {
+            primitive: Primitive::Triangles,
+            vertices: quad,
+            state,
+        }],
+    )
+}
+
 /// Checks an image of a white window-filling quad against [`clip_oracle`].
 fn check_clipped(image: &RgbaImage, planes: &[[f32; 4]], what: &str) {
     let (white, black) = (rgb8(WHITE), rgb8(BLACK));
@@ -390,20 +413,7 @@ fn clip_planes_keep_the_analytic_half_planes_on_every_path() {
                 clip_planes,
                 ..RasterState::default()
             };
-            let image = common::render(
-                r,
-                &target,
-                Clear {
-                    color: Some(BLACK),
-                    ..Clear::default()
-                },
-                pixel_ortho(W, H),
-                &[common::Object {
-                    primitive: Primitive::Triangles,
-                    vertices: &quad,
-                    state,
-                }],
-            );
+            let image = window_quad(r, &target, &quad, state);
             check_clipped(
                 &image,
                 planes,
@@ -2763,20 +2773,7 @@ fn six_clip_planes_clip_on_the_native_and_the_polygon_mode_shader_paths() {
                     back: ashlar::gpu::state::PolygonMode::Line,
                 };
             }
-            let image = common::render(
-                r,
-                &target,
-                Clear {
-                    color: Some(BLACK),
-                    ..Clear::default()
-                },
-                pixel_ortho(W, H),
-                &[common::Object {
-                    primitive: Primitive::Triangles,
-                    vertices: &quad,
-                    state,
-                }],
-            );
+            let image = window_quad(r, &target, &quad, state);
             check_clipped(
                 &image,
                 &planes,
