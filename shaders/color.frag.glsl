@@ -34,7 +34,7 @@ vec4 shaded_color() {
         // The interpolated normal is made unit again: Phong shading's definition (and what
         // GL_NORMALIZE would have given at the vertices is lost by interpolation anyway).
         vec3 n = normalize(v_normal);
-        Lit lit = light_point(v_eye, back ? -n : n, face_material(back ? 1 : 0, v_color));
+        Lit lit = light_point(v_eye, back ? -n : n, face_material(back ? 1 : 0, v_material, v_color));
         color = lit.primary;
         secondary = lit.secondary;
     }

@@ -21,9 +21,8 @@ layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec4 in_color;
 layout(location = 3) in vec3 in_normal;
 layout(location = 4) in float in_fog_coord;
-#ifdef POLYGON_MODES
+// The polygon flags (the polygon-mode path) and the material slot.
 layout(location = 2) in uint in_flags;
-#endif
 #ifdef LINE_STIPPLE
 layout(location = 12) in vec4 in_stipple;
 #endif
@@ -50,6 +49,7 @@ void main() {
     v_eye = vec3(0.0);
     v_normal = vec3(0.0);
     v_fog = 1.0;
+    v_material = material_slot(in_flags);
     if (LIGHTING || FOG_MODE != 0u) {
         vec4 eye = draw.modelview * position;
         vec3 eye_point = eye.xyz / eye.w;
@@ -59,12 +59,12 @@ void main() {
                 v_eye = eye_point;
                 v_normal = n;
             } else {
-                Lit front = light_point(eye_point, n, face_material(0, in_color));
+                Lit front = light_point(eye_point, n, face_material(0, v_material, in_color));
                 v_color = front.primary;
                 v_secondary = front.secondary;
                 if (lighting.model.y != 0u) {
                     // Two-sided lighting: back faces take the back material and -n.
-                    Lit back = light_point(eye_point, -n, face_material(1, in_color));
+                    Lit back = light_point(eye_point, -n, face_material(1, v_material, in_color));
                     v_back_color = back.primary;
                     v_back_secondary = back.secondary;
                 } else {

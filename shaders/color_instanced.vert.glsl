@@ -32,4 +32,5 @@ void main() {
     v_fog = 1.0;
     v_eye = vec3(0.0);
     v_normal = vec3(0.0);
+    v_material = 0u;
 }

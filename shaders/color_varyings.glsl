@@ -26,6 +26,9 @@ layout(location = 4) VARYING float v_fog;
 // Lighting or fog per fragment: eye-space position; lighting per fragment: the normal.
 layout(location = 5) VARYING vec3 v_eye;
 layout(location = 6) VARYING vec3 v_normal;
+// The vertex's material slot (lighting per fragment: the primitive's material; GlContext
+// refuses a material change inside a primitive drawn so).
+layout(location = 13) flat VARYING uint v_material;
 #ifdef CLIP_VARYING
 // Signed distances to the six clip planes; linear in object space, so interpolating them
 // perspective-correctly gives each fragment's exact distance.

@@ -33,6 +33,7 @@ layout(location = 6) in vec3 g_normal[];
 layout(location = 7) in vec4 g_clip0[];
 layout(location = 8) in vec2 g_clip1[];
 layout(location = 11) flat in uint v_flags[];
+layout(location = 13) flat in uint g_material[];
 
 layout(location = 0) out vec4 f_color;
 layout(location = 1) out vec4 f_back_color;
@@ -48,6 +49,9 @@ layout(location = 8) out vec2 f_clip1;
 layout(location = 9) flat out uint f_kind;
 // Position in a point's square, [0, 1]²; (0, 0) elsewhere.
 layout(location = 10) out vec2 f_point;
+// The material slot (lighting per fragment, whose primitives have one material): the first
+// vertex's.
+layout(location = 13) flat out uint f_material;
 
 // One vertex's attributes besides its position.
 struct Attributes {
@@ -151,6 +155,7 @@ void emit(vec4 clip, Attributes a, vec2 point) {
     f_clip1 = a.clip1;
     f_kind = emitting;
     f_point = point;
+    f_material = g_material[0];
     EmitVertex();
 }
 

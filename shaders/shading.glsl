@@ -18,6 +18,16 @@ const uint FOG_COORD_DEPTH = 0u;
 const uint FOG_COORD_RADIAL = 1u;
 const uint FOG_COORD_ATTRIBUTE = 2u;
 
+// gpu::shader::MATERIAL_SLOTS; the slot is bits 2-3 of the vertex flags
+// (gpu::vertex::MATERIAL_SLOT_SHIFT).
+const int MATERIAL_SLOTS = 4;
+const uint MATERIAL_SLOT_SHIFT = 2u;
+
+// The material slot of a vertex with `flags`.
+uint material_slot(uint flags) {
+    return (flags >> MATERIAL_SLOT_SHIFT) & uint(MATERIAL_SLOTS - 1);
+}
+
 const uint SPECULAR_BLINN = 0u;
 const uint SPECULAR_PHONG = 1u;
 const uint SPECULAR_SCHLICK = 2u;
@@ -53,8 +63,9 @@ struct Material {
 layout(set = 2, binding = 0, std140) uniform LightingBlock {
     // The enabled lights, packed first in GL's order (model.x of them).
     Light lights[8];
-    // Front, back.
-    Material materials[2];
+    // Front and back of each material slot: slot 0 the draw's material, the others set by
+    // glMaterial between glBegin and glEnd; materials[2 * slot + face].
+    Material materials[2 * MATERIAL_SLOTS];
     vec4 global_ambient;
     // x: enabled-light count, y: two-sided, z: local viewer, w: separate specular colour.
     uvec4 model;
@@ -69,10 +80,10 @@ struct Lit {
     vec4 secondary;
 };
 
-// The material of `face` (0 front, 1 back) with glColorMaterial applied: the current colour
-// replaces the selected colour.
-Material face_material(int face, vec4 color) {
-    Material m = lighting.materials[face];
+// The material of `face` (0 front, 1 back) in material slot `slot`, with glColorMaterial
+// applied: the current colour replaces the selected colour.
+Material face_material(int face, uint slot, vec4 color) {
+    Material m = lighting.materials[2 * int(slot) + face];
     uint mode = lighting.color_material.x;
     if (mode != 0u && (lighting.color_material.y & (1u << uint(face))) != 0u) {
         if (mode == COLOR_MATERIAL_AMBIENT || mode == COLOR_MATERIAL_AMBIENT_AND_DIFFUSE) {

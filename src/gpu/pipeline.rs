@@ -172,12 +172,13 @@ impl Program {
     }
 
     /// The vertex attributes its vertex stage reads (every program but the instanced one of
-    /// list secondaries, which are never lit or fogged, reads the normal and fog coordinate;
-    /// no program reads texture coordinates yet).
+    /// list secondaries, which are never lit or fogged, reads the normal, the fog coordinate
+    /// and the flags with the material slot; no program reads texture coordinates yet).
     fn vertex_inputs(self) -> VertexInputs {
+        let shading = !matches!(self, Self::ColorInstanced { .. });
         VertexInputs {
-            shading: !matches!(self, Self::ColorInstanced { .. }),
-            flags: matches!(self, Self::PolygonModes { .. }),
+            shading,
+            flags: shading,
             tex_units: 0,
         }
     }
@@ -904,7 +905,7 @@ mod tests {
             l.sort_unstable();
             l
         };
-        assert_eq!(locations(Program::color(false)), [0, 1, 3, 4]);
+        assert_eq!(locations(Program::color(false)), [0, 1, 2, 3, 4]);
         assert_eq!(
             locations(Program::PolygonModes { flat: true }),
             [0, 1, 2, 3, 4]

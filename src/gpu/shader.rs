@@ -158,15 +158,22 @@ pub struct MaterialBlock {
     pub params: [f32; 4],
 }
 
+/// Materials one draw can light its vertices with (`shaders/shading.glsl`): slot 0 is the
+/// draw's material, slots 1… the materials set by glMaterial between glBegin and glEnd
+/// (each vertex names its slot in [`crate::gpu::vertex::Vertex::flags`]). Four, so that every
+/// vertex of one quad can have its own.
+pub const MATERIAL_SLOTS: usize = 4;
+
 /// `LightingBlock` of `shaders/shading.glsl` (std140, set [`LIGHTING_SET`]): GL's lights,
-/// light model and the two materials. Streamed only when it changes between draws.
+/// light model and the front and back material of each material slot. Streamed only when it
+/// changes between draws.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct LightingBlock {
     /// GL_LIGHT0 …
     pub lights: [LightBlock; 8],
-    /// Front and back material.
-    pub materials: [MaterialBlock; 2],
+    /// Front and back material of each slot: `materials[2 * slot + face]`.
+    pub materials: [MaterialBlock; 2 * MATERIAL_SLOTS],
     /// GL_LIGHT_MODEL_AMBIENT.
     pub global_ambient: [f32; 4],
     /// x: the number of enabled lights (packed first in `lights`), y: two-sided, z: local
@@ -176,4 +183,5 @@ pub struct LightingBlock {
     pub color_material: [u32; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<LightingBlock>() == 8 * 96 + 2 * 80 + 48);
+const _: () =
+    assert!(std::mem::size_of::<LightingBlock>() == 8 * 96 + 2 * MATERIAL_SLOTS * 80 + 48);

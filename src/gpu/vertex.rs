@@ -15,9 +15,11 @@ pub const MAX_TEXTURE_UNITS: usize = 2;
 /// Each field is what GL attaches to a glVertex call: the current colour, normal, fog
 /// coordinate and texture coordinates. Paths whose source lacks an attribute (a draw
 /// without a normal array) write GL's current value into every vertex, so the shaders read
-/// one layout. `flags` is only read by the polygon-mode path (`shaders/polygon_modes.*`): bit 0
-/// says the edge from this vertex to the next of its triangle is a polygon boundary edge, bit
-/// 1 that this triangle draws the vertex in point mode.
+/// one layout. `flags`: bit 0 says the edge from this vertex to the next of its triangle is a
+/// polygon boundary edge, bit 1 that this triangle draws the vertex in point mode (both read
+/// by the polygon-mode path, `shaders/polygon_modes.*`, and written by its assembly); bits
+/// 2–3 are the vertex's material slot ([`MATERIAL_SLOT_SHIFT`], read by lit programs: 0 unless
+/// glMaterial changed the material between glBegin and glEnd).
 ///
 /// Shader locations: 0 position, 1 colour, 2 flags, 3 normal, 4 fog coordinate, 5 and 6 the
 /// texture coordinates of units 0 and 1.
@@ -43,6 +45,14 @@ pub struct Vertex {
 pub const FLAG_EDGE: u32 = 1;
 /// Flag: draw this vertex in point mode.
 pub const FLAG_POINT: u32 = 2;
+
+/// First bit of the material slot (0..[`crate::gpu::shader::MATERIAL_SLOTS`]) in the flags.
+pub const MATERIAL_SLOT_SHIFT: u32 = 2;
+/// The material slot's bits in the flags.
+pub const MATERIAL_SLOT_MASK: u32 = 0b11 << MATERIAL_SLOT_SHIFT;
+const _: () = assert!(
+    (MATERIAL_SLOT_MASK >> MATERIAL_SLOT_SHIFT) as usize + 1 == crate::gpu::shader::MATERIAL_SLOTS
+);
 
 /// GL's initial current normal.
 pub const INITIAL_NORMAL: [f32; 3] = [0.0, 0.0, 1.0];
@@ -133,7 +143,7 @@ impl Vertex {
 pub struct VertexInputs {
     /// The normal and the fog coordinate (lighting and fog).
     pub shading: bool,
-    /// The polygon flags (the polygon-mode path).
+    /// The flags (the polygon-mode path; lit programs, for the material slot).
     pub flags: bool,
     /// Texture units whose coordinates are read.
     pub tex_units: usize,

@@ -9,7 +9,7 @@ use super::pass::IndexSize;
 use super::raster::GeometryPath;
 use crate::geometry::primitive::{self, Primitive};
 use crate::gpu::state::Topology;
-use crate::gpu::vertex::{Vertex, FLAG_EDGE, FLAG_POINT};
+use crate::gpu::vertex::{Vertex, FLAG_EDGE, FLAG_POINT, MATERIAL_SLOT_MASK};
 use crate::gpu::{Error, Result};
 
 /// Element indices of a draw (GL: glDrawElements' type and indices).
@@ -298,7 +298,9 @@ pub fn assemble<'a>(
                     if input.path == GeometryPath::FlatExpanded {
                         v.color = provoking;
                     }
-                    v.flags = if t.edges[k] { FLAG_EDGE } else { 0 }
+                    // The material slot stays; the polygon flags are this triangle's.
+                    v.flags = (v.flags & MATERIAL_SLOT_MASK)
+                        | if t.edges[k] { FLAG_EDGE } else { 0 }
                         | if t.points[k] { FLAG_POINT } else { 0 };
                     out.push(v);
                 }

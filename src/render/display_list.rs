@@ -90,6 +90,20 @@ pub enum ListOp {
     Current(CurrentAttribute),
     /// glCallList inside the list.
     Call(u32),
+    /// glMaterial calls between the glBegin and glEnd of the next `Draw`, which lights its
+    /// vertices' material slots 1… (`render/gl/vertex_materials.rs`).
+    VertexMaterials(Box<VertexMaterialCalls>),
+}
+
+/// The material slots 1… of a list's draw, as calls: applied in turn to the material current
+/// when the list is called, each entry makes the next slot's material.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VertexMaterialCalls {
+    /// Per slot from slot 1, the calls that make it from the slot before.
+    pub slots: Vec<Vec<ShadingOp>>,
+    /// Whether a primitive has vertices of different slots (refused under the phong shade
+    /// model, which lights a primitive with one material).
+    pub mixes_within_primitives: bool,
 }
 
 /// glColorMaterial's two calls.

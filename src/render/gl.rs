@@ -14,6 +14,7 @@
 
 mod arrays;
 mod lighting;
+mod vertex_materials;
 
 pub use arrays::{ClientArray, ComponentType, InterleavedFormat, VertexArrays};
 pub use lighting::Capability;
@@ -24,7 +25,8 @@ use super::assemble::{Elements, IndexData};
 use std::sync::Arc;
 
 use super::display_list::{
-    CurrentAttribute, DisplayLists, ListMode, ListOp, MatrixOp, Recording, MAX_NESTING,
+    CurrentAttribute, DisplayLists, ListMode, ListOp, MatrixOp, Recording, VertexMaterialCalls,
+    MAX_NESTING,
 };
 use super::list_secondary::{state_key, Replay};
 use super::pass::{BufferDraw, BufferSource, Draw, Pass, SubDraw};
@@ -37,6 +39,7 @@ use crate::geometry::Primitive;
 use crate::gpu::vertex::{Vertex, MAX_TEXTURE_UNITS};
 use crate::gpu::{Error, Result};
 use crate::math::stack::{MatrixStack, MODELVIEW_DEPTH, PROJECTION_DEPTH};
+use vertex_materials::{slot_materials, BatchMaterials, MaterialPiece};
 
 /// Which matrix stack matrix calls change (GL: glMatrixMode).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -53,28 +56,50 @@ struct Immediate {
     primitive: Primitive,
     vertices: Vec<Vertex>,
     edge_flags: Vec<bool>,
-    /// glMaterial calls between begin and end that change lit vertices, each with the number
-    /// of vertices before it: the batch is drawn in pieces split there (see
+    /// glMaterial calls between begin and end that change lit vertices (see
     /// [`GlContext::material`]).
-    materials: Vec<(usize, ShadingOp)>,
+    materials: BatchMaterials,
     /// The current attributes at glBegin: what a compiled batch compares against to record
     /// the attributes it leaves behind.
     current_at_begin: Vertex,
 }
 
 impl Immediate {
-    /// The batch as runs of vertices `start..end`, each followed by the glMaterial call that
-    /// comes after it (none after the last).
-    fn pieces(&self) -> Vec<(std::ops::Range<usize>, Option<ShadingOp>)> {
-        let mut pieces = Vec::with_capacity(self.materials.len() + 1);
-        let mut start = 0;
-        for &(at, op) in &self.materials {
-            pieces.push((start..at, Some(op)));
-            start = at;
-        }
-        pieces.push((start..self.vertices.len(), None));
+    /// The batch's draws, with each vertex's material slot written into its flags.
+    fn pieces(&mut self) -> Vec<MaterialPiece> {
+        let pieces = self.materials.pieces(self.primitive, self.vertices.len());
+        self.materials.stamp_slots(&mut self.vertices, &pieces);
         pieces
     }
+
+    /// The calls that make the material versions after `version` up to the `count` − 1th
+    /// slot of a piece.
+    fn slot_calls(&self, version: usize, count: usize) -> Vec<Vec<ShadingOp>> {
+        (version + 1..version + count)
+            .map(|v| self.materials.calls_of(v).collect())
+            .collect()
+    }
+
+    /// Under the phong shade model with lighting, a material change inside a primitive is
+    /// an error: per-fragment lighting lights a primitive with one material.
+    fn check_phong(&self, state: &RasterState) -> Result<()> {
+        let mixes = (self.materials).mixes_within_primitives(self.primitive, self.vertices.len());
+        if mixes && lights_per_fragment(state) {
+            return Err(Error::Usage(format!(
+                "material inside begin({}) … end changes the material inside a primitive, and \
+                 shade_model phong lights each primitive with one material (per fragment; GL's \
+                 per-vertex lighting is smooth or flat): change it between whole primitives",
+                self.primitive.gl_name()
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Whether draws under `state` light per fragment (the phong shade model), which lights a
+/// primitive with one material.
+fn lights_per_fragment(state: &RasterState) -> bool {
+    state.shading.lighting && state.shade_model == crate::gpu::state::ShadeModel::Phong
 }
 
 /// GL's state machine (one per "context"); persists across frames like GL state does.
@@ -270,7 +295,7 @@ impl GlContext {
             primitive,
             vertices: Vec::new(),
             edge_flags: Vec::new(),
-            materials: Vec::new(),
+            materials: BatchMaterials::default(),
             current_at_begin: self.current,
         });
         Ok(())
@@ -331,24 +356,37 @@ impl GlContext {
         }
         let batch = self.immediate.take();
         self.take_error()?;
-        let batch = batch.ok_or_else(|| Error::Usage("end without begin".into()))?;
+        let mut batch = batch.ok_or_else(|| Error::Usage("end without begin".into()))?;
+        let pieces = batch.pieces();
         let flags = batch
             .edge_flags
             .contains(&false)
             .then_some(batch.edge_flags.as_slice());
         let modelview = self.modelview.top();
-        let mut result = Ok(());
-        for (range, material) in batch.pieces() {
-            if result.is_ok() && !range.is_empty() {
-                let piece_flags = flags.map(|f| &f[range.clone()]);
-                result =
-                    pass.draw(&self.draw_of(batch.primitive, &batch.vertices[range], piece_flags));
+        let mut result = batch.check_phong(&self.state);
+        // The material versions applied to the state so far.
+        let mut applied = 0;
+        let mut advance_to = |gl: &mut Self, version: usize| {
+            while applied < version {
+                applied += 1;
+                for op in batch.materials.calls_of(applied) {
+                    gl.state.shading.apply(op, modelview);
+                }
             }
-            // The material calls change the state even when a draw failed, as in GL.
-            if let Some(op) = material {
-                self.state.shading.apply(op, modelview);
+        };
+        for piece in &pieces {
+            advance_to(self, piece.first_version);
+            if result.is_ok() && !piece.vertices.is_empty() {
+                let calls = batch.slot_calls(piece.first_version, piece.versions);
+                let slots = slot_materials(&self.state.shading, calls.iter().map(Vec::as_slice));
+                let range = piece.vertices.clone();
+                let piece_flags = flags.map(|f| &f[range.clone()]);
+                let draw = self.draw_of(batch.primitive, &batch.vertices[range], piece_flags);
+                result = pass.with_vertex_materials(&slots, |pass| pass.draw(&draw));
             }
         }
+        // The calls change the state even when a draw failed, as in GL.
+        advance_to(self, batch.materials.version_count());
         result
     }
 
@@ -356,24 +394,43 @@ impl GlContext {
     pub fn end_recorded(&mut self) -> Result<()> {
         let batch = self.immediate.take();
         self.take_error()?;
-        let batch = batch.ok_or_else(|| Error::Usage("end without begin".into()))?;
+        let mut batch = batch.ok_or_else(|| Error::Usage("end without begin".into()))?;
         let list = self
             .compiling
             .as_mut()
             .ok_or_else(|| Error::Usage("end_recorded outside new_list … end_list".into()))?;
         let first = list.vertices.len();
-        for (range, material) in batch.pieces() {
-            if !range.is_empty() {
-                list.ops.push(ListOp::Draw {
-                    primitive: batch.primitive,
-                    first: (first + range.start) as u32,
-                    count: range.len() as u32,
-                });
+        let pieces = batch.pieces();
+        let mixes_within_primitives = batch
+            .materials
+            .mixes_within_primitives(batch.primitive, batch.vertices.len());
+        // The material versions recorded as state changes so far.
+        let mut recorded = 0;
+        let mut advance_to = |ops: &mut Vec<ListOp>, version: usize| {
+            while recorded < version {
+                recorded += 1;
+                ops.extend(batch.materials.calls_of(recorded).map(ListOp::Shading));
             }
-            if let Some(op) = material {
-                list.ops.push(ListOp::Shading(op));
+        };
+        for piece in &pieces {
+            advance_to(&mut list.ops, piece.first_version);
+            if piece.vertices.is_empty() {
+                continue;
             }
+            if piece.versions > 1 {
+                list.ops
+                    .push(ListOp::VertexMaterials(Box::new(VertexMaterialCalls {
+                        slots: batch.slot_calls(piece.first_version, piece.versions),
+                        mixes_within_primitives,
+                    })));
+            }
+            list.ops.push(ListOp::Draw {
+                primitive: batch.primitive,
+                first: (first + piece.vertices.start) as u32,
+                count: piece.vertices.len() as u32,
+            });
         }
+        advance_to(&mut list.ops, batch.materials.version_count());
         list.vertices.extend_from_slice(&batch.vertices);
         list.edge_flags.extend_from_slice(&batch.edge_flags);
         // The attributes set between begin and end are current after the list, as in GL.
@@ -659,41 +716,31 @@ impl GlContext {
         let Some(list) = lists.get(name) else {
             return Ok(());
         };
+        // The material slots of the next draw (ListOp::VertexMaterials).
+        let mut slots = Vec::new();
         for op in list.ops() {
             match op {
-                ListOp::Draw {
+                ListOp::VertexMaterials(calls) => {
+                    if calls.mixes_within_primitives && lights_per_fragment(&self.state) {
+                        return Err(Error::Usage(format!(
+                            "display list {name} changes the material inside a primitive \
+                             (glMaterial between glBegin and glEnd), and shade_model phong \
+                             lights each primitive with one material: call it under smooth or \
+                             flat shading"
+                        )));
+                    }
+                    let versions = calls.slots.iter().map(Vec::as_slice);
+                    slots = slot_materials(&self.state.shading, versions);
+                }
+                &ListOp::Draw {
                     primitive,
                     first,
                     count,
                 } => {
-                    let Some(vertices) = &list.vertices else {
-                        continue;
-                    };
-                    let patched = list.inheritance.patched(
-                        vertices.contents(),
-                        *first,
-                        *count,
-                        &self.current,
-                    );
-                    if let Some(patched) = patched {
-                        // Vertices taking attributes the list did not set from the context.
-                        let range = *first as usize..(*first + *count) as usize;
-                        let flags = list.edge_flags.as_ref().and_then(|f| f.get(range));
-                        pass.draw(&self.draw_of(*primitive, &patched, flags))?;
-                        continue;
-                    }
-                    let draw = BufferDraw {
-                        primitive: *primitive,
-                        vertices,
-                        source: BufferSource::Arrays {
-                            first: *first,
-                            count: *count,
-                        },
-                        modelview: self.modelview.top(),
-                        projection: self.projection.top(),
-                        state: &self.state,
-                    };
-                    pass.draw_buffers_with_flags(&draw, list.edge_flags.as_deref())?;
+                    let slots = std::mem::take(&mut slots);
+                    pass.with_vertex_materials(&slots, |pass| {
+                        self.replay_draw(pass, list, primitive, first, count)
+                    })?;
                 }
                 ListOp::Matrix(mode, op) => {
                     let stack = match mode {
@@ -710,6 +757,38 @@ impl GlContext {
             }
         }
         Ok(())
+    }
+
+    /// One glBegin … glEnd of a list: from its vertex buffer, or streamed where the list
+    /// inherits attributes it did not set from the context.
+    fn replay_draw(
+        &self,
+        pass: &mut Pass<'_>,
+        list: &super::display_list::DisplayList,
+        primitive: Primitive,
+        first: u32,
+        count: u32,
+    ) -> Result<()> {
+        let Some(vertices) = &list.vertices else {
+            return Ok(());
+        };
+        let patched = list
+            .inheritance
+            .patched(vertices.contents(), first, count, &self.current);
+        if let Some(patched) = patched {
+            let range = first as usize..(first + count) as usize;
+            let flags = list.edge_flags.as_ref().and_then(|f| f.get(range));
+            return pass.draw(&self.draw_of(primitive, &patched, flags));
+        }
+        let draw = BufferDraw {
+            primitive,
+            vertices,
+            source: BufferSource::Arrays { first, count },
+            modelview: self.modelview.top(),
+            projection: self.projection.top(),
+            state: &self.state,
+        };
+        pass.draw_buffers_with_flags(&draw, list.edge_flags.as_deref())
     }
 
     fn matrix_op(&mut self, op: MatrixOp) -> Result<()> {

@@ -268,7 +268,12 @@ impl Pass<'_> {
         // depend on its state and matrices only, not on its plan).
         let mut blocks = Vec::with_capacity(draws.len());
         for d in draws {
-            blocks.push(self.block_slices(&draw_blocks(d.state, d.modelview, Mat4::IDENTITY))?);
+            blocks.push(self.block_slices(&draw_blocks(
+                d.state,
+                d.modelview,
+                Mat4::IDENTITY,
+                &[],
+            ))?);
         }
         let per_thread = draws.len().div_ceil(recorder.threads);
         let chunks: Vec<&[BufferDraw<'_>]> = draws.chunks(per_thread).collect();

@@ -19,11 +19,12 @@ use crate::geometry::Primitive;
 use crate::gpu::pipeline::{DynamicState, LineRasterization, PipelineCache};
 use crate::gpu::query::{QueryKind, QueryPool};
 use crate::gpu::render_pass::Load;
-use crate::gpu::shader::{DrawBlock, LightingBlock, PushConstants, DRAW_SET};
+use crate::gpu::shader::{DrawBlock, LightingBlock, PushConstants, DRAW_SET, MATERIAL_SLOTS};
 use crate::gpu::state::{PolygonMode, ShadeModel, Topology};
 use crate::gpu::vertex::{StippleVertex, Vertex};
 use crate::gpu::{Error, Result};
 use crate::math::projection::{gl_to_vulkan_clip, viewport_to_vulkan};
+use crate::render::shading::Material;
 
 /// One GL draw: glBegin(primitive) … glEnd with the current matrices and state.
 #[derive(Clone, Copy, Debug)]
@@ -202,6 +203,10 @@ pub struct Pass<'r> {
     peel: crate::gpu::Peel,
     /// Applied after the modelview where lighting and fog see the eye ([`Pass::set_eye_transform`]).
     eye_transform: Mat4,
+    /// Material slots 1… of the draws inside [`Pass::with_vertex_materials`] (the first
+    /// `vertex_material_count`).
+    vertex_materials: [[Material; 2]; MATERIAL_SLOTS - 1],
+    vertex_material_count: usize,
 }
 
 /// VkDrawIndexedIndirectCommand, byte for byte, as a plain-old-data value to stream.
@@ -345,7 +350,13 @@ fn object_clip_planes(state: &RasterState, modelview: Mat4) -> [[f32; 4]; 6] {
 /// Lighting and fog see eye coordinates `eye_transform · modelview · v`; clip planes apply
 /// to `modelview · v` (a planar shadow: the shadow where it lies, the planes on the
 /// occluder).
-pub(crate) fn draw_blocks(state: &RasterState, modelview: Mat4, eye_transform: Mat4) -> DrawBlocks {
+/// `vertex_materials` fill material slots 1… of the lighting block.
+pub(crate) fn draw_blocks(
+    state: &RasterState,
+    modelview: Mat4,
+    eye_transform: Mat4,
+    vertex_materials: &[[Material; 2]],
+) -> DrawBlocks {
     let read = true;
     let shading = &state.shading;
     let own_draw = read && (shading.is_active() || state.clips());
@@ -358,7 +369,8 @@ pub(crate) fn draw_blocks(state: &RasterState, modelview: Mat4, eye_transform: M
                 object_clip_planes(state, modelview),
             )
         }),
-        lighting: (read && shading.lighting).then(|| super::shading::lighting_block(shading)),
+        lighting: (read && shading.lighting)
+            .then(|| super::shading::lighting_block(shading, vertex_materials)),
     }
 }
 
@@ -372,6 +384,8 @@ pub(crate) struct DrawContext<'a> {
     pub(crate) peel: crate::gpu::Peel,
     /// [`Pass::set_eye_transform`].
     pub(crate) eye_transform: Mat4,
+    /// [`Pass::with_vertex_materials`].
+    pub(crate) vertex_materials: &'a [[Material; 2]],
     /// Whether draws may stream vertices rebuilt on the CPU (not on the threads recording
     /// secondaries, whose streaming arena is the primary's).
     pub(crate) can_stream: bool,
@@ -541,7 +555,12 @@ impl DrawContext<'_> {
                     _ => 0,
                 },
             },
-            blocks: draw_blocks(state, draw.modelview, self.eye_transform),
+            blocks: draw_blocks(
+                state,
+                draw.modelview,
+                self.eye_transform,
+                self.vertex_materials,
+            ),
         })
     }
 
@@ -884,6 +903,8 @@ impl<'r> Pass<'r> {
             open_queries: 0,
             peel: crate::gpu::Peel::Off,
             eye_transform: Mat4::IDENTITY,
+            vertex_materials: [[Material::default(); 2]; MATERIAL_SLOTS - 1],
+            vertex_material_count: 0,
         }
     }
 
@@ -1269,6 +1290,7 @@ impl<'r> Pass<'r> {
             peel: self.peel,
             can_stream: true,
             eye_transform: self.eye_transform,
+            vertex_materials: &self.vertex_materials[..self.vertex_material_count],
         }
     }
 
@@ -1717,6 +1739,22 @@ impl<'r> Pass<'r> {
     /// identity restores the default.
     pub(crate) fn set_eye_transform(&mut self, transform: Mat4) {
         self.eye_transform = transform;
+    }
+
+    /// Records `draws` with `materials` in material slots 1… of their lighting blocks: the
+    /// materials glMaterial set between glBegin and glEnd, which each vertex names in its
+    /// flags ([`crate::gpu::vertex::MATERIAL_SLOT_SHIFT`]). At most [`MATERIAL_SLOTS`] − 1.
+    pub(crate) fn with_vertex_materials<T>(
+        &mut self,
+        materials: &[[Material; 2]],
+        draws: impl FnOnce(&mut Self) -> T,
+    ) -> T {
+        let count = materials.len().min(MATERIAL_SLOTS - 1);
+        self.vertex_materials[..count].copy_from_slice(&materials[..count]);
+        self.vertex_material_count = count;
+        let result = draws(self);
+        self.vertex_material_count = 0;
+        result
     }
 
     pub(crate) fn forget_bound_state(&mut self) {

@@ -606,7 +606,11 @@ pub fn check(shading: &Shading) -> Result<(), String> {
 /// packed at the front in GL's order, their count, spot directions normalized, cos(cutoff)
 /// precomputed. The shader's loop runs over the enabled lights only: a SIMD rasterizer such as
 /// llvmpipe would evaluate every skipped light under a mask, a GPU branches per light.
-pub fn lighting_block(shading: &Shading) -> LightingBlock {
+///
+/// Material slot 0 holds `shading`'s materials, slots 1… `vertex_materials` (the materials
+/// glMaterial set between glBegin and glEnd, which vertices name in their flags); at most
+/// [`crate::gpu::shader::MATERIAL_SLOTS`] − 1 of them are read.
+pub fn lighting_block(shading: &Shading, vertex_materials: &[[Material; 2]]) -> LightingBlock {
     let mut block = LightingBlock::default();
     let mut count = 0u32;
     for light in shading.lights.iter().filter(|l| l.enabled) {
@@ -627,14 +631,17 @@ pub fn lighting_block(shading: &Shading) -> LightingBlock {
         };
         count += 1;
     }
-    for (face, m) in shading.materials.iter().enumerate() {
-        block.materials[face] = MaterialBlock {
-            ambient: m.ambient,
-            diffuse: m.diffuse,
-            specular: m.specular,
-            emission: m.emission,
-            params: [m.shininess, m.specular_model.code() as f32, 0.0, 0.0],
-        };
+    let slots = std::iter::once(&shading.materials).chain(vertex_materials);
+    for (pair, faces) in block.materials.chunks_exact_mut(2).zip(slots) {
+        for (out, m) in pair.iter_mut().zip(faces) {
+            *out = MaterialBlock {
+                ambient: m.ambient,
+                diffuse: m.diffuse,
+                specular: m.specular,
+                emission: m.emission,
+                params: [m.shininess, m.specular_model.code() as f32, 0.0, 0.0],
+            };
+        }
     }
     block.global_ambient = shading.model.global_ambient;
     block.model = [
@@ -738,7 +745,7 @@ mod tests {
                 ..Light::gl_default(i)
             };
         }
-        let block = lighting_block(&s);
+        let block = lighting_block(&s, &[]);
         assert_eq!(block.model[0], 2);
         assert_eq!(block.lights[0].diffuse, [0.25, 0.0, 0.0, 1.0]);
         assert_eq!(block.lights[1].diffuse, [0.5, 0.0, 0.0, 1.0]);

@@ -179,7 +179,7 @@ impl DefaultBlocks {
             glam::Mat4::IDENTITY,
             [crate::gpu::shader::NO_CLIP_PLANE; 6],
         );
-        let lighting = crate::render::shading::lighting_block(&shading);
+        let lighting = crate::render::shading::lighting_block(&shading, &[]);
         buffer.write(0, bytemuck::bytes_of(&draw))?;
         buffer.write(lighting_offset, bytemuck::bytes_of(&lighting))?;
         let (pool, [draw_set, lighting_set]) = block_sets(device, layouts, &buffer)?;

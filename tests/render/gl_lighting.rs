@@ -9,8 +9,8 @@
 //!   coordinate, against GL's lighting equation (GL 2.1 §2.14.1) and fog factor (§3.10)
 //!   evaluated in f64 at pixel centres whose eye position is known exactly.
 //! - Lighting calls recorded in display lists take the call-time modelview; glMaterial
-//!   between glBegin and glEnd changes the following primitives; lists that light replay lit
-//!   however they are called.
+//!   between glBegin and glEnd changes the following vertices, also inside a primitive; lists
+//!   that light replay lit however they are called.
 
 use crate::common;
 
@@ -1076,9 +1076,8 @@ fn two_materials_in_one_batch(gl: &mut GlContext) {
 
 /// glMaterial between glBegin and glEnd changes the material of the following primitives:
 /// the left triangle is lit red, the right green (GL's equation), in immediate mode and from
-/// a display list (called both ways); afterwards the material is the last one set. Inside a
-/// primitive the call is refused with an error (one draw cannot light one primitive's
-/// vertices with two materials) and the batch still draws.
+/// a display list (called both ways), and under the phong shade model (per fragment); afterwards
+/// the material is the last one set.
 #[test]
 fn material_between_begin_and_end_changes_the_following_primitives() {
     gpu(|r| {
@@ -1125,24 +1124,178 @@ fn material_between_begin_and_end_changes_the_following_primitives() {
             );
         }
 
-        // Inside a primitive: refused, and the batch draws with the material it had.
-        let refused = quad_frame(r, &target, pixel_ortho(W, H), |gl, pass| {
-            gl.enable(Capability::Light(0)).expect("light");
-            gl.enable(Capability::Lighting).expect("lighting");
-            gl.material(Faces::Front, MaterialParam::Diffuse(rgb4(RED_DIFFUSE)))
-                .expect("before begin");
-            gl.begin(Primitive::Triangles).expect("begin");
-            gl.vertex2(0.0, 0.0);
-            let err = gl
-                .material(Faces::Front, MaterialParam::Diffuse(rgb4(GREEN_DIFFUSE)))
-                .expect_err("inside a triangle");
-            assert!(err.to_string().contains("GL_TRIANGLES"), "{err}");
-            gl.vertex2(W as f32, 0.0);
-            gl.vertex2(0.0, H as f32);
+        // Per fragment, a change between whole primitives lights each with its own.
+        let phong = quad_frame(r, &target, pixel_ortho(W, H), |gl, pass| {
+            gl.state.shade_model = ShadeModel::Phong;
+            two_materials_in_one_batch(gl);
             gl.end(pass).expect("end");
         });
-        let pixel = gl_pixel(&refused, 2, 4);
-        assert!(channel_error(pixel, red) <= 1, "{pixel:?}");
+        check(&phong, "phong");
+    });
+}
+
+/// Diffuse colours of the four corners of the strip, in vertex order.
+const CORNER_DIFFUSE: [[f64; 3]; 4] = [
+    [0.9, 0.1, 0.1],
+    [0.1, 0.8, 0.1],
+    [0.1, 0.2, 0.9],
+    [0.8, 0.7, 0.2],
+];
+
+/// How a batch gives each vertex its own diffuse colour.
+#[derive(Clone, Copy, PartialEq)]
+enum PerVertexDiffuse {
+    /// glMaterial(GL_FRONT, GL_DIFFUSE) before each glVertex.
+    Material,
+    /// glColorMaterial(GL_FRONT_AND_BACK, GL_DIFFUSE) and glColor before each glVertex.
+    ColorMaterial,
+}
+
+fn set_diffuse(gl: &mut GlContext, how: PerVertexDiffuse, diffuse: [f64; 3]) {
+    let [r, g, b, a] = rgb4(diffuse);
+    match how {
+        PerVertexDiffuse::Material => gl
+            .material(Faces::Front, MaterialParam::Diffuse([r, g, b, a]))
+            .expect("material between vertices"),
+        PerVertexDiffuse::ColorMaterial => gl.color4(r, g, b, a),
+    }
+}
+
+fn light_for(gl: &mut GlContext, how: PerVertexDiffuse) {
+    gl.enable(Capability::Light(0)).expect("light");
+    gl.enable(Capability::Lighting).expect("lighting");
+    if how == PerVertexDiffuse::ColorMaterial {
+        gl.color_material(Faces::FrontAndBack, ColorMaterialMode::Diffuse)
+            .expect("mode");
+        gl.enable(Capability::ColorMaterial)
+            .expect("color material");
+    }
+}
+
+/// A strip over the whole target, (0, 0) (W, 0) (0, H) (W, H), each vertex with its own
+/// diffuse colour: the material changes after the first vertex the most times a strip takes.
+fn strip_with_a_diffuse_per_vertex(gl: &mut GlContext, how: PerVertexDiffuse) {
+    light_for(gl, how);
+    gl.begin(Primitive::TriangleStrip).expect("begin");
+    let (w, h) = (W as f32, H as f32);
+    for (diffuse, (x, y)) in
+        CORNER_DIFFUSE
+            .into_iter()
+            .zip([(0.0, 0.0), (w, 0.0), (0.0, h), (w, h)])
+    {
+        set_diffuse(gl, how, diffuse);
+        gl.vertex2(x, y);
+    }
+}
+
+/// A grid of GL_QUADS, each vertex of each quad with its own diffuse colour (64 materials in
+/// one batch: more than one draw's material slots hold).
+fn quads_with_a_diffuse_per_vertex(gl: &mut GlContext, how: PerVertexDiffuse) {
+    light_for(gl, how);
+    gl.begin(Primitive::Quads).expect("begin");
+    let (w, h) = (W as f32 / 4.0, H as f32 / 4.0);
+    for q in 0..16 {
+        let (x0, y0) = ((q % 4) as f32 * w, (q / 4) as f32 * h);
+        for (k, (dx, dy)) in [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]
+            .into_iter()
+            .enumerate()
+        {
+            let t = (q * 4 + k) as f64 / 63.0;
+            set_diffuse(gl, how, [t, 1.0 - t, 0.5 * t + 0.25]);
+            gl.vertex2(x0 + dx, y0 + dy);
+        }
+    }
+}
+
+/// glMaterial inside a primitive lights each following vertex with the new material, as GL
+/// does (GL 2.1 §2.14.3: the material is per vertex state). Oracles: GL's equation at each
+/// vertex, interpolated across the strip's two triangles (barycentric, exact under an
+/// orthographic projection), within 1 step; and GL's equivalence of a per-vertex glMaterial of
+/// the diffuse colour with glColorMaterial(GL_DIFFUSE) and a per-vertex glColor, exactly, for
+/// the strip and for a batch of quads needing many draws. Display lists (called both ways)
+/// draw the immediate image. The phong shade model refuses a change inside a primitive.
+#[test]
+fn material_inside_a_primitive_lights_each_vertex_with_its_own() {
+    gpu(|r| {
+        let target = r.create_target(W, H).expect("target");
+        let ortho = pixel_ortho(W, H);
+        let draw = |r: &mut Renderer, body: fn(&mut GlContext, PerVertexDiffuse), how| {
+            quad_frame(r, &target, ortho, |gl, pass| {
+                body(gl, how);
+                gl.end(pass).expect("end");
+            })
+        };
+        let strip = draw(
+            r,
+            strip_with_a_diffuse_per_vertex,
+            PerVertexDiffuse::Material,
+        );
+        let lit = CORNER_DIFFUSE.map(default_light_color);
+        let (w, h) = (f64::from(W), f64::from(H));
+        let mut worst = 0;
+        for y in 0..H {
+            for x in 0..W {
+                let (u, v) = ((f64::from(x) + 0.5) / w, (f64::from(y) + 0.5) / h);
+                // Triangle (v0, v1, v2) below the v1-v2 diagonal, (v2, v1, v3) above it.
+                let weights = if u + v <= 1.0 {
+                    [1.0 - u - v, u, v, 0.0]
+                } else {
+                    [0.0, 1.0 - v, 1.0 - u, u + v - 1.0]
+                };
+                let want: [f64; 3] =
+                    std::array::from_fn(|c| (0..4).map(|i| weights[i] * lit[i][c]).sum());
+                worst = worst.max(channel_error(gl_pixel(&strip, x, y), want));
+            }
+        }
+        assert!(
+            worst <= 1,
+            "strip: {worst} steps from GL's per-vertex lighting"
+        );
+        // The test can fail: the strip's vertices lit with one material are far off.
+        assert!(
+            channel_error(gl_pixel(&strip, W - 1, H - 1), lit[0]) > 10,
+            "the last corner looks like the first"
+        );
+
+        for body in [
+            strip_with_a_diffuse_per_vertex,
+            quads_with_a_diffuse_per_vertex,
+        ] {
+            let by_material = draw(r, body, PerVertexDiffuse::Material);
+            let by_color = draw(r, body, PerVertexDiffuse::ColorMaterial);
+            assert_eq!(
+                differing(&by_material, &by_color),
+                0,
+                "glMaterial vs glColorMaterial"
+            );
+            let mut lists = DisplayLists::default();
+            let mut gl = GlContext::new();
+            let name = compile_list(r, &mut lists, &mut gl, |gl| {
+                body(gl, PerVertexDiffuse::Material);
+                gl.end_recorded().expect("end");
+            });
+            for replayed in [false, true] {
+                lists.begin_frame(r).expect("begin frame");
+                let image = quad_frame(r, &target, ortho, |gl, pass| {
+                    call(gl, pass, &mut lists, name, replayed);
+                });
+                assert_eq!(
+                    differing(&by_material, &image),
+                    0,
+                    "list, replayed: {replayed}"
+                );
+            }
+            // Per fragment a primitive has one material: refused, from a list too.
+            lists.begin_frame(r).expect("begin frame");
+            quad_frame(r, &target, ortho, |gl, pass| {
+                gl.state.shade_model = ShadeModel::Phong;
+                body(gl, PerVertexDiffuse::Material);
+                let err = gl.end(pass).expect_err("phong");
+                assert!(err.to_string().contains("phong"), "{err}");
+                let err = gl.call_list(pass, &lists, name).expect_err("phong list");
+                assert!(err.to_string().contains("phong"), "{err}");
+            });
+        }
     });
 }
 

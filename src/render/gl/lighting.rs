@@ -8,18 +8,12 @@
 //! glCallList applies it with the modelview current at the call, as GL does.
 //!
 //! glMaterial is the one of them GL allows between glBegin and glEnd, where it changes the
-//! material of the vertices that follow. One Vulkan draw has one material, so the batch is
-//! split at that vertex and drawn in pieces; that draws GL's image exactly where no primitive
-//! has vertices on both sides of the split: anywhere in GL_POINTS, between the lines,
-//! triangles or quads of GL_LINES, GL_TRIANGLES, GL_QUADS, and before the first vertex of any
-//! primitive. Elsewhere (inside one primitive, or anywhere after the first vertex of a strip,
-//! loop, fan or polygon, whose primitives share vertices) GL lights each vertex with its own
-//! material, which no split can reproduce: the call is refused with an error rather than
-//! drawn differently. It is accepted there while lighting is off and no list is compiled,
-//! since then no vertex of the batch is lit (lighting cannot change before glEnd).
+//! material of the vertices that follow: each vertex is lit with its own material, through
+//! material slots (`gl/vertex_materials.rs`, which also says the limits). While lighting is
+//! off and no list is compiled the call acts at once, since no vertex of the batch is lit
+//! (lighting cannot change before glEnd).
 
 use super::GlContext;
-use crate::geometry::Primitive;
 use crate::gpu::{Error, Result};
 use crate::render::display_list::{ColorMaterialCall, ListOp};
 use crate::render::shading::{
@@ -99,18 +93,6 @@ fn tracked(mode: ColorMaterialMode, color: [f32; 4]) -> MaterialParam {
     }
 }
 
-/// Whether splitting a batch of `primitive` before vertex `at` leaves every primitive whole.
-fn splits_between_primitives(primitive: Primitive, at: usize) -> bool {
-    let vertices_per_primitive = match primitive {
-        Primitive::Points => 1,
-        Primitive::Lines => 2,
-        Primitive::Triangles => 3,
-        Primitive::Quads => 4,
-        _ => return at == 0,
-    };
-    at.is_multiple_of(vertices_per_primitive)
-}
-
 impl GlContext {
     /// Applies `op` now with the current modelview, or records it into the list being
     /// compiled.
@@ -183,9 +165,9 @@ impl GlContext {
     }
 
     /// glMaterial(faces, pname, params): shininess outside 0..=128 is an error. Between
-    /// begin and end it changes the material of the following vertices where the batch can be
-    /// split between whole primitives, and is an error where it cannot (see the module
-    /// documentation).
+    /// begin and end it changes the material of the following vertices; a batch whose
+    /// primitives share vertices takes at most `MATERIAL_SLOTS` − 1 such changes (see
+    /// `gl/vertex_materials.rs`).
     pub fn material(&mut self, faces: Faces, param: MaterialParam) -> Result<()> {
         if let MaterialParam::Shininess(s) = param {
             if !(0.0..=128.0).contains(&s) {
@@ -202,19 +184,12 @@ impl GlContext {
         if at == 0 || !lit {
             // Nothing drawn so far takes the old material: the call acts as outside begin/end.
             self.shading(op);
-        } else if splits_between_primitives(batch.primitive, at) {
-            batch.materials.push((at, op));
-        } else {
-            return Err(Error::Usage(format!(
-                "material inside begin({}) … end after vertex {at}: GL lights each following \
-                 vertex with the new material, which one draw cannot do where a primitive has \
-                 vertices on both sides; call it between whole GL_POINTS, GL_LINES, \
-                 GL_TRIANGLES or GL_QUADS primitives, or vary the material per vertex with \
-                 color_material",
-                batch.primitive.gl_name()
-            )));
+            return Ok(());
         }
-        Ok(())
+        batch
+            .materials
+            .push(batch.primitive, at, op)
+            .map_err(Error::Usage)
     }
 
     /// glColorMaterial(faces, mode): which material colour follows the current colour while
@@ -283,6 +258,7 @@ impl GlContext {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::Primitive;
     use glam::{Mat4, Vec3, Vec4};
 
     #[test]
@@ -370,37 +346,41 @@ mod tests {
     }
 
     #[test]
-    fn material_splits_a_lit_batch_only_between_whole_primitives() {
+    fn material_inside_a_lit_batch_is_kept_for_the_following_vertices() {
         let mut gl = GlContext::new();
         gl.enable(Capability::Lighting).expect("lighting");
         let red = MaterialParam::Diffuse([1.0, 0.0, 0.0, 1.0]);
-        for (primitive, vertices_before, accepted) in [
-            (Primitive::Triangles, 3, true),
-            (Primitive::Triangles, 4, false),
-            (Primitive::Quads, 8, true),
-            (Primitive::Lines, 3, false),
-            (Primitive::Points, 5, true),
-            (Primitive::TriangleStrip, 0, true),
-            (Primitive::TriangleStrip, 3, false),
-            (Primitive::Polygon, 4, false),
+        for (primitive, vertices_before) in [
+            (Primitive::Triangles, 3),
+            (Primitive::Triangles, 4),
+            (Primitive::Quads, 8),
+            (Primitive::Lines, 3),
+            (Primitive::Points, 5),
+            (Primitive::TriangleStrip, 0),
+            (Primitive::TriangleStrip, 3),
+            (Primitive::Polygon, 4),
         ] {
             gl.begin(primitive).expect("begin");
             for i in 0..vertices_before {
                 gl.vertex2(i as f32, 0.0);
             }
-            let result = gl.material(Faces::Front, red);
-            assert_eq!(
-                result.is_ok(),
-                accepted,
-                "{primitive:?} after {vertices_before}"
-            );
-            if let Err(e) = result {
-                assert!(e.to_string().contains(primitive.gl_name()), "{e}");
-            }
+            gl.material(Faces::Front, red).expect("accepted");
             let batch = gl.immediate.take().expect("open batch");
-            let split = batch.materials.first().map(|&(at, _)| at);
-            let expected = (accepted && vertices_before > 0).then_some(vertices_before);
-            assert_eq!(split, expected, "{primitive:?} after {vertices_before}");
+            // Before the first vertex the call acts at once; after it, it waits for glEnd.
+            let kept = batch.materials.calls().first().map(|&(at, _)| at);
+            let expected = (vertices_before > 0).then_some(vertices_before);
+            assert_eq!(kept, expected, "{primitive:?} after {vertices_before}");
+        }
+        // A strip takes MATERIAL_SLOTS - 1 changes; the next is refused, naming the primitive.
+        gl.begin(Primitive::TriangleStrip).expect("begin");
+        for i in 0..crate::gpu::shader::MATERIAL_SLOTS {
+            gl.vertex2(i as f32, 0.0);
+            let result = gl.material(Faces::Front, red);
+            let last = i + 1 == crate::gpu::shader::MATERIAL_SLOTS;
+            assert_eq!(result.is_err(), last, "change {}", i + 1);
+            if let Err(e) = result {
+                assert!(e.to_string().contains("GL_TRIANGLE_STRIP"), "{e}");
+            }
         }
     }
 

@@ -1,0 +1,273 @@
+//! glMaterial between glBegin and glEnd: GL lights each following vertex with the new
+//! material. Each vertex carries a material *slot* in its flags
+//! ([`crate::gpu::vertex::MATERIAL_SLOT_SHIFT`]) and a draw's lighting block holds
+//! [`MATERIAL_SLOTS`] materials, so the vertex stage lights every vertex with its own
+//! material, also inside one primitive, as GL does.
+//!
+//! The calls split a batch into *versions* of the material: version 0 is the material at
+//! glBegin, version v the material after the calls made before the v-th vertex index at which
+//! calls were made. One draw holds [`MATERIAL_SLOTS`] consecutive versions. A batch of
+//! independent primitives (points, lines, triangles, quads) is drawn in as many pieces of
+//! whole primitives as its versions need, so any number of calls works; a batch whose
+//! primitives share vertices (strips, loops, fans, polygons) is one draw, so it takes at most
+//! [`MATERIAL_SLOTS`] − 1 changes, and a further call is an error.
+//!
+//! The phong shade model (Ashlar's per-fragment lighting, not GL's) lights each fragment with
+//! one material, so there a change is accepted only between whole primitives.
+
+use std::ops::Range;
+
+use crate::geometry::Primitive;
+use crate::gpu::shader::MATERIAL_SLOTS;
+use crate::gpu::vertex::{Vertex, MATERIAL_SLOT_MASK, MATERIAL_SLOT_SHIFT};
+use crate::render::shading::{Material, Shading, ShadingOp};
+
+/// Vertices per primitive of the primitives that share none (`None` for strips, loops, fans
+/// and polygons).
+fn independent_size(primitive: Primitive) -> Option<usize> {
+    match primitive {
+        Primitive::Points => Some(1),
+        Primitive::Lines => Some(2),
+        Primitive::Triangles => Some(3),
+        Primitive::Quads => Some(4),
+        _ => None,
+    }
+}
+
+/// Whether a material change before vertex `at` of a `primitive` batch falls between whole
+/// primitives (no primitive has vertices of both materials).
+pub(super) fn splits_between_primitives(primitive: Primitive, at: usize) -> bool {
+    match independent_size(primitive) {
+        Some(size) => at.is_multiple_of(size),
+        None => at == 0,
+    }
+}
+
+/// The glMaterial calls of one batch, each with the number of vertices before it.
+#[derive(Clone, Debug, Default)]
+pub(super) struct BatchMaterials {
+    calls: Vec<(usize, ShadingOp)>,
+}
+
+/// One draw of a batch: its vertices and the version its material slot 0 holds.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(super) struct MaterialPiece {
+    pub vertices: Range<usize>,
+    pub first_version: usize,
+    /// Versions its slots hold (1..=[`MATERIAL_SLOTS`]).
+    pub versions: usize,
+}
+
+impl BatchMaterials {
+    /// Records a call made after `at` vertices of a `primitive` batch, or says why one draw
+    /// cannot light the batch so.
+    pub(super) fn push(
+        &mut self,
+        primitive: Primitive,
+        at: usize,
+        op: ShadingOp,
+    ) -> Result<(), String> {
+        let new_version = self.calls.last().is_none_or(|&(last, _)| last != at);
+        if new_version && independent_size(primitive).is_none() {
+            let changes = self.changes().len() + 1;
+            if changes >= MATERIAL_SLOTS {
+                return Err(format!(
+                    "material inside begin({}) … end after vertex {at}: a batch whose \
+                     primitives share vertices takes at most {} material changes after its \
+                     first vertex (Ashlar's material slots per draw, MATERIAL_SLOTS = \
+                     {MATERIAL_SLOTS}); this is change {changes}: end the batch and begin \
+                     another, or vary the material per vertex with color_material",
+                    primitive.gl_name(),
+                    MATERIAL_SLOTS - 1,
+                ));
+            }
+        }
+        self.calls.push((at, op));
+        Ok(())
+    }
+
+    /// The vertex indices at which versions 1, 2, … start, ascending.
+    fn changes(&self) -> Vec<usize> {
+        let mut changes: Vec<usize> = self.calls.iter().map(|&(at, _)| at).collect();
+        changes.dedup();
+        changes
+    }
+
+    /// Whether some primitive has vertices lit with different materials.
+    pub(super) fn mixes_within_primitives(&self, primitive: Primitive, len: usize) -> bool {
+        self.calls
+            .iter()
+            .any(|&(at, _)| at < len && !splits_between_primitives(primitive, at))
+    }
+
+    /// The draws of a batch of `len` vertices (calls after the last vertex start no version
+    /// any vertex uses).
+    pub(super) fn pieces(&self, primitive: Primitive, len: usize) -> Vec<MaterialPiece> {
+        let changes: Vec<usize> = self.changes().into_iter().filter(|&at| at < len).collect();
+        let version = |vertex: usize| changes.partition_point(|&at| at <= vertex);
+        let Some(size) = independent_size(primitive) else {
+            return vec![MaterialPiece {
+                vertices: 0..len,
+                first_version: 0,
+                versions: changes.len() + 1,
+            }];
+        };
+        let mut pieces: Vec<MaterialPiece> = Vec::new();
+        let mut start = 0;
+        while start < len {
+            // Whole primitives (an incomplete last one, which draws nothing, rides along).
+            let end = (start + size).min(len);
+            let (low, high) = (version(start), version(end - 1));
+            match pieces.last_mut() {
+                Some(piece) if high - piece.first_version < MATERIAL_SLOTS => {
+                    piece.vertices.end = end;
+                    piece.versions = high - piece.first_version + 1;
+                }
+                _ => pieces.push(MaterialPiece {
+                    vertices: start..end,
+                    first_version: low,
+                    versions: high - low + 1,
+                }),
+            }
+            start = end;
+        }
+        pieces
+    }
+
+    /// Writes each vertex's material slot (its version less its piece's first) into its
+    /// flags.
+    pub(super) fn stamp_slots(&self, vertices: &mut [Vertex], pieces: &[MaterialPiece]) {
+        let changes = self.changes();
+        for piece in pieces {
+            for i in piece.vertices.clone() {
+                let slot = (changes.partition_point(|&at| at <= i) - piece.first_version) as u32;
+                let v = &mut vertices[i];
+                v.flags = (v.flags & !MATERIAL_SLOT_MASK) | (slot << MATERIAL_SLOT_SHIFT);
+            }
+        }
+    }
+
+    /// The calls that make version `version` from the one before (version ≥ 1), and, for
+    /// `version` one past the last, the calls after the last vertex.
+    pub(super) fn calls_of(&self, version: usize) -> impl Iterator<Item = ShadingOp> + '_ {
+        let changes = self.changes();
+        let at = changes.get(version.wrapping_sub(1)).copied();
+        self.calls
+            .iter()
+            .filter(move |&&(a, _)| Some(a) == at)
+            .map(|&(_, op)| op)
+    }
+
+    /// The number of versions after version 0 (including one made only by calls after the
+    /// last vertex).
+    pub(super) fn version_count(&self) -> usize {
+        self.changes().len()
+    }
+
+    /// The calls as (vertex index, call), in call order.
+    #[cfg(test)]
+    pub(super) fn calls(&self) -> &[(usize, ShadingOp)] {
+        &self.calls
+    }
+}
+
+/// The materials of slots 1.. of a piece: `base` (the state holding the piece's first
+/// version) with each following version's calls applied in turn.
+pub(super) fn slot_materials<'a>(
+    base: &Shading,
+    versions: impl IntoIterator<Item = &'a [ShadingOp]>,
+) -> Vec<[Material; 2]> {
+    let mut scratch = *base;
+    versions
+        .into_iter()
+        .map(|calls| {
+            for &op in calls {
+                // Material calls do not read the modelview.
+                scratch.apply(op, glam::Mat4::IDENTITY);
+            }
+            scratch.materials
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::shading::{Faces, MaterialParam};
+
+    fn op(shininess: f32) -> ShadingOp {
+        ShadingOp::Material(Faces::Front, MaterialParam::Shininess(shininess))
+    }
+
+    #[test]
+    fn independent_primitives_split_into_pieces_of_whole_primitives() {
+        let mut m = BatchMaterials::default();
+        // A change before each triangle's second vertex: every triangle has two versions.
+        for t in 0..5 {
+            m.push(Primitive::Triangles, 3 * t + 1, op(t as f32))
+                .expect("independent primitives take any number");
+        }
+        let pieces = m.pieces(Primitive::Triangles, 15);
+        // Versions: triangle t spans t..=t+1; a piece holds 4 consecutive versions.
+        assert_eq!(
+            pieces,
+            vec![
+                MaterialPiece {
+                    vertices: 0..9,
+                    first_version: 0,
+                    versions: 4
+                },
+                MaterialPiece {
+                    vertices: 9..15,
+                    first_version: 3,
+                    versions: 3
+                },
+            ]
+        );
+        let mut vertices = vec![Vertex::default(); 15];
+        m.stamp_slots(&mut vertices, &pieces);
+        let slots: Vec<u32> = vertices
+            .iter()
+            .map(|v| v.flags >> MATERIAL_SLOT_SHIFT)
+            .collect();
+        assert_eq!(slots, [0, 1, 1, 1, 2, 2, 2, 3, 3, 0, 1, 1, 1, 2, 2]);
+        assert!(m.mixes_within_primitives(Primitive::Triangles, 15));
+    }
+
+    #[test]
+    fn shared_vertex_primitives_take_the_slots_of_one_draw() {
+        let mut m = BatchMaterials::default();
+        for (k, at) in [2, 2, 3, 5].into_iter().enumerate() {
+            m.push(Primitive::TriangleStrip, at, op(k as f32))
+                .expect("three versions after the first");
+        }
+        // Two calls at vertex 2 make one version.
+        assert_eq!(m.version_count(), 3);
+        assert_eq!(m.calls_of(1).count(), 2);
+        assert_eq!(m.calls_of(3).count(), 1);
+        let error = m
+            .push(Primitive::TriangleStrip, 6, op(9.0))
+            .expect_err("a fourth change");
+        assert!(error.contains("GL_TRIANGLE_STRIP") && error.contains("at most 3"));
+        // A further call at the same vertex is no new version.
+        m.push(Primitive::TriangleStrip, 5, op(9.0))
+            .expect("same vertex");
+        let pieces = m.pieces(Primitive::TriangleStrip, 7);
+        assert_eq!(pieces.len(), 1);
+        assert_eq!(pieces[0].versions, 4);
+        assert!(m.mixes_within_primitives(Primitive::TriangleStrip, 7));
+    }
+
+    #[test]
+    fn changes_between_whole_primitives_mix_nothing() {
+        let mut m = BatchMaterials::default();
+        m.push(Primitive::Quads, 4, op(1.0)).expect("between quads");
+        m.push(Primitive::Quads, 8, op(2.0))
+            .expect("after the last vertex");
+        assert!(!m.mixes_within_primitives(Primitive::Quads, 8));
+        // The call after the last vertex starts no version a vertex uses.
+        let pieces = m.pieces(Primitive::Quads, 8);
+        assert_eq!(pieces.len(), 1);
+        assert_eq!(pieces[0].versions, 2);
+    }
+}
