@@ -65,11 +65,9 @@ struct Immediate {
 }
 
 impl Immediate {
-    /// The batch's draws, with each vertex's material slot written into its flags.
-    fn pieces(&mut self) -> Vec<MaterialPiece> {
-        let pieces = self.materials.pieces(self.primitive, self.vertices.len());
-        self.materials.stamp_slots(&mut self.vertices, &pieces);
-        pieces
+    /// The batch's draws.
+    fn pieces(&self) -> Vec<MaterialPiece> {
+        self.materials.pieces(self.primitive, self.vertices.len())
     }
 
     /// The calls that make the material versions after `version` up to the `count` − 1th
@@ -356,7 +354,7 @@ impl GlContext {
         }
         let batch = self.immediate.take();
         self.take_error()?;
-        let mut batch = batch.ok_or_else(|| Error::Usage("end without begin".into()))?;
+        let batch = batch.ok_or_else(|| Error::Usage("end without begin".into()))?;
         let pieces = batch.pieces();
         let flags = batch
             .edge_flags
@@ -379,9 +377,9 @@ impl GlContext {
             if result.is_ok() && !piece.vertices.is_empty() {
                 let calls = batch.slot_calls(piece.first_version, piece.versions);
                 let slots = slot_materials(&self.state.shading, calls.iter().map(Vec::as_slice));
-                let range = piece.vertices.clone();
-                let piece_flags = flags.map(|f| &f[range.clone()]);
-                let draw = self.draw_of(batch.primitive, &batch.vertices[range], piece_flags);
+                let piece_flags = flags.map(|f| &f[piece.vertices.clone()]);
+                let vertices = batch.materials.stamped(&batch.vertices, piece);
+                let draw = self.draw_of(batch.primitive, &vertices, piece_flags);
                 result = pass.with_vertex_materials(&slots, |pass| pass.draw(&draw));
             }
         }
@@ -394,12 +392,11 @@ impl GlContext {
     pub fn end_recorded(&mut self) -> Result<()> {
         let batch = self.immediate.take();
         self.take_error()?;
-        let mut batch = batch.ok_or_else(|| Error::Usage("end without begin".into()))?;
+        let batch = batch.ok_or_else(|| Error::Usage("end without begin".into()))?;
         let list = self
             .compiling
             .as_mut()
             .ok_or_else(|| Error::Usage("end_recorded outside new_list … end_list".into()))?;
-        let first = list.vertices.len();
         let pieces = batch.pieces();
         let mixes_within_primitives = batch
             .materials
@@ -424,15 +421,16 @@ impl GlContext {
                         mixes_within_primitives,
                     })));
             }
+            // Each piece's own copy: pieces of a strip share vertices with different slots.
             list.ops.push(ListOp::Draw {
                 primitive: batch.primitive,
-                first: (first + piece.vertices.start) as u32,
+                first: list.vertices.len() as u32,
                 count: piece.vertices.len() as u32,
             });
+            (list.vertices).extend_from_slice(&batch.materials.stamped(&batch.vertices, piece));
+            (list.edge_flags).extend_from_slice(&batch.edge_flags[piece.vertices.clone()]);
         }
         advance_to(&mut list.ops, batch.materials.version_count());
-        list.vertices.extend_from_slice(&batch.vertices);
-        list.edge_flags.extend_from_slice(&batch.edge_flags);
         // The attributes set between begin and end are current after the list, as in GL.
         let changed = CurrentAttribute::changed(&batch.current_at_begin, &self.current);
         list.ops.extend(changed.into_iter().map(ListOp::Current));

@@ -1188,6 +1188,33 @@ fn strip_with_a_diffuse_per_vertex(gl: &mut GlContext, how: PerVertexDiffuse) {
     }
 }
 
+/// A `primitive` strip of 12 vertices zigzagging over the target, every vertex with its own
+/// diffuse colour: more materials than one draw holds, so it is drawn in pieces that share
+/// vertices.
+fn long_strip_with_a_diffuse_per_vertex(
+    gl: &mut GlContext,
+    how: PerVertexDiffuse,
+    primitive: Primitive,
+) {
+    light_for(gl, how);
+    let w = W as f32 / 5.0;
+    gl.begin(primitive).expect("begin");
+    for i in 0..12 {
+        let t = f64::from(i) / 11.0;
+        set_diffuse(gl, how, [1.0 - t, 0.3 + 0.5 * t, t * t]);
+        // Bottom, top, bottom, …, two vertices per column.
+        gl.vertex2((i / 2) as f32 * w, (i % 2) as f32 * H as f32);
+    }
+}
+
+fn long_triangle_strip(gl: &mut GlContext, how: PerVertexDiffuse) {
+    long_strip_with_a_diffuse_per_vertex(gl, how, Primitive::TriangleStrip);
+}
+
+fn long_quad_strip(gl: &mut GlContext, how: PerVertexDiffuse) {
+    long_strip_with_a_diffuse_per_vertex(gl, how, Primitive::QuadStrip);
+}
+
 /// A grid of GL_QUADS, each vertex of each quad with its own diffuse colour (64 materials in
 /// one batch: more than one draw's material slots hold).
 fn quads_with_a_diffuse_per_vertex(gl: &mut GlContext, how: PerVertexDiffuse) {
@@ -1212,7 +1239,7 @@ fn quads_with_a_diffuse_per_vertex(gl: &mut GlContext, how: PerVertexDiffuse) {
 /// vertex, interpolated across the strip's two triangles (barycentric, exact under an
 /// orthographic projection), within 1 step; and GL's equivalence of a per-vertex glMaterial of
 /// the diffuse colour with glColorMaterial(GL_DIFFUSE) and a per-vertex glColor, exactly, for
-/// the strip and for a batch of quads needing many draws. Display lists (called both ways)
+/// the strip and for batches of quads, a triangle strip and a quad strip needing many draws. Display lists (called both ways)
 /// draw the immediate image. The phong shade model refuses a change inside a primitive.
 #[test]
 fn material_inside_a_primitive_lights_each_vertex_with_its_own() {
@@ -1257,10 +1284,13 @@ fn material_inside_a_primitive_lights_each_vertex_with_its_own() {
             "the last corner looks like the first"
         );
 
-        for body in [
+        let bodies: [fn(&mut GlContext, PerVertexDiffuse); 4] = [
             strip_with_a_diffuse_per_vertex,
             quads_with_a_diffuse_per_vertex,
-        ] {
+            long_triangle_strip,
+            long_quad_strip,
+        ];
+        for body in bodies {
             let by_material = draw(r, body, PerVertexDiffuse::Material);
             let by_color = draw(r, body, PerVertexDiffuse::ColorMaterial);
             assert_eq!(

@@ -6,15 +6,19 @@
 //!
 //! The calls split a batch into *versions* of the material: version 0 is the material at
 //! glBegin, version v the material after the calls made before the v-th vertex index at which
-//! calls were made. One draw holds [`MATERIAL_SLOTS`] consecutive versions. A batch of
-//! independent primitives (points, lines, triangles, quads) is drawn in as many pieces of
-//! whole primitives as its versions need, so any number of calls works; a batch whose
-//! primitives share vertices (strips, loops, fans, polygons) is one draw, so it takes at most
-//! [`MATERIAL_SLOTS`] − 1 changes, and a further call is an error.
+//! calls were made. One draw holds [`MATERIAL_SLOTS`] consecutive versions, so a batch is
+//! drawn in as many pieces as its versions need, each of whole *units* that a split leaves
+//! exactly as GL draws them: a primitive of the independent ones (points, lines, triangles,
+//! quads), a quad of a quad strip, a pair of triangles of a triangle strip (pieces start at an
+//! even triangle, so every triangle keeps its winding and provoking vertex). A unit has at most
+//! 4 vertices, so any number of calls works there. Line strips and loops (whose stipple runs
+//! on across the batch), fans and polygons (whose triangles all share the first vertex) are one
+//! draw: they take at most [`MATERIAL_SLOTS`] − 1 changes, and a further call is an error.
 //!
 //! The phong shade model (Ashlar's per-fragment lighting, not GL's) lights each fragment with
 //! one material, so there a change is accepted only between whole primitives.
 
+use std::borrow::Cow;
 use std::ops::Range;
 
 use crate::geometry::Primitive;
@@ -31,6 +35,15 @@ fn independent_size(primitive: Primitive) -> Option<usize> {
         Primitive::Triangles => Some(3),
         Primitive::Quads => Some(4),
         _ => None,
+    }
+}
+
+/// The units a batch can be split between: (vertices per unit, vertices from one unit's
+/// start to the next's). `None`: the batch is one draw.
+fn split_units(primitive: Primitive) -> Option<(usize, usize)> {
+    match primitive {
+        Primitive::TriangleStrip | Primitive::QuadStrip => Some((4, 2)),
+        _ => independent_size(primitive).map(|size| (size, size)),
     }
 }
 
@@ -68,15 +81,16 @@ impl BatchMaterials {
         op: ShadingOp,
     ) -> Result<(), String> {
         let new_version = self.calls.last().is_none_or(|&(last, _)| last != at);
-        if new_version && independent_size(primitive).is_none() {
+        if new_version && split_units(primitive).is_none() {
             let changes = self.changes().len() + 1;
             if changes >= MATERIAL_SLOTS {
                 return Err(format!(
-                    "material inside begin({}) … end after vertex {at}: a batch whose \
-                     primitives share vertices takes at most {} material changes after its \
-                     first vertex (Ashlar's material slots per draw, MATERIAL_SLOTS = \
-                     {MATERIAL_SLOTS}); this is change {changes}: end the batch and begin \
-                     another, or vary the material per vertex with color_material",
+                    "material inside begin({}) … end after vertex {at}: a line strip, line \
+                     loop, triangle fan or polygon is drawn at once and takes at most {} \
+                     material changes after its first vertex (Ashlar's material slots per \
+                     draw, MATERIAL_SLOTS = {MATERIAL_SLOTS}); this is change {changes}: end \
+                     the batch and begin another, or vary the material per vertex with \
+                     color_material",
                     primitive.gl_name(),
                     MATERIAL_SLOTS - 1,
                 ));
@@ -101,11 +115,11 @@ impl BatchMaterials {
     }
 
     /// The draws of a batch of `len` vertices (calls after the last vertex start no version
-    /// any vertex uses).
+    /// any vertex uses). Pieces of strips share the vertices between them.
     pub(super) fn pieces(&self, primitive: Primitive, len: usize) -> Vec<MaterialPiece> {
         let changes: Vec<usize> = self.changes().into_iter().filter(|&at| at < len).collect();
         let version = |vertex: usize| changes.partition_point(|&at| at <= vertex);
-        let Some(size) = independent_size(primitive) else {
+        let Some((size, step)) = split_units(primitive).filter(|_| !changes.is_empty()) else {
             return vec![MaterialPiece {
                 vertices: 0..len,
                 first_version: 0,
@@ -115,7 +129,8 @@ impl BatchMaterials {
         let mut pieces: Vec<MaterialPiece> = Vec::new();
         let mut start = 0;
         while start < len {
-            // Whole primitives (an incomplete last one, which draws nothing, rides along).
+            // Whole units (an incomplete last one, which draws nothing or its strip's last
+            // triangle, rides along).
             let end = (start + size).min(len);
             let (low, high) = (version(start), version(end - 1));
             match pieces.last_mut() {
@@ -129,22 +144,37 @@ impl BatchMaterials {
                     versions: high - low + 1,
                 }),
             }
-            start = end;
+            if end == len {
+                break;
+            }
+            start += step;
         }
         pieces
     }
 
-    /// Writes each vertex's material slot (its version less its piece's first) into its
-    /// flags.
-    pub(super) fn stamp_slots(&self, vertices: &mut [Vertex], pieces: &[MaterialPiece]) {
-        let changes = self.changes();
-        for piece in pieces {
-            for i in piece.vertices.clone() {
-                let slot = (changes.partition_point(|&at| at <= i) - piece.first_version) as u32;
-                let v = &mut vertices[i];
-                v.flags = (v.flags & !MATERIAL_SLOT_MASK) | (slot << MATERIAL_SLOT_SHIFT);
-            }
+    /// The vertices of `piece`, each with its material slot (its version less the piece's
+    /// first) in its flags (borrowed as they are where the batch has one material).
+    pub(super) fn stamped<'v>(
+        &self,
+        vertices: &'v [Vertex],
+        piece: &MaterialPiece,
+    ) -> Cow<'v, [Vertex]> {
+        let range = piece.vertices.clone();
+        if self.calls.is_empty() {
+            return Cow::Borrowed(&vertices[range]);
         }
+        let changes = self.changes();
+        range
+            .clone()
+            .zip(&vertices[range])
+            .map(|(i, &v)| {
+                let slot = (changes.partition_point(|&at| at <= i) - piece.first_version) as u32;
+                Vertex {
+                    flags: (v.flags & !MATERIAL_SLOT_MASK) | (slot << MATERIAL_SLOT_SHIFT),
+                    ..v
+                }
+            })
+            .collect()
     }
 
     /// The calls that make version `version` from the one before (version ≥ 1), and, for
@@ -224,10 +254,10 @@ mod tests {
                 },
             ]
         );
-        let mut vertices = vec![Vertex::default(); 15];
-        m.stamp_slots(&mut vertices, &pieces);
-        let slots: Vec<u32> = vertices
+        let vertices = vec![Vertex::default(); 15];
+        let slots: Vec<u32> = pieces
             .iter()
+            .flat_map(|p| m.stamped(&vertices, p).to_vec())
             .map(|v| v.flags >> MATERIAL_SLOT_SHIFT)
             .collect();
         assert_eq!(slots, [0, 1, 1, 1, 2, 2, 2, 3, 3, 0, 1, 1, 1, 2, 2]);
@@ -235,10 +265,10 @@ mod tests {
     }
 
     #[test]
-    fn shared_vertex_primitives_take_the_slots_of_one_draw() {
+    fn fans_loops_and_polygons_take_the_slots_of_one_draw() {
         let mut m = BatchMaterials::default();
         for (k, at) in [2, 2, 3, 5].into_iter().enumerate() {
-            m.push(Primitive::TriangleStrip, at, op(k as f32))
+            m.push(Primitive::TriangleFan, at, op(k as f32))
                 .expect("three versions after the first");
         }
         // Two calls at vertex 2 make one version.
@@ -246,16 +276,53 @@ mod tests {
         assert_eq!(m.calls_of(1).count(), 2);
         assert_eq!(m.calls_of(3).count(), 1);
         let error = m
-            .push(Primitive::TriangleStrip, 6, op(9.0))
+            .push(Primitive::TriangleFan, 6, op(9.0))
             .expect_err("a fourth change");
-        assert!(error.contains("GL_TRIANGLE_STRIP") && error.contains("at most 3"));
+        assert!(error.contains("GL_TRIANGLE_FAN") && error.contains("at most 3"));
         // A further call at the same vertex is no new version.
-        m.push(Primitive::TriangleStrip, 5, op(9.0))
+        m.push(Primitive::TriangleFan, 5, op(9.0))
             .expect("same vertex");
-        let pieces = m.pieces(Primitive::TriangleStrip, 7);
+        let pieces = m.pieces(Primitive::TriangleFan, 7);
         assert_eq!(pieces.len(), 1);
         assert_eq!(pieces[0].versions, 4);
-        assert!(m.mixes_within_primitives(Primitive::TriangleStrip, 7));
+        assert!(m.mixes_within_primitives(Primitive::TriangleFan, 7));
+    }
+
+    #[test]
+    fn strips_split_into_pieces_that_share_their_boundary_vertices() {
+        for primitive in [Primitive::TriangleStrip, Primitive::QuadStrip] {
+            let mut m = BatchMaterials::default();
+            // A new material at every vertex after the first: 10 vertices, 10 versions.
+            for at in 1..10 {
+                m.push(primitive, at, op(at as f32))
+                    .expect("strips take any number");
+            }
+            let pieces = m.pieces(primitive, 10);
+            let ranges: Vec<_> = pieces.iter().map(|p| p.vertices.clone()).collect();
+            // Units of 4 vertices 2 apart: each piece holds one (4 versions); the next starts
+            // 2 vertices on, at an even triangle (a whole quad).
+            assert_eq!(ranges, [0..4, 2..6, 4..8, 6..10], "{primitive:?}");
+            let vertices = vec![Vertex::default(); 10];
+            let second = m.stamped(&vertices, &pieces[1]);
+            let slots: Vec<u32> = second
+                .iter()
+                .map(|v| v.flags >> MATERIAL_SLOT_SHIFT)
+                .collect();
+            assert_eq!(slots, [0, 1, 2, 3]);
+            assert_eq!(pieces[1].first_version, 2);
+        }
+        // An odd-length strip's last triangle rides along with the last pair.
+        let mut m = BatchMaterials::default();
+        m.push(Primitive::TriangleStrip, 4, op(1.0))
+            .expect("change");
+        m.push(Primitive::TriangleStrip, 6, op(2.0))
+            .expect("change");
+        let ranges: Vec<_> = m
+            .pieces(Primitive::TriangleStrip, 7)
+            .iter()
+            .map(|p| p.vertices.clone())
+            .collect();
+        assert_eq!(ranges, vec![0..7]);
     }
 
     #[test]
