@@ -371,15 +371,15 @@ mod tests {
             let expected = (vertices_before > 0).then_some(vertices_before);
             assert_eq!(kept, expected, "{primitive:?} after {vertices_before}");
         }
-        // A strip takes MATERIAL_SLOTS - 1 changes; the next is refused, naming the primitive.
-        gl.begin(Primitive::TriangleStrip).expect("begin");
+        // A fan takes MATERIAL_SLOTS - 1 changes; the next is refused, naming the primitive.
+        gl.begin(Primitive::TriangleFan).expect("begin");
         for i in 0..crate::gpu::shader::MATERIAL_SLOTS {
             gl.vertex2(i as f32, 0.0);
             let result = gl.material(Faces::Front, red);
             let last = i + 1 == crate::gpu::shader::MATERIAL_SLOTS;
             assert_eq!(result.is_err(), last, "change {}", i + 1);
             if let Err(e) = result {
-                assert!(e.to_string().contains("GL_TRIANGLE_STRIP"), "{e}");
+                assert!(e.to_string().contains("GL_TRIANGLE_FAN"), "{e}");
             }
         }
     }
