@@ -1,6 +1,6 @@
 // Vertex-colour fragment shader: lighting per fragment (the phong shade model), the face's
-// colour (two-sided lighting), the colour sum, fog, and GL's polygon stipple and smooth
-// points. Included by color.frag, color_flat.frag (FLAT), polygon_modes.frag (POLYGON_MODES:
+// colour (two-sided lighting), the colour sum, fog, GL's polygon stipple and smooth points,
+// and the alpha test. Included by color.frag, color_flat.frag (FLAT), polygon_modes.frag (POLYGON_MODES:
 // the geometry shader says which kind of primitive each fragment belongs to),
 // color_stipple.frag (LINE_STIPPLE: GL's line stipple per fragment), color*_clip.frag
 // (CLIP_VARYING: user clip planes tested per fragment) and color*_peel.frag (PEEL: one layer of
@@ -23,6 +23,8 @@ layout(constant_id = 35) const bool PEEL_FIRST_LAYER = false;
 layout(location = 0) out vec4 out_color;
 
 // The colour sum and fog: what GL's per-fragment stages hand on to the fragment tests.
+// Texturing (GL 2.1 §3.8) belongs before the colour sum below: the alpha test in main() then
+// sees the textured alpha, as cut-outs need.
 vec4 shaded_color() {
     // Facing as the rasterizer decided it for culling (window space); points and lines are
     // front-facing, but the polygon-mode shader's edges and points of a polygon face as the
@@ -110,6 +112,13 @@ void main() {
             discard;
         }
         color.a *= coverage;
+    }
+    // GL's fragment order: texturing, colour sum, fog, antialiasing coverage (§3.12), then the
+    // alpha test, before the stencil and depth tests. A discard leaves depth and stencil
+    // untouched: this shader declares no early_fragment_tests, so the tests run after it
+    // (with ALPHA_FUNC = ALWAYS the discard is specialized away and the driver may test early).
+    if (ALPHA_FUNC != COMPARE_ALWAYS && !alpha_test_passes(color.a)) {
+        discard;
     }
     out_color = color;
 }

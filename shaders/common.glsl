@@ -17,7 +17,7 @@ layout(push_constant) uniform PushConstants {
 
 // Per-draw data beyond the push constants (gpu::shader::DrawBlock, set 1, a dynamic uniform
 // buffer): eye-space transforms for lighting and fog, GL's six user clip planes, fog
-// parameters.
+// parameters, the alpha test's reference.
 layout(set = 1, binding = 0, std140) uniform DrawBlock {
     mat4 modelview;
     // Inverse transpose of the modelview's upper 3x3.
@@ -32,6 +32,8 @@ layout(set = 1, binding = 0, std140) uniform DrawBlock {
     vec4 normal_params;
     // x: fog distance source (FOG_COORD_*).
     uvec4 codes;
+    // x: glAlphaFunc's reference, in [0, 1].
+    vec4 alpha_params;
 } draw;
 
 const uint MODE_FILL = 0u;

@@ -1,6 +1,8 @@
-// GL's per-fragment raster states Vulkan lacks: polygon stipple and smooth points. The
-// pipeline specializes them (constant 1: polygon stipple on, 2: point smooth on, 3-34: the
-// stipple rows indexed by framebuffer row mod 32, already flipped from GL's bottom-up rows).
+// GL's per-fragment raster states and tests Vulkan lacks: polygon stipple, smooth points and
+// the alpha test. The pipeline specializes them (constant 1: polygon stipple on, 2: point
+// smooth on, 3-34: the stipple rows indexed by framebuffer row mod 32, already flipped from
+// GL's bottom-up rows; 44: the alpha function, 45: the largest stored alpha). The alpha test
+// reads the draw block (common.glsl).
 
 layout(constant_id = 1) const bool POLYGON_STIPPLE = false;
 layout(constant_id = 2) const bool POINT_SMOOTH = false;
@@ -64,4 +66,50 @@ float point_coverage(vec2 coord, float size) {
         return 0.0;
     }
     return clamp(r - d + 0.5, 0.0, 1.0);
+}
+
+// Compare functions as gpu::conv::compare_code numbers them (VkCompareOp's values, GL's order).
+const uint COMPARE_NEVER = 0u;
+const uint COMPARE_LESS = 1u;
+const uint COMPARE_EQUAL = 2u;
+const uint COMPARE_LEQUAL = 3u;
+const uint COMPARE_GREATER = 4u;
+const uint COMPARE_NOTEQUAL = 5u;
+const uint COMPARE_GEQUAL = 6u;
+const uint COMPARE_ALWAYS = 7u;
+
+// glAlphaFunc's function (COMPARE_ALWAYS: GL_ALPHA_TEST disabled, no test compiled in) and
+// 2^m - 1 for the colour attachment's m-bit normalized alpha (0: a float or absent alpha).
+layout(constant_id = 44) const uint ALPHA_FUNC = COMPARE_ALWAYS;
+layout(constant_id = 45) const float ALPHA_MAX = 0.0;
+
+// GL_ALPHA_TEST (GL 1.x §4.1.3): the fragment's alpha against glAlphaFunc's reference. GL
+// converts the reference to the framebuffer's fixed point and rounds the fragment's alpha
+// likewise, so both are compared as integers k / (2^m - 1) where the attachment stores them
+// (ties to even, as Mesa's llvmpipe converts); float attachments compare the floats.
+bool alpha_test_passes(float alpha) {
+    float a = clamp(alpha, 0.0, 1.0);
+    float reference = draw.alpha_params.x;
+    if (ALPHA_MAX > 0.0) {
+        a = roundEven(a * ALPHA_MAX);
+        reference = roundEven(reference * ALPHA_MAX);
+    }
+    switch (ALPHA_FUNC) {
+    case COMPARE_NEVER:
+        return false;
+    case COMPARE_LESS:
+        return a < reference;
+    case COMPARE_EQUAL:
+        return a == reference;
+    case COMPARE_LEQUAL:
+        return a <= reference;
+    case COMPARE_GREATER:
+        return a > reference;
+    case COMPARE_NOTEQUAL:
+        return a != reference;
+    case COMPARE_GEQUAL:
+        return a >= reference;
+    default:
+        return true;
+    }
 }

@@ -34,6 +34,33 @@ pub fn map_compare(func: CompareFunc) -> vk::CompareOp {
     }
 }
 
+/// The code of a compare function in the shaders (`COMPARE_*` of `shaders/fragment_ops.glsl`):
+/// VkCompareOp's value, which is GL's order (GL_NEVER + i) too.
+pub fn compare_code(func: CompareFunc) -> u32 {
+    map_compare(func).as_raw() as u32
+}
+
+/// 2^m − 1 for a colour format whose alpha is an m-bit unsigned normalized integer (what GL
+/// rounds the alpha test's operands to: GL 1.x §4.1.3); `None` for formats without alpha or
+/// with a floating-point one, where the test compares floats.
+pub fn alpha_unorm_max(format: vk::Format) -> Option<u32> {
+    Some(match format {
+        vk::Format::R8G8B8A8_UNORM
+        | vk::Format::R8G8B8A8_SRGB
+        | vk::Format::B8G8R8A8_UNORM
+        | vk::Format::B8G8R8A8_SRGB
+        | vk::Format::A8B8G8R8_UNORM_PACK32
+        | vk::Format::A8B8G8R8_SRGB_PACK32 => 255,
+        vk::Format::R16G16B16A16_UNORM => 65535,
+        vk::Format::A2B10G10R10_UNORM_PACK32 | vk::Format::A2R10G10B10_UNORM_PACK32 => 3,
+        vk::Format::R4G4B4A4_UNORM_PACK16 | vk::Format::B4G4R4A4_UNORM_PACK16 => 15,
+        vk::Format::R5G5B5A1_UNORM_PACK16
+        | vk::Format::B5G5R5A1_UNORM_PACK16
+        | vk::Format::A1R5G5B5_UNORM_PACK16 => 1,
+        _ => return None,
+    })
+}
+
 /// glCullFace → VkCullModeFlags.
 pub fn map_cull(cull: CullFace) -> vk::CullModeFlags {
     match cull {
@@ -269,6 +296,30 @@ mod tests {
             vk::CompareOp::LESS_OR_EQUAL
         );
         assert_eq!(map_compare(CompareFunc::Notequal), vk::CompareOp::NOT_EQUAL);
+    }
+
+    #[test]
+    fn compare_codes_are_gls_order() {
+        // GL_NEVER 0x0200 … GL_ALWAYS 0x0207, written out.
+        let gl = [
+            0x0200, 0x0201, 0x0202, 0x0203, 0x0204, 0x0205, 0x0206, 0x0207,
+        ];
+        for (func, gl) in CompareFunc::ALL.into_iter().zip(gl) {
+            assert_eq!(compare_code(func), gl - 0x0200, "{func:?}");
+        }
+    }
+
+    #[test]
+    fn alpha_is_rounded_to_the_bits_the_attachment_stores() {
+        assert_eq!(alpha_unorm_max(vk::Format::R8G8B8A8_UNORM), Some(255));
+        assert_eq!(alpha_unorm_max(vk::Format::B8G8R8A8_SRGB), Some(255));
+        assert_eq!(
+            alpha_unorm_max(vk::Format::A2B10G10R10_UNORM_PACK32),
+            Some(3)
+        );
+        assert_eq!(alpha_unorm_max(vk::Format::R16G16B16A16_UNORM), Some(65535));
+        assert_eq!(alpha_unorm_max(vk::Format::R16G16B16A16_SFLOAT), None);
+        assert_eq!(alpha_unorm_max(vk::Format::R8G8B8_UNORM), None);
     }
 
     #[test]

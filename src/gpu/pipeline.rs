@@ -232,6 +232,10 @@ pub struct PipelineDesc {
     pub point_smooth: bool,
     /// Lighting and fog variant of the vertex-colour programs.
     pub shading: ShadingKey,
+    /// glAlphaFunc's function while GL_ALPHA_TEST is enabled, [`CompareFunc::Always`] when it
+    /// is not: specialization constant 44 of `shaders/fragment_ops.glsl` (ALWAYS compiles no
+    /// test in). The reference is per draw ([`super::shader::DrawBlock::alpha_params`]).
+    pub alpha_func: CompareFunc,
     /// Attachment formats (load operations ignored).
     pub targets: RenderPassDesc,
 }
@@ -312,6 +316,7 @@ impl PipelineDesc {
             polygon_stipple: None,
             point_smooth: false,
             shading: ShadingKey::default(),
+            alpha_func: CompareFunc::Always,
             targets: targets.compatible(),
         }
     }
@@ -718,9 +723,17 @@ impl CacheInner {
             .data(bytemuck::cast_slice(&vertex_spec));
         // Fragment stage (shaders/fragment_ops.glsl): constant 1 polygon stipple on, 2 point
         // smooth on, 3..=34 the stipple rows by framebuffer row mod 32, 35 the first peeled
-        // layer (shaders/color.frag.glsl).
-        let mut fragment_spec = [0u32; 44];
+        // layer (shaders/color.frag.glsl), 44 the alpha function, 45 the largest alpha the
+        // colour attachment stores (f32; 0: compared in floating point).
+        let mut fragment_spec = [0u32; 46];
         fragment_spec[40..44].copy_from_slice(&shading);
+        fragment_spec[44] = conv::compare_code(desc.alpha_func);
+        fragment_spec[45] = desc
+            .targets
+            .color
+            .and_then(|(format, _)| conv::alpha_unorm_max(format))
+            .map_or(0.0f32, |max| max as f32)
+            .to_bits();
         if let Some(rows) = desc.polygon_stipple {
             fragment_spec[1] = 1;
             fragment_spec[3..35].copy_from_slice(&rows);
@@ -734,7 +747,7 @@ impl CacheInner {
             }
         ));
         let fragment_entries: Vec<vk::SpecializationMapEntry> = (1..36u32)
-            .chain(40..44)
+            .chain(40..46)
             .map(|id| vk::SpecializationMapEntry {
                 constant_id: id,
                 offset: 4 * id,

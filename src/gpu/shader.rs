@@ -101,8 +101,9 @@ pub const LIGHTING_SET: u32 = 2;
 
 /// `DrawBlock` of `shaders/common.glsl` (std140, set [`DRAW_SET`]): what a draw needs beyond
 /// the push constants: the eye-space transforms that lighting and fog use, GL's six user clip
-/// planes, fog parameters. Streamed per draw into a uniform ring and bound with a dynamic
-/// offset, so changing it never costs a pipeline; draws with nothing to say share one.
+/// planes, fog parameters, the alpha test's reference. Streamed per draw into a uniform ring
+/// and bound with a dynamic offset, so changing it never costs a pipeline; draws with nothing
+/// to say share one.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct DrawBlock {
@@ -120,9 +121,12 @@ pub struct DrawBlock {
     pub normal_params: [f32; 4],
     /// x: where fog takes its distance ([`crate::render::shading::FogCoord::code`]).
     pub codes: [u32; 4],
+    /// x: glAlphaFunc's reference, clamped to [0, 1] (the function is a pipeline
+    /// specialization, [`super::pipeline::PipelineDesc::alpha_func`]).
+    pub alpha_params: [f32; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<DrawBlock>() == 272);
+const _: () = assert!(std::mem::size_of::<DrawBlock>() == 288);
 
 /// One light of [`LightingBlock`] (std140).
 #[repr(C)]

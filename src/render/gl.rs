@@ -577,8 +577,13 @@ impl GlContext {
             return Ok(None);
         };
         // The instanced program of secondaries has no clip planes (and their object-space
-        // planes depend on the call-time modelview): replay into the primary instead.
-        if !DisplayLists::replayable(list) || self.state.clips() || self.state.shading.is_active() {
+        // planes depend on the call-time modelview), and secondaries read the default draw
+        // block, which holds no alpha reference: replay into the primary instead.
+        if !DisplayLists::replayable(list)
+            || self.state.clips()
+            || self.state.shading.is_active()
+            || self.state.active_alpha_test().is_some()
+        {
             return Ok(None);
         }
         let flat = self.state.shade_model == crate::gpu::state::ShadeModel::Flat;
@@ -770,6 +775,29 @@ impl GlContext {
             Some(list) => list.ops.push(ListOp::State(Box::new(patch))),
             None => patch.apply(&mut self.state),
         }
+    }
+
+    /// glAlphaFunc(func, reference): the reference is clamped to [0, 1] as GL clamps it; NaN
+    /// is an error. Recorded while compiling; GL_ALPHA_TEST itself is enabled through
+    /// [`StatePatch::alpha_test`], as the other capabilities of [`RasterState`].
+    pub fn alpha_func(
+        &mut self,
+        func: crate::gpu::state::CompareFunc,
+        reference: f32,
+    ) -> Result<()> {
+        self.no_open_begin("alpha_func")?;
+        let alpha = super::raster::AlphaFunc::clamped(func, reference).ok_or_else(|| {
+            Error::OutOfRange {
+                what: "alpha_func reference".into(),
+                value: reference.to_string(),
+                expected: "a number (GL clamps it to [0, 1])".into(),
+            }
+        })?;
+        self.patch_state(StatePatch {
+            alpha_func: Some(alpha),
+            ..StatePatch::default()
+        });
+        Ok(())
     }
 
     fn no_open_begin(&self, call: &str) -> Result<()> {

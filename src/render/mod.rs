@@ -27,7 +27,7 @@ pub use gl::{
 };
 pub use parallel::{ParallelRecorder, MAX_RECORDING_THREADS};
 pub use pass::{BufferDraw, BufferSource, Draw, IndexSize, Pass, SubDraw};
-pub use raster::{FacePolygonModes, PathOverrides, RasterState, StatePatch};
+pub use raster::{AlphaFunc, FacePolygonModes, PathOverrides, RasterState, StatePatch};
 pub use renderer::{Clear, RenderStats, Renderer, RendererOptions};
 pub use target::{Target, TargetDesc};
 pub use technique::{render_frame, Frame, FrameReport, FrameResources, Object, Shape, Technique};

@@ -316,6 +316,14 @@ fn check_state(state: &RasterState) -> Result<()> {
             }
         }
     }
+    let alpha_reference = state.alpha_func.reference;
+    if !(0.0..=1.0).contains(&alpha_reference) {
+        return Err(out_of_range(
+            "alpha_func reference",
+            alpha_reference.to_string(),
+            "a value in [0, 1] (GL clamps it: AlphaFunc::clamped)",
+        ));
+    }
     super::shading::check(&state.shading).map_err(Error::Usage)?;
     for (name, rect) in [("scissor", state.scissor), ("viewport", state.viewport)] {
         if let Some([_, _, w, h]) = rect {
@@ -348,7 +356,8 @@ fn object_clip_planes(state: &RasterState, modelview: Mat4) -> [[f32; 4]; 6] {
 pub(crate) fn draw_blocks(state: &RasterState, modelview: Mat4, eye_transform: Mat4) -> DrawBlocks {
     let read = true;
     let shading = &state.shading;
-    let own_draw = read && (shading.is_active() || state.clips());
+    let alpha = state.active_alpha_test();
+    let own_draw = read && (shading.is_active() || state.clips() || alpha.is_some());
     DrawBlocks {
         read,
         draw: own_draw.then(|| {
@@ -356,6 +365,7 @@ pub(crate) fn draw_blocks(state: &RasterState, modelview: Mat4, eye_transform: M
                 shading,
                 eye_transform * modelview,
                 object_clip_planes(state, modelview),
+                alpha.unwrap_or_default().reference,
             )
         }),
         lighting: (read && shading.lighting).then(|| super::shading::lighting_block(shading)),

@@ -77,6 +77,40 @@ pub struct RasterState {
     pub clip_planes: [Option<[f32; 4]>; MAX_CLIP_PLANES],
     /// Lighting and fog (glLight, glMaterial, glFog, …).
     pub shading: Shading,
+    /// glEnable(GL_ALPHA_TEST).
+    pub alpha_test: bool,
+    /// glAlphaFunc: kept while the test is disabled, as GL keeps it.
+    pub alpha_func: AlphaFunc,
+}
+
+/// glAlphaFunc(func, ref): fragments pass where `alpha func ref` (GL 1.x §4.1.3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AlphaFunc {
+    /// The comparison, GL's depth-function names (GL's initial GL_ALWAYS).
+    pub func: CompareFunc,
+    /// The reference, in [0, 1] (GL clamps it at the call: [`AlphaFunc::clamped`]; GL's
+    /// initial 0).
+    pub reference: f32,
+}
+
+impl Default for AlphaFunc {
+    fn default() -> Self {
+        Self {
+            func: CompareFunc::Always,
+            reference: 0.0,
+        }
+    }
+}
+
+impl AlphaFunc {
+    /// glAlphaFunc's function with the reference clamped to [0, 1] as GL clamps it; `None`
+    /// for a NaN reference, which has no place in [0, 1].
+    pub fn clamped(func: CompareFunc, reference: f32) -> Option<Self> {
+        (!reference.is_nan()).then(|| Self {
+            func,
+            reference: reference.clamp(0.0, 1.0),
+        })
+    }
 }
 
 /// GL_MAX_CLIP_PLANES: GL 1.x's minimum, six; the planes live in the per-draw uniform block.
@@ -86,6 +120,12 @@ impl RasterState {
     /// Whether any user clip plane is enabled.
     pub fn clips(&self) -> bool {
         self.clip_planes.iter().any(Option::is_some)
+    }
+
+    /// The alpha test a draw runs: glAlphaFunc's while GL_ALPHA_TEST is enabled and its
+    /// function can discard (GL_ALWAYS tests nothing).
+    pub fn active_alpha_test(&self) -> Option<AlphaFunc> {
+        (self.alpha_test && self.alpha_func.func != CompareFunc::Always).then_some(self.alpha_func)
     }
 
     /// The side of the squares points are drawn as: GL's aliased points (GL 2.1 §3.4) round
@@ -122,6 +162,8 @@ impl Default for RasterState {
             point_smooth: false,
             clip_planes: [None; MAX_CLIP_PLANES],
             shading: Shading::default(),
+            alpha_test: false,
+            alpha_func: AlphaFunc::default(),
         }
     }
 }
@@ -166,6 +208,10 @@ pub struct StatePatch {
     pub point_smooth: Option<bool>,
     /// The user clip planes.
     pub clip_planes: Option<[Option<[f32; 4]>; MAX_CLIP_PLANES]>,
+    /// glEnable/glDisable(GL_ALPHA_TEST).
+    pub alpha_test: Option<bool>,
+    /// glAlphaFunc.
+    pub alpha_func: Option<AlphaFunc>,
 }
 
 impl StatePatch {
@@ -196,7 +242,9 @@ impl StatePatch {
             line_stipple,
             polygon_stipple,
             point_smooth,
-            clip_planes
+            clip_planes,
+            alpha_test,
+            alpha_func
         );
     }
 }
@@ -340,6 +388,9 @@ pub fn plan_with_edge_flags(
     pipeline.color_mask = state.color_mask;
     pipeline.line_width = F32Bits::new(state.line_width);
     pipeline.shading = shading_key(state);
+    pipeline.alpha_func = state
+        .active_alpha_test()
+        .map_or(CompareFunc::Always, |alpha| alpha.func);
 
     let mut path = if flat && !provoking_ext {
         GeometryPath::FlatExpanded

@@ -661,8 +661,14 @@ fn linear_fog_scale(fog: &Fog) -> f32 {
 
 /// The draw block of a draw under `modelview` (std140, `shaders/common.glsl`): the normal
 /// matrix with GL_RESCALE_NORMAL's factor, the clip planes moved to object coordinates
-/// (`object_clip_planes`), the fog parameters.
-pub fn draw_block(shading: &Shading, modelview: Mat4, clip_planes: [[f32; 4]; 6]) -> DrawBlock {
+/// (`object_clip_planes`), the fog parameters, glAlphaFunc's reference (clamped to [0, 1] as
+/// GL clamps it).
+pub fn draw_block(
+    shading: &Shading,
+    modelview: Mat4,
+    clip_planes: [[f32; 4]; 6],
+    alpha_reference: f32,
+) -> DrawBlock {
     // GL leaves the inverse of a singular modelview (glScalef(1, 1, 0)) undefined; Mesa uses
     // the identity, and so does Ashlar, rather than lighting with infinities.
     let linear = glam::Mat3::from_mat4(modelview);
@@ -697,6 +703,7 @@ pub fn draw_block(shading: &Shading, modelview: Mat4, clip_planes: [[f32; 4]; 6]
         fog_params: [fog.start, fog.end, fog.density, linear_fog_scale(&fog)],
         normal_params: [rescale, if shading.normalize { 1.0 } else { 0.0 }, 0.0, 0.0],
         codes: [fog.coord.code(), 0, 0, 0],
+        alpha_params: [alpha_reference.clamp(0.0, 1.0), 0.0, 0.0, 0.0],
     }
 }
 

@@ -151,7 +151,8 @@ impl UniformArena {
     }
 }
 
-/// The blocks of draws that neither light, fog nor clip (and of pre-recorded secondaries):
+/// The blocks of draws that neither light, fog, clip nor alpha-test (and of pre-recorded
+/// secondaries):
 /// one persistent copy, bound at fixed offsets, never streamed.
 pub(crate) struct DefaultBlocks {
     _buffer: Buffer,
@@ -178,6 +179,7 @@ impl DefaultBlocks {
             &shading,
             glam::Mat4::IDENTITY,
             [crate::gpu::shader::NO_CLIP_PLANE; 6],
+            crate::render::AlphaFunc::default().reference,
         );
         let lighting = crate::render::shading::lighting_block(&shading);
         buffer.write(0, bytemuck::bytes_of(&draw))?;

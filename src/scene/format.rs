@@ -118,34 +118,52 @@ pub enum ColorMaterialSpec {
     AmbientAndDiffuse,
 }
 
-/// `fog = { .. }` (glEnable(GL_FOG) with these parameters) or `fog = true | false`
-/// (glEnable/glDisable(GL_FOG), the parameters kept).
+/// A capability given as a table of its parameters (glEnable with them) or as `true | false`
+/// (glEnable/glDisable, the parameters kept): `fog`, `alpha_test`.
 #[derive(Clone, Debug)]
-pub enum FogToggle {
-    /// `fog = true | false`.
+pub enum Toggle<T> {
+    /// `key = true | false`.
     Enabled(bool),
-    /// `fog = { .. }`.
-    Table(FogSpec),
+    /// `key = { .. }`.
+    Table(T),
 }
 
-impl<'de> Deserialize<'de> for FogToggle {
+/// `fog = { .. }` (glEnable(GL_FOG) with these parameters) or `fog = true | false`
+/// (glEnable/glDisable(GL_FOG), the parameters kept).
+pub type FogToggle = Toggle<FogSpec>;
+
+/// `alpha_test = { func, ref }` (glEnable(GL_ALPHA_TEST) + glAlphaFunc) or
+/// `alpha_test = true | false`.
+pub type AlphaTestToggle = Toggle<AlphaTestSpec>;
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Toggle<T> {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct FogVisitor;
-        impl<'de> Visitor<'de> for FogVisitor {
-            type Value = FogToggle;
+        struct ToggleVisitor<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for ToggleVisitor<T> {
+            type Value = Toggle<T>;
             fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str("a table of fog parameters, or true / false")
+                f.write_str("a table of parameters, or true / false")
             }
-            fn visit_bool<E: de::Error>(self, on: bool) -> Result<FogToggle, E> {
-                Ok(FogToggle::Enabled(on))
+            fn visit_bool<E: de::Error>(self, on: bool) -> Result<Toggle<T>, E> {
+                Ok(Toggle::Enabled(on))
             }
-            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<FogToggle, A::Error> {
-                FogSpec::deserialize(de::value::MapAccessDeserializer::new(map))
-                    .map(FogToggle::Table)
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Toggle<T>, A::Error> {
+                T::deserialize(de::value::MapAccessDeserializer::new(map)).map(Toggle::Table)
             }
         }
-        deserializer.deserialize_any(FogVisitor)
+        deserializer.deserialize_any(ToggleVisitor(std::marker::PhantomData))
     }
+}
+
+/// glAlphaFunc's parameters; a key left out keeps the inherited value.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AlphaTestSpec {
+    /// The comparison: never less equal lequal greater notequal gequal always.
+    pub func: Option<CompareFunc>,
+    /// The reference, in [0, 1].
+    #[serde(rename = "ref")]
+    pub reference: Option<Spanned<f32>>,
 }
 
 /// glFog's parameters and glHint(GL_FOG_HINT).
@@ -410,6 +428,8 @@ pub struct StateSpec {
     pub color_material: Option<ColorMaterialSpec>,
     /// glEnable(GL_FOG) + glFog, or glDisable(GL_FOG).
     pub fog: Option<Spanned<FogToggle>>,
+    /// glEnable(GL_ALPHA_TEST) + glAlphaFunc, or glDisable(GL_ALPHA_TEST).
+    pub alpha_test: Option<AlphaTestToggle>,
 }
 
 /// `line_stipple = { factor, pattern }`.

@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 use glam::{Mat4, Vec3};
 
 use super::format::{
-    AxisName, CameraSpec, ColorMaterialSpec, ColorSpec, FogToggle, LightModelSpec, LightSpec,
-    LineStippleSpec, LookAtSpec, MaterialSpec, NormalsSpec, ObjectSpec, OutputSpec, ProjectionSpec,
-    QuadricDrawStyle, QuadricNormals, QuadricOrientation, SceneFile, ShapeSpec, SkinSpec,
-    StateSpec, TransformSpec, TransparencyMethod,
+    AlphaTestToggle, AxisName, CameraSpec, ColorMaterialSpec, ColorSpec, FogToggle, LightModelSpec,
+    LightSpec, LineStippleSpec, LookAtSpec, MaterialSpec, NormalsSpec, ObjectSpec, OutputSpec,
+    ProjectionSpec, QuadricDrawStyle, QuadricNormals, QuadricOrientation, SceneFile, ShapeSpec,
+    SkinSpec, StateSpec, TransformSpec, TransparencyMethod,
 };
 use super::{Error, Scene, SceneDraw, SceneObject};
 use crate::geometry::Primitive;
@@ -1050,6 +1050,22 @@ fn state(
         face.depth_fail = st.depth_fail.unwrap_or(face.depth_fail);
         face.pass = st.pass.unwrap_or(face.pass);
         s.stencil = StencilState::both(face);
+    }
+    match &spec.alpha_test {
+        None => {}
+        Some(AlphaTestToggle::Enabled(on)) => s.alpha_test = *on,
+        Some(AlphaTestToggle::Table(alpha)) => {
+            s.alpha_test = true;
+            if let Some(func) = alpha.func {
+                s.alpha_func.func = func;
+            }
+            if let Some(r) = &alpha.reference {
+                let k = format!("{key}.alpha_test.ref");
+                s.alpha_func.reference = ranged(ctx, r, &k, "a value in [0, 1]", |x| {
+                    (0.0..=1.0).contains(&x)
+                })?;
+            }
+        }
     }
     shading_state(ctx, spec, key, &mut s.shading)?;
     Ok(s)

@@ -304,6 +304,14 @@ fn state_calls(state: &RasterState, width: u32, height: u32) -> String {
         c_float(state.point_size)
     );
     c += &gl_enable("GL_POINT_SMOOTH", state.point_smooth);
+    c += &gl_enable("GL_ALPHA_TEST", state.alpha_test);
+    let alpha = state.alpha_func;
+    let _ = writeln!(
+        c,
+        "    glAlphaFunc({}, {});",
+        gl_compare(alpha.func),
+        c_float(alpha.reference)
+    );
     c += &gl_enable("GL_SCISSOR_TEST", state.scissor.is_some());
     if let Some([x, y, w, h]) = state.scissor {
         let _ = writeln!(c, "    glScissor({x}, {y}, {w}, {h});");
@@ -681,7 +689,11 @@ fn real_gl_pictures_are_top_row_first() {
 }
 
 /// A scene's picture by Ashlar and by real GL, both from the scene's own data.
-fn ashlar_and_gl(r: &mut Renderer, toml: &str, scene: &Scene) -> Option<(RgbaImage, RgbaImage)> {
+pub(crate) fn ashlar_and_gl(
+    r: &mut Renderer,
+    toml: &str,
+    scene: &Scene,
+) -> Option<(RgbaImage, RgbaImage)> {
     let gl = render_gl(&scene_program(toml, scene), scene.width, scene.height)?;
     Some((scene.render(r).expect("renders"), gl))
 }
