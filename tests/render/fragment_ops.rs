@@ -43,7 +43,7 @@ fn depth_state(func: CompareFunc) -> RasterState {
 
 /// The eight comparison functions of GL table 4.1, listed here rather than taken from the
 /// library.
-const ALL_FUNCS: [CompareFunc; 8] = [
+pub(crate) const ALL_FUNCS: [CompareFunc; 8] = [
     CompareFunc::Never,
     CompareFunc::Less,
     CompareFunc::Equal,
@@ -57,7 +57,7 @@ const ALL_FUNCS: [CompareFunc; 8] = [
 /// GL table 4.1: whether a fragment passes `incoming FUNC stored` (the depth test compares
 /// the incoming window z with the stored depth; the stencil test compares the masked
 /// reference with the masked stored value).
-fn gl_compare<T: PartialOrd>(func: CompareFunc, incoming: T, stored: T) -> bool {
+pub(crate) fn gl_compare<T: PartialOrd>(func: CompareFunc, incoming: T, stored: T) -> bool {
     match func {
         CompareFunc::Never => false,
         CompareFunc::Less => incoming < stored,

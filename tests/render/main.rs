@@ -7,6 +7,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod alpha_test;
 mod blending;
 mod buffer_objects;
 mod clipping;
