@@ -181,9 +181,9 @@ impl Buffers {
         }
     }
 
-    /// Whether every pixel of `cell` shows its fragment drawn (its colour, depth 0.5, stencil
-    /// 1) or every pixel shows it discarded (the clear colour, depth 1, stencil 0); anything
-    /// else (a colour written without depth, a partly drawn cell) is an error.
+    /// Whether every pixel of `cell` shows its fragment drawn (its colour, depth 0.5 and
+    /// stencil 1) or every pixel shows it discarded (the clear colour, depth 1 and stencil 0);
+    /// anything else (a colour written without depth, a partly drawn cell) is an error.
     fn cell_drawn(&self, cell: &Cell) -> Result<bool, String> {
         let drawn_color = rgba8(cell_color(cell.alpha));
         let drawn_depth = ortho_window_depth(0.0, 0.0, 1.0);
