@@ -1,5 +1,5 @@
 //! GlContext's lighting and fog calls (glEnable of GL_LIGHTING, GL_LIGHTi, GL_COLOR_MATERIAL,
-//! GL_NORMALIZE, GL_RESCALE_NORMAL, GL_FOG; glLight, glLightModel, glMaterial,
+//! GL_NORMALIZE, GL_RESCALE_NORMAL, GL_FOG, GL_ALPHA_TEST; glLight, glLightModel, glMaterial,
 //! glColorMaterial, glFog, glHint(GL_FOG_HINT)).
 //!
 //! Each call checks GL's ranges (a value GL refuses with GL_INVALID_VALUE is an
@@ -37,6 +37,8 @@ pub enum Capability {
     RescaleNormal,
     /// GL_FOG.
     Fog,
+    /// GL_ALPHA_TEST (the function and reference: [`GlContext::alpha_func`]).
+    AlphaTest,
 }
 
 fn out_of_range(call: &str, value: impl ToString, expected: &str) -> Error {
@@ -126,6 +128,13 @@ impl GlContext {
                 self.color_material_call(ColorMaterialCall::Enable(on));
                 return Ok(());
             }
+            Capability::AlphaTest => {
+                self.patch_state(crate::render::StatePatch {
+                    alpha_test: Some(on),
+                    ..Default::default()
+                });
+                return Ok(());
+            }
         };
         self.shading(op);
         Ok(())
@@ -142,6 +151,7 @@ impl GlContext {
             Capability::Normalize => shading.normalize,
             Capability::RescaleNormal => shading.rescale_normal,
             Capability::Fog => shading.fog_enabled,
+            Capability::AlphaTest => self.state.alpha_test,
         }
     }
 
@@ -425,6 +435,7 @@ mod tests {
             Capability::Normalize,
             Capability::RescaleNormal,
             Capability::Fog,
+            Capability::AlphaTest,
         ] {
             assert!(!gl.is_enabled(capability));
             gl.enable(capability).expect("enable");
