@@ -11,6 +11,9 @@ pub enum Error {
     /// From a scene file.
     #[error(transparent)]
     Scene(#[from] crate::scene::Error),
+    /// From loading or making a texture.
+    #[error(transparent)]
+    Texture(#[from] crate::render::texture::TextureError),
     /// From the modelling generators (degenerate parameters).
     #[error(transparent)]
     Geometry(#[from] crate::geometry::Error),

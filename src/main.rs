@@ -366,6 +366,7 @@ fn info(device: &Option<String>, json: bool) -> ashlar::Result<()> {
             "selected": selected.info.index,
             "gl_max_lights": ashlar::render::shading::MAX_LIGHTS,
             "gl_max_clip_planes": ashlar::render::raster::MAX_CLIP_PLANES,
+            "gl_max_texture_units": ashlar::gpu::vertex::MAX_TEXTURE_UNITS,
             "devices": adapters.iter().map(|a| &a.info).collect::<Vec<_>>(),
         });
         println!(
@@ -406,7 +407,33 @@ fn info(device: &Option<String>, json: bool) -> ashlar::Result<()> {
         ),
         ("graphics queue family", i.queue_family.to_string()),
         ("depth/stencil format", i.depth_stencil_format.clone()),
-        ("maxImageDimension2D", l.max_image_dimension_2d.to_string()),
+        (
+            "maxImageDimension1D/2D/3D (texture sizes)",
+            format!(
+                "{} / {} / {}",
+                l.max_image_dimension_1d, l.max_image_dimension_2d, l.max_image_dimension_3d
+            ),
+        ),
+        (
+            "samplerAnisotropy (GL_TEXTURE_MAX_ANISOTROPY)",
+            if f.sampler_anisotropy {
+                format!("yes, up to {}", l.max_sampler_anisotropy)
+            } else {
+                "no (only 1)".into()
+            },
+        ),
+        (
+            "customBorderColors (GL_TEXTURE_BORDER_COLOR)",
+            if f.custom_border_colors {
+                "yes, any colour".into()
+            } else {
+                "no: only (0,0,0,0), (0,0,0,1), (1,1,1,1); others are errors".to_string()
+            },
+        ),
+        (
+            "GL_MAX_TEXTURE_UNITS",
+            ashlar::gpu::vertex::MAX_TEXTURE_UNITS.to_string(),
+        ),
         (
             "maxFramebufferWidth/Height",
             format!("{} x {}", l.max_framebuffer_width, l.max_framebuffer_height),

@@ -94,11 +94,15 @@ pub struct Features {
     /// Native point-mode polygons (false only on portability devices without
     /// `pointPolygons`).
     pub point_polygons: bool,
+    /// `VK_EXT_custom_border_color` with `customBorderColors` and
+    /// `customBorderColorWithoutFormat`: any GL_TEXTURE_BORDER_COLOR; without it only the three
+    /// core border colours (transparent black, opaque black, opaque white).
+    pub custom_border_colors: bool,
 }
 
 impl Features {
     /// Vulkan names of the features that can be switched off, with their fields.
-    const NAMES: [&'static str; 20] = [
+    const NAMES: [&'static str; 21] = [
         "wideLines",
         "largePoints",
         "fillModeNonSolid",
@@ -119,6 +123,7 @@ impl Features {
         "timestamps",
         "triangleFans",
         "pointPolygons",
+        "customBorderColors",
     ];
 
     fn field(&mut self, name: &str) -> Option<&mut bool> {
@@ -143,6 +148,7 @@ impl Features {
             "timestamps" => &mut self.timestamps,
             "triangleFans" => &mut self.triangle_fans,
             "pointPolygons" => &mut self.point_polygons,
+            "customBorderColors" => &mut self.custom_border_colors,
             _ => return None,
         })
     }
@@ -173,8 +179,16 @@ impl Features {
 /// Limits Ashlar checks requests against.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Limits {
+    /// `maxImageDimension1D`.
+    pub max_image_dimension_1d: u32,
     /// `maxImageDimension2D`.
     pub max_image_dimension_2d: u32,
+    /// `maxImageDimension3D`.
+    pub max_image_dimension_3d: u32,
+    /// `maxSamplerAnisotropy` (meaningful only with `samplerAnisotropy`).
+    pub max_sampler_anisotropy: f32,
+    /// `maxSamplerLodBias`: the largest |GL_TEXTURE_LOD_BIAS| a sampler may add.
+    pub max_sampler_lod_bias: f32,
     /// `maxFramebufferWidth`.
     pub max_framebuffer_width: u32,
     /// `maxFramebufferHeight`.
@@ -310,11 +324,13 @@ fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Resul
     // A portability (non-conformant, e.g. MoltenVK) device must have the extension enabled
     // and may lack triangle fans and point-mode polygons.
     let has_portability = has(ash::khr::portability_subset::NAME);
+    let has_border = has(ash::ext::custom_border_color::NAME);
 
     let mut provoking = vk::PhysicalDeviceProvokingVertexFeaturesEXT::default();
     let mut uint8 = vk::PhysicalDeviceIndexTypeUint8FeaturesEXT::default();
     let mut lines = vk::PhysicalDeviceLineRasterizationFeaturesEXT::default();
     let mut portability = vk::PhysicalDevicePortabilitySubsetFeaturesKHR::default();
+    let mut border = vk::PhysicalDeviceCustomBorderColorFeaturesEXT::default();
     let mut features2 = vk::PhysicalDeviceFeatures2::default();
     if has_portability {
         features2 = features2.push_next(&mut portability);
@@ -327,6 +343,9 @@ fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Resul
     }
     if has_lines {
         features2 = features2.push_next(&mut lines);
+    }
+    if has_border {
+        features2 = features2.push_next(&mut border);
     }
     // SAFETY: the chain holds only structures of extensions the device lists; Vulkan 1.1 core.
     unsafe { vki.get_physical_device_features2(raw, &mut features2) };
@@ -381,6 +400,11 @@ fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Resul
         portability_subset: has_portability,
         triangle_fans: !has_portability || portability.triangle_fans == vk::TRUE,
         point_polygons: !has_portability || portability.point_polygons == vk::TRUE,
+        // Without `customBorderColorWithoutFormat` every sampler would need its texture's
+        // format; Ashlar's samplers are shared between textures, so it needs both.
+        custom_border_colors: has_border
+            && border.custom_border_colors == vk::TRUE
+            && border.custom_border_color_without_format == vk::TRUE,
     };
     let info = AdapterInfo {
         index,
@@ -396,7 +420,11 @@ fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Resul
         depth_stencil_format: format!("{depth_stencil:?}"),
         features,
         limits: Limits {
+            max_image_dimension_1d: limits.max_image_dimension1_d,
             max_image_dimension_2d: limits.max_image_dimension2_d,
+            max_image_dimension_3d: limits.max_image_dimension3_d,
+            max_sampler_anisotropy: limits.max_sampler_anisotropy,
+            max_sampler_lod_bias: limits.max_sampler_lod_bias,
             max_framebuffer_width: limits.max_framebuffer_width,
             max_framebuffer_height: limits.max_framebuffer_height,
             max_viewport_dimensions: limits.max_viewport_dimensions,

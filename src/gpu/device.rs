@@ -78,6 +78,9 @@ impl Device {
         let mut portability = vk::PhysicalDevicePortabilitySubsetFeaturesKHR::default()
             .triangle_fans(features.triangle_fans)
             .point_polygons(features.point_polygons);
+        let mut border = vk::PhysicalDeviceCustomBorderColorFeaturesEXT::default()
+            .custom_border_colors(true)
+            .custom_border_color_without_format(true);
         let mut features2 = vk::PhysicalDeviceFeatures2::default().features(core);
         if features.portability_subset {
             // Required by VUID-VkDeviceCreateInfo-pProperties-04451 when the device lists it.
@@ -98,6 +101,10 @@ impl Device {
         {
             extensions.push(ash::ext::line_rasterization::NAME.as_ptr());
             features2 = features2.push_next(&mut lines);
+        }
+        if features.custom_border_colors {
+            extensions.push(ash::ext::custom_border_color::NAME.as_ptr());
+            features2 = features2.push_next(&mut border);
         }
         let priorities = [1.0f32];
         let queue_info = vk::DeviceQueueCreateInfo::default()
@@ -326,6 +333,7 @@ impl Device {
         let f = &self.adapter.info.features;
         (name == ash::ext::provoking_vertex::NAME && f.provoking_vertex_last)
             || (name == ash::ext::index_type_uint8::NAME && f.index_type_uint8)
+            || (name == ash::ext::custom_border_color::NAME && f.custom_border_colors)
             || (name == ash::ext::line_rasterization::NAME
                 && (f.stippled_rectangular_lines
                     || f.bresenham_lines

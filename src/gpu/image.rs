@@ -1,4 +1,4 @@
-//! Images used as attachments, with their view and tracked layout.
+//! Images used as attachments and textures, with their view and tracked layout.
 
 use std::sync::atomic::{AtomicI32, Ordering};
 use std::sync::Arc;
@@ -11,20 +11,33 @@ use super::conv;
 use super::device::Device;
 use super::error::{Error, Result, VkResultExt};
 
-/// A 2D image's description.
+/// An image's description. Attachments are 2D with one level; textures may be 1D, 2D or 3D
+/// with a mip chain and a swizzled view.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct ImageDesc {
     /// Debug name.
     pub name: String,
     /// Width in texels (> 0).
     pub width: u32,
-    /// Height in texels (> 0).
+    /// Height in texels (> 0; 1 for 1D images).
     pub height: u32,
+    /// Depth in texels (> 0; 1 unless 3D).
+    pub depth: u32,
+    /// Mip levels (level 0 included, > 0).
+    pub mip_levels: u32,
+    /// 1D, 2D or 3D; the view has the same dimensionality.
+    pub image_type: vk::ImageType,
     /// Format.
     pub format: vk::Format,
     /// Usage.
     pub usage: vk::ImageUsageFlags,
+    /// The view's component mapping (r, g, b, a), e.g. (R, R, R, ONE) for a luminance texture
+    /// stored as R8.
+    pub swizzle: [vk::ComponentSwizzle; 4],
 }
+
+/// The identity component mapping.
+pub const IDENTITY_SWIZZLE: [vk::ComponentSwizzle; 4] = [vk::ComponentSwizzle::IDENTITY; 4];
 
 impl ImageDesc {
     /// A colour attachment that can be read back.
@@ -34,12 +47,33 @@ impl ImageDesc {
         height: u32,
         format: vk::Format,
     ) -> Self {
+        Self::two_d(
+            name,
+            width,
+            height,
+            format,
+            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+        )
+    }
+
+    /// A 2D image of one level with an identity view.
+    pub fn two_d(
+        name: impl Into<String>,
+        width: u32,
+        height: u32,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+    ) -> Self {
         Self {
             name: name.into(),
             width,
             height,
+            depth: 1,
+            mip_levels: 1,
+            image_type: vk::ImageType::TYPE_2D,
             format,
-            usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+            usage,
+            swizzle: IDENTITY_SWIZZLE,
         }
     }
 
@@ -50,13 +84,40 @@ impl ImageDesc {
         height: u32,
         format: vk::Format,
     ) -> Self {
-        Self {
-            name: name.into(),
+        Self::two_d(
+            name,
             width,
             height,
             format,
-            usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
-                | vk::ImageUsageFlags::TRANSFER_SRC,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+        )
+    }
+
+    /// The largest width, height and depth the device accepts for this image type
+    /// (`maxImageDimension1D/2D/3D`), with the limit's name.
+    fn max_extent(&self, limits: &super::Limits) -> ([u32; 3], &'static str) {
+        match self.image_type {
+            vk::ImageType::TYPE_1D => {
+                ([limits.max_image_dimension_1d, 1, 1], "maxImageDimension1D")
+            }
+            vk::ImageType::TYPE_3D => ([limits.max_image_dimension_3d; 3], "maxImageDimension3D"),
+            _ => (
+                [
+                    limits.max_image_dimension_2d,
+                    limits.max_image_dimension_2d,
+                    1,
+                ],
+                "maxImageDimension2D",
+            ),
+        }
+    }
+
+    /// The view type matching the image type.
+    fn view_type(&self) -> vk::ImageViewType {
+        match self.image_type {
+            vk::ImageType::TYPE_1D => vk::ImageViewType::TYPE_1D,
+            vk::ImageType::TYPE_3D => vk::ImageViewType::TYPE_3D,
+            _ => vk::ImageViewType::TYPE_2D,
         }
     }
 }
@@ -77,25 +138,43 @@ pub struct Image {
 impl Image {
     /// Creates the image, binds memory and makes a view.
     pub fn new(device: &Arc<Device>, desc: ImageDesc) -> Result<Self> {
-        let limits = &device.info().limits;
-        let max = limits.max_image_dimension_2d;
-        if desc.width == 0 || desc.height == 0 || desc.width > max || desc.height > max {
+        let (max, limit) = desc.max_extent(&device.info().limits);
+        let extent = [desc.width, desc.height, desc.depth];
+        if extent
+            .iter()
+            .zip(max)
+            .any(|(&size, max)| size == 0 || size > max)
+        {
             return Err(Error::OutOfRange {
                 what: format!("size of image {:?}", desc.name),
-                value: format!("{}x{}", desc.width, desc.height),
-                expected: format!("1..={max} in each direction on {}", device.info().name),
+                value: format!("{}x{}x{}", desc.width, desc.height, desc.depth),
+                expected: format!(
+                    "1..={}x{}x{} ({limit}) on {}",
+                    max[0],
+                    max[1],
+                    max[2],
+                    device.info().name
+                ),
+            });
+        }
+        let full_chain = 32 - desc.width.max(desc.height).max(desc.depth).leading_zeros();
+        if desc.mip_levels == 0 || desc.mip_levels > full_chain {
+            return Err(Error::OutOfRange {
+                what: format!("mip levels of image {:?}", desc.name),
+                value: desc.mip_levels.to_string(),
+                expected: format!("1..={full_chain}"),
             });
         }
         let aspect = conv::format_aspect(desc.format);
         let info = vk::ImageCreateInfo::default()
-            .image_type(vk::ImageType::TYPE_2D)
+            .image_type(desc.image_type)
             .format(desc.format)
             .extent(vk::Extent3D {
                 width: desc.width,
                 height: desc.height,
-                depth: 1,
+                depth: desc.depth,
             })
-            .mip_levels(1)
+            .mip_levels(desc.mip_levels)
             .array_layers(1)
             .samples(vk::SampleCountFlags::TYPE_1)
             .tiling(vk::ImageTiling::OPTIMAL)
@@ -103,7 +182,8 @@ impl Image {
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
         let vkd = device.handle();
-        // SAFETY: valid create info; the size was checked against the device limit.
+        // SAFETY: valid create info; the size was checked against the device limit and the
+        // level count against the full chain.
         let raw = unsafe { vkd.create_image(&info, None) }.vk("vkCreateImage")?;
         // SAFETY: `raw` was just created from this device.
         let requirements = unsafe { vkd.get_image_memory_requirements(raw) };
@@ -128,12 +208,15 @@ impl Image {
                 result,
             });
         }
+        let [r, g, b, a] = desc.swizzle;
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)
-            .view_type(vk::ImageViewType::TYPE_2D)
+            .view_type(desc.view_type())
             .format(desc.format)
-            .subresource_range(conv::full_range(aspect));
-        // SAFETY: `raw` is bound; the range covers its only level and layer.
+            .components(vk::ComponentMapping { r, g, b, a })
+            .subresource_range(levels_range(aspect, 0, desc.mip_levels));
+        // SAFETY: `raw` is bound; the range covers its levels and its only layer; the view
+        // type has the image's dimensionality.
         let view = match unsafe { vkd.create_image_view(&view_info, None) } {
             Ok(view) => view,
             Err(result) => {
@@ -195,6 +278,11 @@ impl Image {
         self.layout.store(layout.as_raw(), Ordering::Relaxed);
     }
 
+    /// The range of all its levels and its layer.
+    pub fn full_range(&self) -> vk::ImageSubresourceRange {
+        levels_range(self.aspect, 0, self.desc.mip_levels)
+    }
+
     /// Records a barrier from the tracked layout to `new_layout`, ordering every earlier use
     /// of the image before every later one. A barrier is recorded even when the layout stays
     /// the same, because the accesses may still conflict (write after write).
@@ -210,7 +298,7 @@ impl Image {
             .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
             .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
             .image(self.raw)
-            .subresource_range(conv::full_range(self.aspect));
+            .subresource_range(self.full_range());
         // SAFETY: `cmd` is recording outside a render pass; the barrier names this image.
         unsafe {
             self.device.handle().cmd_pipeline_barrier(
@@ -224,6 +312,19 @@ impl Image {
             )
         };
         self.assume_layout(new_layout);
+    }
+}
+
+/// `count` mip levels from `base` of the only layer.
+pub fn levels_range(
+    aspect: vk::ImageAspectFlags,
+    base: u32,
+    count: u32,
+) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange {
+        base_mip_level: base,
+        level_count: count,
+        ..conv::full_range(aspect)
     }
 }
 

@@ -17,6 +17,7 @@ pub mod render_pass;
 pub mod sampler;
 pub mod shader;
 pub mod state;
+pub mod texture;
 pub mod transfer;
 pub mod vertex;
 
@@ -34,5 +35,6 @@ pub use pipeline::{
     Program, TECHNIQUE_SET,
 };
 pub use render_pass::{Framebuffer, Load, RenderPass, RenderPassDesc};
-pub use sampler::Sampler;
+pub use sampler::{MagFilter, MinFilter, Sampler, SamplerCache, SamplerDesc, Wrap};
+pub use texture::{BaseFormat, Dims, MipGeneration, MipPath, Texels, Texture, TextureDesc};
 pub use vertex::{StippleVertex, Vertex, VertexInputs};

@@ -46,11 +46,11 @@ fn same_device(commands: &Commands, device: &Arc<super::Device>, what: &str) -> 
 }
 
 /// A synchronization scope: pipeline stages and the accesses made in them.
-type Scope = (vk::PipelineStageFlags, vk::AccessFlags);
+pub(crate) type Scope = (vk::PipelineStageFlags, vk::AccessFlags);
 
 /// Records a barrier on `size` bytes of `buffer` at `offset`: every `src` access before every
 /// `dst` access. Outside a render pass only.
-fn buffer_barrier(
+pub(crate) fn buffer_barrier(
     commands: &mut Commands,
     buffer: vk::Buffer,
     offset: u64,
@@ -86,7 +86,11 @@ fn buffer_barrier(
 
 /// The tail of every readback: make the staging buffer's transfer write visible to the host,
 /// submit, wait, and copy `len` bytes out.
-fn finish_readback(commands: &mut Commands, staging: &Buffer, len: u64) -> Result<Vec<u8>> {
+pub(crate) fn finish_readback(
+    commands: &mut Commands,
+    staging: &Buffer,
+    len: u64,
+) -> Result<Vec<u8>> {
     buffer_barrier(
         commands,
         staging.raw(),

@@ -15,6 +15,7 @@ pub mod skinning;
 pub mod stream;
 pub mod target;
 pub mod technique;
+pub mod texture;
 pub(crate) mod uniforms;
 
 pub use assemble::Elements;

@@ -13,3 +13,4 @@ mod ray_oracle;
 mod scene_lighting;
 mod shape_normals;
 mod surface_distance;
+mod texture_load;
