@@ -10,4 +10,5 @@ mod common;
 mod device;
 mod features;
 mod queries;
+mod texture;
 mod validation;
