@@ -10,6 +10,7 @@ mod mesh;
 mod modelling;
 mod proptest_config;
 mod ray_oracle;
+mod sampler_mapping;
 mod scene_lighting;
 mod shape_normals;
 mod surface_distance;

@@ -10,5 +10,6 @@ mod common;
 mod device;
 mod features;
 mod queries;
+mod sampler;
 mod texture;
 mod validation;
