@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod oracle;
+pub mod texture_oracle;
 
 use std::sync::{Arc, Weak};
 

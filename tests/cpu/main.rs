@@ -15,3 +15,6 @@ mod scene_lighting;
 mod shape_normals;
 mod surface_distance;
 mod texture_load;
+#[path = "../common/texture_oracle.rs"]
+mod texture_oracle;
+mod texture_oracle_tests;
