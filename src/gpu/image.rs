@@ -47,13 +47,8 @@ impl ImageDesc {
         height: u32,
         format: vk::Format,
     ) -> Self {
-        Self::two_d(
-            name,
-            width,
-            height,
-            format,
-            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
-        )
+        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+        Self::two_d(name, width, height, format, usage)
     }
 
     /// A 2D image of one level with an identity view.
@@ -84,13 +79,9 @@ impl ImageDesc {
         height: u32,
         format: vk::Format,
     ) -> Self {
-        Self::two_d(
-            name,
-            width,
-            height,
-            format,
-            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
-        )
+        let usage =
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+        Self::two_d(name, width, height, format, usage)
     }
 
     /// The largest width, height and depth the device accepts for this image type

@@ -36,5 +36,7 @@ pub use pipeline::{
 };
 pub use render_pass::{Framebuffer, Load, RenderPass, RenderPassDesc};
 pub use sampler::{MagFilter, MinFilter, Sampler, SamplerCache, SamplerDesc, Wrap};
-pub use texture::{BaseFormat, Dims, MipGeneration, MipPath, Texels, Texture, TextureDesc};
+pub use texture::{
+    BaseFormat, Dims, MipGeneration, MipPath, TexelRect, Texels, Texture, TextureDesc,
+};
 pub use vertex::{StippleVertex, Vertex, VertexInputs};

@@ -227,6 +227,20 @@ pub fn unpack_texels(base: BaseFormat, stored_channels: usize, stored: &[u8]) ->
     out
 }
 
+/// A rectangle of texels in a level (glTexSubImage2D's xoffset, yoffset, width, height): y
+/// counts rows from the first, bottom, row. 1D textures have y = 0 and height 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct TexelRect {
+    /// First column.
+    pub x: u32,
+    /// First row.
+    pub y: u32,
+    /// Columns.
+    pub width: u32,
+    /// Rows.
+    pub height: u32,
+}
+
 /// How the mip chain is made.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum MipGeneration {
@@ -393,21 +407,22 @@ impl Texture {
         !min_filter.is_mipmapped() || self.levels() == full_chain_levels(self.extent)
     }
 
-    /// glTexSubImage1D/2D: replaces a `width × height` rectangle of `level` at (`x`, `y`)
-    /// (GL's window of texels: y counts rows from the first, bottom, row) with `texels` in the
+    /// glTexSubImage1D/2D: replaces the rectangle `rect` of `level` with `texels` in the
     /// base format, bottom row first. With [`TextureDesc::mipmaps`], an update of level 0
     /// regenerates the chain (GL_GENERATE_MIPMAP). Recorded outside a render pass.
-    #[allow(clippy::too_many_arguments)]
     pub fn sub_image(
         &self,
         commands: &mut Commands,
         level: u32,
-        x: u32,
-        y: u32,
-        width: u32,
-        height: u32,
+        rect: TexelRect,
         texels: &[u8],
     ) -> Result<()> {
+        let TexelRect {
+            x,
+            y,
+            width,
+            height,
+        } = rect;
         if self.dims == Dims::Three {
             return Err(Error::Usage(format!(
                 "texture {:?} is 3D: glTexSubImage2D updates 1D and 2D textures",
@@ -513,20 +528,34 @@ impl Texture {
         let cmd = commands.cmd()?;
         self.image
             .transition(cmd, vk::ImageLayout::TRANSFER_DST_OPTIMAL);
+        self.copy_to_level(cmd, &staging, level, offset, extent);
+        commands.keep_alive(staging)?;
+        commands.keep_alive(Arc::clone(&self.image))
+    }
+
+    /// Records the copy of `buffer` (tightly packed stored texels) into `extent` texels of
+    /// `level` at `offset`. The level must be in TRANSFER_DST_OPTIMAL and the region inside it
+    /// (the callers' checks and barriers see to both).
+    fn copy_to_level(
+        &self,
+        cmd: vk::CommandBuffer,
+        buffer: &Buffer,
+        level: u32,
+        offset: [u32; 3],
+        extent: [u32; 3],
+    ) {
         let region = copy_region(level, offset, extent);
-        // SAFETY: the image is in TRANSFER_DST_OPTIMAL (barrier above); the region lies inside
-        // the level (checked by the callers) and the buffer holds it tightly packed.
+        // SAFETY: `cmd` records outside a render pass; the level is in TRANSFER_DST_OPTIMAL,
+        // the region lies inside it and the buffer holds it tightly packed (see above).
         unsafe {
-            device.handle().cmd_copy_buffer_to_image(
+            self.image.device().handle().cmd_copy_buffer_to_image(
                 cmd,
-                staging.raw(),
+                buffer.raw(),
                 self.image.raw(),
                 vk::ImageLayout::TRANSFER_DST_OPTIMAL,
                 &[region],
             )
         };
-        commands.keep_alive(staging)?;
-        commands.keep_alive(Arc::clone(&self.image))
     }
 
     /// After an upload to `level`: remakes the mip chain when level 0 changed and the texture
@@ -582,14 +611,17 @@ impl Texture {
                 )
             };
         }
+        self.finish_chain(cmd, (vk::ImageLayout::TRANSFER_SRC_OPTIMAL, TRANSFER_READ));
+        Ok(())
+    }
+
+    /// The end of a chain: every level but the last was last used in `earlier` (layout and
+    /// scope), the last was written by a transfer; all become SHADER_READ_ONLY_OPTIMAL for the
+    /// shaders that sample them.
+    fn finish_chain(&self, cmd: vk::CommandBuffer, earlier: (vk::ImageLayout, Scope)) {
+        let levels = self.levels();
         let sampled = (vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL, shader_read());
-        self.level_barrier(
-            cmd,
-            0,
-            levels - 1,
-            (vk::ImageLayout::TRANSFER_SRC_OPTIMAL, TRANSFER_READ),
-            sampled,
-        );
+        self.level_barrier(cmd, 0, levels - 1, earlier, sampled);
         self.level_barrier(
             cmd,
             levels - 1,
@@ -599,7 +631,6 @@ impl Texture {
         );
         self.image
             .assume_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
-        Ok(())
     }
 
     /// A barrier on `count` levels from `base`: layout and scope `from` to `to`.

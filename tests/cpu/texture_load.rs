@@ -49,6 +49,19 @@ fn save(dir: &Path, name: &str, picture: &DynamicImage, format: ImageFormat) -> 
     path
 }
 
+/// Writes a [`distinct_pixels`] picture as `name` in `format`; returns its bytes (top row
+/// first) and the file.
+fn save_distinct(
+    dir: &Path,
+    name: &str,
+    (width, height, channels): (u32, u32, usize),
+    format: ImageFormat,
+) -> (Vec<u8>, PathBuf) {
+    let written = distinct_pixels(width, height, channels);
+    let file = picture(width, height, channels, written.clone());
+    (written, save(dir, name, &file, format))
+}
+
 fn expect_error_naming(result: Result<TextureImage, TextureError>, path: &Path) -> TextureError {
     let error = result.expect_err("loading must fail");
     let message = error.to_string();
@@ -60,60 +73,39 @@ fn expect_error_naming(result: Result<TextureImage, TextureError>, path: &Path) 
 }
 
 #[test]
-fn png_of_every_channel_count_gives_its_base_format_upright() {
+fn png_of_every_channel_count_and_bmp_load_exactly_and_upright() {
     let dir = tempfile::tempdir().expect("temp dir");
-    // A non-power-of-two size.
-    let (width, height) = (5, 3);
     let bases = [
         BaseFormat::Luminance,
         BaseFormat::LuminanceAlpha,
         BaseFormat::Rgb,
         BaseFormat::Rgba,
     ];
-    for (channels, base) in (1..=4).zip(bases) {
-        let written = distinct_pixels(width, height, channels);
-        let file = picture(width, height, channels, written.clone());
-        let path = save(
-            dir.path(),
-            &format!("c{channels}.png"),
-            &file,
-            ImageFormat::Png,
-        );
-        let loaded = TextureImage::load(&path, Dims::Two).expect("load PNG");
-        assert_eq!(loaded.base, base, "{channels} channels");
-        assert_eq!(
-            (loaded.width, loaded.height, loaded.depth),
-            (width, height, 1)
-        );
-        assert_eq!(
-            loaded.texels,
-            bottom_row_first(&written, width as usize * channels),
-            "{channels} channels"
-        );
-        // This test can fail: the file's own (top-first) order is not what GL shows.
-        assert_ne!(loaded.texels, written);
-    }
-}
-
-#[test]
-fn bmp_rgb_and_rgba_load_exactly_and_upright() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let (width, height) = (3, 4);
-    for (channels, base) in [(3, BaseFormat::Rgb), (4, BaseFormat::Rgba)] {
-        let written = distinct_pixels(width, height, channels);
-        let file = picture(width, height, channels, written.clone());
-        let path = save(
-            dir.path(),
-            &format!("c{channels}.bmp"),
-            &file,
-            ImageFormat::Bmp,
-        );
-        let loaded = TextureImage::load(&path, Dims::Two).expect("load BMP");
-        assert_eq!(loaded.base, base);
-        assert_eq!(
-            loaded.texels,
-            bottom_row_first(&written, width as usize * channels)
-        );
+    // Non-power-of-two sizes; BMP is written from RGB and RGBA only.
+    for (format, size, channel_counts) in [
+        (ImageFormat::Png, (5, 3), 1..=4),
+        (ImageFormat::Bmp, (3, 4), 3..=4),
+    ] {
+        let (width, height) = size;
+        for channels in channel_counts {
+            let what = format!("{format:?} of {channels} channels");
+            let (written, path) = save_distinct(
+                dir.path(),
+                &format!("c{channels}.{}", format.extensions_str()[0]),
+                (width, height, channels),
+                format,
+            );
+            let loaded = TextureImage::load(&path, Dims::Two).expect("load");
+            assert_eq!(loaded.base, bases[channels - 1], "{what}");
+            assert_eq!(
+                (loaded.width, loaded.height, loaded.depth),
+                (width, height, 1)
+            );
+            let oracle = bottom_row_first(&written, width as usize * channels);
+            assert_eq!(loaded.texels, oracle, "{what}");
+            // This test can fail: the file's own (top-first) order is not what GL shows.
+            assert_ne!(loaded.texels, written);
+        }
     }
 }
 
@@ -124,16 +116,10 @@ fn jpeg_grey_and_colour_load_as_luminance_and_rgb_upright() {
     let dir = tempfile::tempdir().expect("temp dir");
     let (width, height) = (16, 8);
     for (channels, base) in [(1, BaseFormat::Luminance), (3, BaseFormat::Rgb)] {
-        let file = picture(
-            width,
-            height,
-            channels,
-            distinct_pixels(width, height, channels),
-        );
-        let path = save(
+        let (_, path) = save_distinct(
             dir.path(),
             &format!("c{channels}.jpg"),
-            &file,
+            (width, height, channels),
             ImageFormat::Jpeg,
         );
         let decoded = image::open(&path).expect("decode JPEG");

@@ -60,109 +60,126 @@ fn assert_close(got: [f32; 4], want: [f32; 4], what: &str) {
     }
 }
 
-fn level0(
-    texture: &OracleTexture,
+/// One level-0 lookup of [`two_by_two`] and its hand-computed value.
+struct Lookup {
     filter: OracleFilter,
     wrap: OracleWrap,
-    s: f32,
-    t: f32,
-) -> [f32; 4] {
-    texture.sample_level(0, filter, [wrap; 3], [s, t, 0.0])
+    st: (f32, f32),
+    want: [f32; 4],
+    why: &'static str,
 }
 
-#[test]
-fn nearest_takes_the_texel_under_the_coordinate() {
+fn check_lookups(lookups: &[Lookup]) {
     let tex = two_by_two();
-    for ((s, t), v) in [
-        ((0.25, 0.25), 0.0),
-        ((0.75, 0.25), 0.2),
-        ((0.25, 0.75), 0.4),
-        ((0.75, 0.75), 0.8),
-    ] {
-        assert_close(level0(&tex, Nearest, Repeat, s, t), grey(v), "nearest");
+    for l in lookups {
+        let got = tex.sample_level(0, l.filter, [l.wrap; 3], [l.st.0, l.st.1, 0.0]);
+        assert_close(got, l.want, l.why);
     }
 }
 
+const fn lookup(
+    filter: OracleFilter,
+    wrap: OracleWrap,
+    st: (f32, f32),
+    want: [f32; 4],
+    why: &'static str,
+) -> Lookup {
+    Lookup {
+        filter,
+        wrap,
+        st,
+        want,
+        why,
+    }
+}
+
+const RED: [f32; 4] = [1.0, 0.0, 0.0, 1.0];
+
 #[test]
-fn bilinear_weights_the_four_texels_around_u_minus_a_half() {
-    let tex = two_by_two();
-    // Centre: all four at ¼: (0 + 0.2 + 0.4 + 0.8) / 4.
-    assert_close(level0(&tex, Linear, Repeat, 0.5, 0.5), grey(0.35), "centre");
-    // u = 0.75: α = ¼ between texels 0 and 1 of row 0 (v = 0.5: β = 0).
-    assert_close(
-        level0(&tex, Linear, Repeat, 0.375, 0.25),
-        grey(0.05),
-        "α = ¼",
-    );
-    // A texel centre is the texel exactly.
-    assert_close(
-        level0(&tex, Linear, Repeat, 0.75, 0.75),
-        grey(0.8),
-        "texel centre",
-    );
+fn nearest_and_bilinear_inside_the_texture() {
+    check_lookups(&[
+        lookup(Nearest, Repeat, (0.25, 0.25), grey(0.0), "texel (0, 0)"),
+        lookup(Nearest, Repeat, (0.75, 0.25), grey(0.2), "texel (1, 0)"),
+        lookup(Nearest, Repeat, (0.25, 0.75), grey(0.4), "texel (0, 1)"),
+        lookup(Nearest, Repeat, (0.75, 0.75), grey(0.8), "texel (1, 1)"),
+        // Centre: all four at ¼: (0 + 0.2 + 0.4 + 0.8) / 4.
+        lookup(Linear, Repeat, (0.5, 0.5), grey(0.35), "centre"),
+        // u = 0.75: α = ¼ between texels 0 and 1 of row 0 (v = 0.5: β = 0).
+        lookup(Linear, Repeat, (0.375, 0.25), grey(0.05), "α = ¼"),
+        lookup(
+            Linear,
+            Repeat,
+            (0.75, 0.75),
+            grey(0.8),
+            "a texel centre is the texel",
+        ),
+    ]);
 }
 
 #[test]
-fn wrap_modes_at_the_left_edge_under_bilinear_filtering() {
-    let tex = two_by_two();
-    // s = 0: u − ½ = −½, i0 = −1, α = ½, in row 0.
-    assert_close(
-        level0(&tex, Linear, Repeat, 0.0, 0.25),
-        grey(0.1),
-        "repeat: texels 1 and 0",
-    );
-    assert_close(
-        level0(&tex, Linear, MirroredRepeat, 0.0, 0.25),
-        grey(0.0),
-        "mirrored: 0 twice",
-    );
-    assert_close(
-        level0(&tex, Linear, ClampToEdge, 0.0, 0.25),
-        grey(0.0),
-        "edge: 0 twice",
-    );
-    // Half the red border, half texel 0 (black, alpha 1).
-    assert_close(
-        level0(&tex, Linear, ClampToBorder, 0.0, 0.25),
-        [0.5, 0.0, 0.0, 1.0],
-        "border",
-    );
-    // Far outside: the border only.
-    assert_close(
-        level0(&tex, Nearest, ClampToBorder, -3.0, 0.25),
-        [1.0, 0.0, 0.0, 1.0],
-        "border",
-    );
-    assert_close(
-        level0(&tex, Nearest, ClampToEdge, 7.0, 0.75),
-        grey(0.8),
-        "edge",
-    );
-}
-
-#[test]
-fn repeat_and_mirrored_repeat_under_nearest_filtering() {
-    let tex = two_by_two();
-    assert_close(
-        level0(&tex, Nearest, Repeat, 1.25, 0.25),
-        grey(0.0),
-        "1.25 ≡ 0.25",
-    );
-    assert_close(
-        level0(&tex, Nearest, MirroredRepeat, 1.25, 0.25),
-        grey(0.2),
-        "1.25 ↦ 0.75",
-    );
-    assert_close(
-        level0(&tex, Nearest, MirroredRepeat, 1.75, 0.25),
-        grey(0.0),
-        "1.75 ↦ 0.25",
-    );
-    assert_close(
-        level0(&tex, Nearest, MirroredRepeat, -0.25, 0.25),
-        grey(0.0),
-        "−0.25 ↦ 0.25",
-    );
+fn wrap_modes_at_and_beyond_the_edges() {
+    check_lookups(&[
+        // s = 0: u − ½ = −½, i0 = −1, α = ½, in row 0.
+        lookup(
+            Linear,
+            Repeat,
+            (0.0, 0.25),
+            grey(0.1),
+            "repeat: texels 1 and 0",
+        ),
+        lookup(
+            Linear,
+            MirroredRepeat,
+            (0.0, 0.25),
+            grey(0.0),
+            "mirrored: 0 twice",
+        ),
+        lookup(Linear, ClampToEdge, (0.0, 0.25), grey(0.0), "edge: 0 twice"),
+        // Half the red border, half texel 0 (black, alpha 1).
+        lookup(
+            Linear,
+            ClampToBorder,
+            (0.0, 0.25),
+            [0.5, 0.0, 0.0, 1.0],
+            "border",
+        ),
+        lookup(
+            Nearest,
+            ClampToBorder,
+            (-3.0, 0.25),
+            RED,
+            "far outside: border",
+        ),
+        lookup(
+            Nearest,
+            ClampToEdge,
+            (7.0, 0.75),
+            grey(0.8),
+            "far outside: edge",
+        ),
+        lookup(Nearest, Repeat, (1.25, 0.25), grey(0.0), "1.25 ≡ 0.25"),
+        lookup(
+            Nearest,
+            MirroredRepeat,
+            (1.25, 0.25),
+            grey(0.2),
+            "1.25 ↦ 0.75",
+        ),
+        lookup(
+            Nearest,
+            MirroredRepeat,
+            (1.75, 0.25),
+            grey(0.0),
+            "1.75 ↦ 0.25",
+        ),
+        lookup(
+            Nearest,
+            MirroredRepeat,
+            (-0.25, 0.25),
+            grey(0.0),
+            "−0.25 ↦ 0.25",
+        ),
+    ]);
 }
 
 #[test]

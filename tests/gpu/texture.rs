@@ -6,7 +6,7 @@ use ashlar::gpu::sampler::MinFilter;
 use ashlar::gpu::texture::{
     full_chain_levels, level_extent, MipGeneration, MipPath, BLIT_FORMAT_FEATURES,
 };
-use ashlar::render::texture::{BaseFormat, Dims, TextureDesc, TextureImage};
+use ashlar::render::texture::{BaseFormat, Dims, TexelRect, TextureDesc, TextureImage};
 use ashlar::render::Renderer;
 
 use crate::common;
@@ -330,6 +330,15 @@ fn without_mipmaps_only_non_mipmapped_filters_are_complete() {
     });
 }
 
+fn rect(x: u32, y: u32, width: u32, height: u32) -> TexelRect {
+    TexelRect {
+        x,
+        y,
+        width,
+        height,
+    }
+}
+
 /// `texels` (w × h, bottom row first) with the rectangle at (x, y) replaced by `patch`.
 fn patched(
     texels: &[u8],
@@ -360,11 +369,11 @@ fn sub_image_replaces_a_rectangle_and_regenerates_the_chain() {
                 ..TextureDesc::default()
             };
             let texture = r.create_texture(&image, &desc).expect("texture");
-            let rect = (2, 3, 5, 2);
+            let area = (2, 3, 5, 2);
             let patch = noise(5 * 2 * channels, 11);
-            r.texture_sub_image(&texture, 0, rect.0, rect.1, rect.2, rect.3, &patch)
+            r.texture_sub_image(&texture, 0, rect(area.0, area.1, area.2, area.3), &patch)
                 .expect("glTexSubImage2D");
-            let want = patched(&image.texels, width, channels, rect, &patch);
+            let want = patched(&image.texels, width, channels, area, &patch);
             let level_0 = r.read_texture_level(&texture, 0).expect("level 0");
             assert_eq!(level_0.texels, want, "{base:?}");
             let level_1 = r.read_texture_level(&texture, 1).expect("level 1");
@@ -372,7 +381,7 @@ fn sub_image_replaces_a_rectangle_and_regenerates_the_chain() {
             assert!(max_error(&level_1.texels, &oracle) <= TOLERANCE, "{base:?}");
             // A level other than 0 is replaced as given, the chain left alone.
             let patch_1 = noise(2 * channels, 12);
-            r.texture_sub_image(&texture, 1, 3, 1, 1, 2, &patch_1)
+            r.texture_sub_image(&texture, 1, rect(3, 1, 1, 2), &patch_1)
                 .expect("sub image of level 1");
             let level_1_after = r.read_texture_level(&texture, 1).expect("level 1");
             let want_1 = patched(&level_1.texels, 4, channels, (3, 1, 1, 2), &patch_1);
@@ -388,15 +397,15 @@ fn sub_image_outside_the_level_or_with_the_wrong_byte_count_is_an_error() {
         let texture = r
             .create_texture(&image, &TextureDesc::default())
             .expect("texture");
-        let outside = r.texture_sub_image(&texture, 0, 3, 0, 2, 1, &[0; 8]);
+        let outside = r.texture_sub_image(&texture, 0, rect(3, 0, 2, 1), &[0; 8]);
         let message = outside.expect_err("beyond the right edge").to_string();
         assert!(message.contains("2x1 at (3, 0)"), "{message}");
-        let short = r.texture_sub_image(&texture, 0, 0, 0, 2, 1, &[0; 7]);
+        let short = r.texture_sub_image(&texture, 0, rect(0, 0, 2, 1), &[0; 7]);
         assert!(short
             .expect_err("7 bytes for 2 RGBA texels")
             .to_string()
             .contains("7 bytes"));
-        let level = r.texture_sub_image(&texture, 1, 0, 0, 1, 1, &[0; 4]);
+        let level = r.texture_sub_image(&texture, 1, rect(0, 0, 1, 1), &[0; 4]);
         assert!(level
             .expect_err("no level 1")
             .to_string()

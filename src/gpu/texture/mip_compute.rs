@@ -254,43 +254,17 @@ pub(super) fn generate(commands: &mut Commands, texture: &Texture) -> Result<()>
             COMPUTE_WRITE,
             TRANSFER_READ,
         )?;
-        let region = super::copy_region(level, [0; 3], dst);
-        // SAFETY: `level` is in TRANSFER_DST_OPTIMAL (since the upload); the buffer holds the
-        // level tightly packed, written by the dispatch (barrier above).
-        unsafe {
-            vkd.cmd_copy_buffer_to_image(
-                cmd,
-                output.raw(),
-                texture.image.raw(),
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &[region],
-            )
-        };
+        // `level` is in TRANSFER_DST_OPTIMAL since the upload; the buffer holds it, written
+        // by the dispatch (barrier above).
+        texture.copy_to_level(cmd, &output, level, [0; 3], dst);
         commands.keep_alive(view)?;
         commands.keep_alive(output)?;
     }
     let cmd = commands.cmd()?;
-    let sampled = (
-        vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-        super::shader_read(),
-    );
-    texture.level_barrier(
+    texture.finish_chain(
         cmd,
-        0,
-        levels - 1,
         (vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL, COMPUTE_READ),
-        sampled,
     );
-    texture.level_barrier(
-        cmd,
-        levels - 1,
-        1,
-        (vk::ImageLayout::TRANSFER_DST_OPTIMAL, TRANSFER_WRITE),
-        sampled,
-    );
-    texture
-        .image
-        .assume_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
     commands.keep_alive(pipeline)?;
     commands.keep_alive(pool)?;
     commands.keep_alive(sampler)?;

@@ -341,7 +341,7 @@ fn shape(name: &str, dims: Dims, width: u32, height: u32) -> Result<[u32; 3], Te
     match dims {
         Dims::One if height != 1 => Err(error("one row of texels")),
         Dims::One | Dims::Two => Ok([width, height, 1]),
-        Dims::Three if width == 0 || height % width != 0 => Err(error(
+        Dims::Three if width == 0 || !height.is_multiple_of(width) => Err(error(
             "a vertical stack of square slices: a height that is a multiple of the width",
         )),
         Dims::Three => Ok([width, width, height / width]),

@@ -7,7 +7,9 @@
 mod image;
 
 pub use self::image::{MaxExtent, TextureError, TextureImage};
-pub use crate::gpu::texture::{BaseFormat, Dims, MipGeneration, MipPath, Texture, TextureDesc};
+pub use crate::gpu::texture::{
+    BaseFormat, Dims, MipGeneration, MipPath, TexelRect, Texture, TextureDesc,
+};
 
 use crate::gpu::Result;
 use crate::render::Renderer;
@@ -30,18 +32,14 @@ impl Renderer {
 
     /// glTexSubImage1D/2D on `texture` (see [`Texture::sub_image`]). Call outside a render
     /// pass.
-    #[allow(clippy::too_many_arguments)]
     pub fn texture_sub_image(
         &mut self,
         texture: &Texture,
         level: u32,
-        x: u32,
-        y: u32,
-        width: u32,
-        height: u32,
+        rect: TexelRect,
         texels: &[u8],
     ) -> Result<()> {
-        texture.sub_image(&mut self.commands, level, x, y, width, height, texels)
+        texture.sub_image(&mut self.commands, level, rect, texels)
     }
 
     /// Level `level` of `texture` as a [`TextureImage`] (texels in its base format, bottom
