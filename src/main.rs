@@ -431,6 +431,14 @@ fn info(device: &Option<String>, json: bool) -> ashlar::Result<()> {
             },
         ),
         (
+            "borderColorSwizzleFromImage (compact L/LA textures)",
+            if f.border_color_swizzle {
+                "yes: R8 / R8G8 with a swizzle".into()
+            } else {
+                "no: luminance stored as RGBA8".to_string()
+            },
+        ),
+        (
             "GL_MAX_TEXTURE_UNITS",
             ashlar::gpu::vertex::MAX_TEXTURE_UNITS.to_string(),
         ),

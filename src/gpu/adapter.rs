@@ -98,11 +98,17 @@ pub struct Features {
     /// `customBorderColorWithoutFormat`: any GL_TEXTURE_BORDER_COLOR; without it only the three
     /// core border colours (transparent black, opaque black, opaque white).
     pub custom_border_colors: bool,
+    /// `VK_EXT_border_color_swizzle` with `borderColorSwizzle` and
+    /// `borderColorSwizzleFromImage` (needs [`Features::custom_border_colors`]): border colours
+    /// go through a view's swizzle, so luminance textures can be stored as swizzled R8/R8G8;
+    /// without it they are expanded to RGBA8 (an opaque-black or custom border with a
+    /// swizzled view is undefined).
+    pub border_color_swizzle: bool,
 }
 
 impl Features {
     /// Vulkan names of the features that can be switched off, with their fields.
-    const NAMES: [&'static str; 21] = [
+    const NAMES: [&'static str; 22] = [
         "wideLines",
         "largePoints",
         "fillModeNonSolid",
@@ -124,6 +130,7 @@ impl Features {
         "triangleFans",
         "pointPolygons",
         "customBorderColors",
+        "borderColorSwizzleFromImage",
     ];
 
     fn field(&mut self, name: &str) -> Option<&mut bool> {
@@ -149,6 +156,7 @@ impl Features {
             "triangleFans" => &mut self.triangle_fans,
             "pointPolygons" => &mut self.point_polygons,
             "customBorderColors" => &mut self.custom_border_colors,
+            "borderColorSwizzleFromImage" => &mut self.border_color_swizzle,
             _ => return None,
         })
     }
@@ -325,12 +333,14 @@ fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Resul
     // and may lack triangle fans and point-mode polygons.
     let has_portability = has(ash::khr::portability_subset::NAME);
     let has_border = has(ash::ext::custom_border_color::NAME);
+    let has_border_swizzle = has_border && has(ash::ext::border_color_swizzle::NAME);
 
     let mut provoking = vk::PhysicalDeviceProvokingVertexFeaturesEXT::default();
     let mut uint8 = vk::PhysicalDeviceIndexTypeUint8FeaturesEXT::default();
     let mut lines = vk::PhysicalDeviceLineRasterizationFeaturesEXT::default();
     let mut portability = vk::PhysicalDevicePortabilitySubsetFeaturesKHR::default();
     let mut border = vk::PhysicalDeviceCustomBorderColorFeaturesEXT::default();
+    let mut border_swizzle = vk::PhysicalDeviceBorderColorSwizzleFeaturesEXT::default();
     let mut features2 = vk::PhysicalDeviceFeatures2::default();
     if has_portability {
         features2 = features2.push_next(&mut portability);
@@ -346,6 +356,9 @@ fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Resul
     }
     if has_border {
         features2 = features2.push_next(&mut border);
+    }
+    if has_border_swizzle {
+        features2 = features2.push_next(&mut border_swizzle);
     }
     // SAFETY: the chain holds only structures of extensions the device lists; Vulkan 1.1 core.
     unsafe { vki.get_physical_device_features2(raw, &mut features2) };
@@ -405,6 +418,9 @@ fn describe(instance: &Instance, index: usize, raw: vk::PhysicalDevice) -> Resul
         custom_border_colors: has_border
             && border.custom_border_colors == vk::TRUE
             && border.custom_border_color_without_format == vk::TRUE,
+        border_color_swizzle: has_border_swizzle
+            && border_swizzle.border_color_swizzle == vk::TRUE
+            && border_swizzle.border_color_swizzle_from_image == vk::TRUE,
     };
     let info = AdapterInfo {
         index,

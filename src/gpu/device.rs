@@ -81,6 +81,9 @@ impl Device {
         let mut border = vk::PhysicalDeviceCustomBorderColorFeaturesEXT::default()
             .custom_border_colors(true)
             .custom_border_color_without_format(true);
+        let mut border_swizzle = vk::PhysicalDeviceBorderColorSwizzleFeaturesEXT::default()
+            .border_color_swizzle(true)
+            .border_color_swizzle_from_image(true);
         let mut features2 = vk::PhysicalDeviceFeatures2::default().features(core);
         if features.portability_subset {
             // Required by VUID-VkDeviceCreateInfo-pProperties-04451 when the device lists it.
@@ -105,6 +108,11 @@ impl Device {
         if features.custom_border_colors {
             extensions.push(ash::ext::custom_border_color::NAME.as_ptr());
             features2 = features2.push_next(&mut border);
+            // The extension requires VK_EXT_custom_border_color.
+            if features.border_color_swizzle {
+                extensions.push(ash::ext::border_color_swizzle::NAME.as_ptr());
+                features2 = features2.push_next(&mut border_swizzle);
+            }
         }
         let priorities = [1.0f32];
         let queue_info = vk::DeviceQueueCreateInfo::default()
@@ -334,6 +342,9 @@ impl Device {
         (name == ash::ext::provoking_vertex::NAME && f.provoking_vertex_last)
             || (name == ash::ext::index_type_uint8::NAME && f.index_type_uint8)
             || (name == ash::ext::custom_border_color::NAME && f.custom_border_colors)
+            || (name == ash::ext::border_color_swizzle::NAME
+                && f.custom_border_colors
+                && f.border_color_swizzle)
             || (name == ash::ext::line_rasterization::NAME
                 && (f.stippled_rectangular_lines
                     || f.bresenham_lines

@@ -23,7 +23,7 @@ use super::command::Commands;
 use super::device::Device;
 use super::error::{Error, Result};
 use super::image::{levels_range, Image, ImageDesc, IDENTITY_SWIZZLE};
-use super::sampler::MinFilter;
+use super::sampler::{MinFilter, SamplerDesc};
 use super::transfer::{self, Scope};
 
 /// GL's texture targets by dimensionality.
@@ -81,6 +81,19 @@ impl BaseFormat {
             4 => BaseFormat::Rgba,
             _ => return None,
         })
+    }
+
+    /// GL's border colour as a texture of this base format returns it (GL 2.1 §3.8.5: the
+    /// border is converted to the base format like a texel, then expanded to RGBA like one):
+    /// luminance (R, R, R, 1), luminance-alpha (R, R, R, A), RGB (R, G, B, 1), RGBA as given.
+    /// This is the colour to give the sampler of a texture of this format.
+    pub fn border_as_sampled(self, [r, g, b, a]: [f32; 4]) -> [f32; 4] {
+        match self {
+            BaseFormat::Luminance => [r, r, r, 1.0],
+            BaseFormat::LuminanceAlpha => [r, r, r, a],
+            BaseFormat::Rgb => [r, g, b, 1.0],
+            BaseFormat::Rgba => [r, g, b, a],
+        }
     }
 
     /// GL's name of the format.
@@ -152,11 +165,19 @@ pub const BLIT_FORMAT_FEATURES: vk::FormatFeatureFlags = vk::FormatFeatureFlags:
 /// The formats that can store `base`, best first (`srgb`: GL_SRGB8 / GL_SRGB8_ALPHA8 /
 /// GL_SLUMINANCE8 / GL_SLUMINANCE8_ALPHA8: colour channels sRGB-encoded, alpha linear).
 ///
-/// Luminance is R8 seen as (R, R, R, 1), luminance-alpha R8G8 seen as (R, R, R, G); RGB is
-/// stored as RGBA8 with alpha 255 and seen with A → 1 (three-byte formats are rarely
-/// sampleable); each falls back to RGBA8 with the channels expanded. An sRGB luminance-alpha
+/// Luminance is R8 seen as (R, R, R, 1), luminance-alpha R8G8 seen as (R, R, R, G), but only
+/// where border colours go through a view's swizzle (`swizzled_borders`: the device's
+/// `borderColorSwizzleFromImage`); a custom or opaque-black border with a swizzled view is
+/// undefined otherwise, so both fall back to RGBA8 with the channels expanded, identity view.
+/// RGB is RGBA8 with alpha 255 and an identity view: three-byte formats are rarely
+/// sampleable, and stored alpha 255 already reads as GL's 1, so no swizzle is needed (a
+/// border colour is given as [`BaseFormat::border_as_sampled`]). An sRGB luminance-alpha
 /// texture is always expanded: R8G8_SRGB would decode its alpha too.
-pub fn format_candidates(base: BaseFormat, srgb: bool) -> Vec<StoredFormat> {
+pub fn format_candidates(
+    base: BaseFormat,
+    srgb: bool,
+    swizzled_borders: bool,
+) -> Vec<StoredFormat> {
     use vk::ComponentSwizzle as S;
     let pick = |unorm, srgb_format| if srgb { srgb_format } else { unorm };
     let rgba = StoredFormat {
@@ -164,30 +185,24 @@ pub fn format_candidates(base: BaseFormat, srgb: bool) -> Vec<StoredFormat> {
         stored_channels: 4,
         swizzle: IDENTITY_SWIZZLE,
     };
-    match base {
-        BaseFormat::Luminance => vec![
-            StoredFormat {
-                format: pick(vk::Format::R8_UNORM, vk::Format::R8_SRGB),
-                stored_channels: 1,
-                swizzle: [S::R, S::R, S::R, S::ONE],
-            },
-            rgba,
-        ],
-        BaseFormat::LuminanceAlpha if srgb => vec![rgba],
-        BaseFormat::LuminanceAlpha => vec![
-            StoredFormat {
-                format: vk::Format::R8G8_UNORM,
-                stored_channels: 2,
-                swizzle: [S::R, S::R, S::R, S::G],
-            },
-            rgba,
-        ],
-        BaseFormat::Rgb => vec![StoredFormat {
-            swizzle: [S::R, S::G, S::B, S::ONE],
-            ..rgba
-        }],
-        BaseFormat::Rgba => vec![rgba],
-    }
+    let compact = match base {
+        BaseFormat::Luminance => Some(StoredFormat {
+            format: pick(vk::Format::R8_UNORM, vk::Format::R8_SRGB),
+            stored_channels: 1,
+            swizzle: [S::R, S::R, S::R, S::ONE],
+        }),
+        BaseFormat::LuminanceAlpha if !srgb => Some(StoredFormat {
+            format: vk::Format::R8G8_UNORM,
+            stored_channels: 2,
+            swizzle: [S::R, S::R, S::R, S::G],
+        }),
+        _ => None,
+    };
+    compact
+        .filter(|_| swizzled_borders)
+        .into_iter()
+        .chain(std::iter::once(rgba))
+        .collect()
 }
 
 /// Converts texels of `base` to the stored format's channels (expanding where it has more).
@@ -405,6 +420,16 @@ impl Texture {
     /// mip chain. An incomplete texture draws as if texturing were off (GL 2.1 §3.8.10).
     pub fn is_complete(&self, min_filter: MinFilter) -> bool {
         !min_filter.is_mipmapped() || self.levels() == full_chain_levels(self.extent)
+    }
+
+    /// `desc` as a sampler of this texture needs it: the border colour as GL samples it from
+    /// a texture of this base format ([`BaseFormat::border_as_sampled`]), since views of RGB
+    /// (and, without border swizzles, luminance) textures are not swizzled.
+    pub fn sampler_desc(&self, desc: &SamplerDesc) -> SamplerDesc {
+        SamplerDesc {
+            border_color: self.base.border_as_sampled(desc.border_color),
+            ..*desc
+        }
     }
 
     /// glTexSubImage1D/2D: replaces the rectangle `rect` of `level` with `texels` in the
@@ -766,7 +791,7 @@ fn choose_format(
     srgb: bool,
     name: &str,
 ) -> Result<StoredFormat> {
-    let candidates = format_candidates(base, srgb);
+    let candidates = format_candidates(base, srgb, device.features().border_color_swizzle);
     candidates
         .iter()
         .copied()

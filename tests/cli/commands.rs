@@ -113,9 +113,17 @@ fn info_json_lists_the_devices() {
     // GL's figures the fixed-function state is sized by: at least GL 1.x's minimums.
     assert!(value["gl_max_lights"].as_u64().is_some_and(|n| n >= 8));
     assert!(value["gl_max_clip_planes"].as_u64().is_some_and(|n| n >= 6));
+    // Texturing: Vulkan's guaranteed minimum 3D size, the lead's two units, the optional paths.
+    assert_eq!(value["gl_max_texture_units"].as_u64(), Some(2));
+    let limits = &devices[0]["limits"];
+    assert!(limits["max_image_dimension_3d"]
+        .as_u64()
+        .is_some_and(|n| n >= 256));
+    assert!(devices[0]["features"]["custom_border_colors"].is_boolean());
     let table = ashlar().arg("info").output().expect("run ashlar");
     let table = String::from_utf8_lossy(&table.stdout);
     assert!(table.contains("fillModeNonSolid") && table.contains("GL_MAX_LIGHTS"));
+    assert!(table.contains("samplerAnisotropy") && table.contains("customBorderColors"));
 }
 
 #[test]

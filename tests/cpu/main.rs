@@ -14,6 +14,7 @@ mod sampler_mapping;
 mod scene_lighting;
 mod shape_normals;
 mod surface_distance;
+mod texture_formats;
 mod texture_load;
 #[path = "../common/texture_oracle.rs"]
 mod texture_oracle;

@@ -2,12 +2,12 @@
 //! compute fallback), read back level by level against a CPU 2×2 box filter written here,
 //! glTexSubImage, completeness and size errors.
 
-use ashlar::gpu::sampler::MinFilter;
+use ashlar::gpu::sampler::{MinFilter, SamplerDesc};
 use ashlar::gpu::texture::{
     full_chain_levels, level_extent, MipGeneration, MipPath, BLIT_FORMAT_FEATURES,
 };
 use ashlar::render::texture::{BaseFormat, Dims, TexelRect, TextureDesc, TextureImage};
-use ashlar::render::Renderer;
+use ashlar::render::{Renderer, RendererOptions};
 
 use crate::common;
 
@@ -439,4 +439,59 @@ fn textures_larger_than_the_device_allows_are_errors_naming_them() {
         let cpu = image.check_size(&r.max_texture_extent());
         assert!(cpu.is_err_and(|e| e.to_string().contains("too_wide.png")));
     });
+}
+
+fn luminance_cases() -> Vec<ChainCase> {
+    chain_cases()
+        .into_iter()
+        .filter(|c| matches!(c.base, BaseFormat::Luminance | BaseFormat::LuminanceAlpha))
+        .collect()
+}
+
+#[test]
+fn luminance_is_compact_only_where_borders_follow_the_swizzle_and_expanded_otherwise() {
+    common::gpu(|r| {
+        let swizzled = r.device().features().border_color_swizzle;
+        let image = texture_image(Dims::Two, [4, 4, 1], BaseFormat::Luminance, 1);
+        let texture = r
+            .create_texture(&image, &TextureDesc::default())
+            .expect("texture");
+        let stored = texture.stored_format();
+        assert_eq!(
+            stored.stored_channels,
+            if swizzled { 1 } else { 4 },
+            "{stored:?}"
+        );
+        // Its samplers get the border as a luminance texel reads: (R, R, R, 1).
+        let desc = SamplerDesc {
+            border_color: [0.25, 0.5, 0.75, 0.0],
+            ..SamplerDesc::default()
+        };
+        assert_eq!(
+            texture.sampler_desc(&desc).border_color,
+            [0.25, 0.25, 0.25, 1.0]
+        );
+        if !swizzled {
+            println!("the compact R8 luminance path is not on this device (no border swizzle)");
+        }
+    });
+    // The expanded path on any device: both mip paths, every luminance case.
+    common::with_renderer(
+        RendererOptions {
+            disabled_features: vec!["borderColorSwizzleFromImage".into()],
+            ..RendererOptions::default()
+        },
+        |r| {
+            for (seed, case) in luminance_cases().iter().enumerate() {
+                for generation in [MipGeneration::Auto, MipGeneration::ForceCompute] {
+                    check_chain(r, case, generation, seed as u32 + 200);
+                }
+                let image = texture_image(case.dims, case.extent, case.base, 0);
+                let texture = r
+                    .create_texture(&image, &TextureDesc::default())
+                    .expect("texture");
+                assert_eq!(texture.stored_format().stored_channels, 4, "expanded");
+            }
+        },
+    );
 }
