@@ -10,7 +10,13 @@ mod mesh;
 mod modelling;
 mod proptest_config;
 mod ray_oracle;
+mod sampler_mapping;
 mod scene_alpha_test;
 mod scene_lighting;
 mod shape_normals;
 mod surface_distance;
+mod texture_formats;
+mod texture_load;
+#[path = "../common/texture_oracle.rs"]
+mod texture_oracle;
+mod texture_oracle_tests;
