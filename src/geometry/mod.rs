@@ -11,6 +11,7 @@
 //! - [`bezier`]: Bézier curves and surfaces and GL's evaluators.
 //! - [`solids`] and [`teapot`]: GLUT's solids of table 4.3.
 //! - [`stipple`]: the CPU half of GL line stipple for devices that cannot stipple.
+//! - [`texmap`]: the textbook's spherical and cylindrical mapping functions (6.1.1).
 //!
 //! Generators come in pairs: `*_draws` returns the GL primitives the original code draws
 //! (for rendering the textbook's way, with edge flags and glFrontFace), the plain name the
@@ -27,6 +28,7 @@ pub mod quadric;
 pub mod solids;
 pub mod stipple;
 pub mod teapot;
+pub mod texmap;
 pub mod textbook;
 
 pub use bezier::{

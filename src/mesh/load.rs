@@ -10,8 +10,15 @@
 //! * PLY (ASCII, binary little- or big-endian) through `ply-rs-bw`, a maintained fork of
 //!   `ply-rs`; gzip (recognised by its magic bytes, whatever the extension) through `flate2`.
 //!   The `vertex` element needs float properties `x`, `y`, `z` (`nx`, `ny`, `nz` are read as
-//!   normals when all three are present); the `face` element needs a list `vertex_indices` (or
-//!   `vertex_index`). Other elements are read and ignored. Vertex numbering is the file's.
+//!   normals when all three are present; `s`, `t`, or `u`, `v`, or `texture_u`, `texture_v`, or
+//!   `texture_s`, `texture_t` as texture coordinates, the first pair present in that order);
+//!   the `face` element needs a list `vertex_indices` (or `vertex_index`). Other elements are
+//!   read and ignored. Vertex numbering is the file's.
+//!
+//! Texture coordinates (OBJ `vt u [v [w]]` referenced as `v/vt` or `v/vt/vn`, PLY per vertex)
+//! are kept per triangle corner in [`Loaded::tex_coords`], since an OBJ position may have a
+//! different `vt` in each face (a seam). A corner without one (an OBJ face that names no `vt`
+//! in a file where others do) takes GL's initial (0, 0, 0); a missing v or w is 0.
 //!
 //! Polygons with more than three vertices are fan-triangulated from their first vertex
 //! (`(v0, v_i, v_{i+1})`), which is exact for the convex polygons such files hold (8.5.2: "egy
@@ -56,6 +63,9 @@ pub struct LoadReport {
 pub struct Loaded {
     /// The mesh.
     pub mesh: TriMesh,
+    /// Texture coordinates (s, t, r) of each corner of `mesh.triangles` (same order), when the
+    /// file has any.
+    pub tex_coords: Option<Vec<[Vec3; 3]>>,
     /// What the loader did and found.
     pub report: LoadReport,
 }
@@ -89,7 +99,7 @@ pub fn load(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Loaded> {
         .file_name()
         .map(|n| n.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
-    let (mesh, polygons_fanned, faces_in_file) = if name.ends_with(".obj") {
+    let read = if name.ends_with(".obj") {
         load_obj_mesh(path)?
     } else if name.ends_with(".ply") || name.ends_with(".ply.gz") {
         load_ply_mesh(path)?
@@ -98,22 +108,37 @@ pub fn load(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Loaded> {
             path: path.to_path_buf(),
         });
     };
-    finish(mesh, polygons_fanned, faces_in_file, options)
+    finish(read, options)
 }
 
 /// Loads an OBJ file (see the module documentation).
 pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Loaded> {
-    let (mesh, fanned, faces) = load_obj_mesh(path.as_ref())?;
-    finish(mesh, fanned, faces, options)
+    finish(load_obj_mesh(path.as_ref())?, options)
 }
 
 /// Loads a PLY file, gzipped or not (see the module documentation).
 pub fn load_ply(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Loaded> {
-    let (mesh, fanned, faces) = load_ply_mesh(path.as_ref())?;
-    finish(mesh, fanned, faces, options)
+    finish(load_ply_mesh(path.as_ref())?, options)
 }
 
-fn finish(mesh: TriMesh, polygons_fanned: usize, faces: usize, o: &LoadOptions) -> Result<Loaded> {
+/// What a reader made of a file, before welding.
+struct FileMesh {
+    mesh: TriMesh,
+    /// Per triangle corner, as [`Loaded::tex_coords`].
+    tex_coords: Option<Vec<[Vec3; 3]>>,
+    polygons_fanned: usize,
+    faces: usize,
+}
+
+fn finish(read: FileMesh, o: &LoadOptions) -> Result<Loaded> {
+    let FileMesh {
+        mesh,
+        tex_coords,
+        polygons_fanned,
+        faces,
+    } = read;
+    // Welding renumbers vertices but keeps the triangles and their order, so the corners'
+    // texture coordinates stay aligned.
     let (mesh, welded) = match o.weld {
         Some(tol) => {
             let before = mesh.positions.len();
@@ -126,6 +151,7 @@ fn finish(mesh: TriMesh, polygons_fanned: usize, faces: usize, o: &LoadOptions) 
     let topology = mesh.topology();
     Ok(Loaded {
         mesh,
+        tex_coords,
         report: LoadReport {
             polygons_fanned,
             faces_in_file: faces,
@@ -142,8 +168,9 @@ fn io_error(path: &Path, source: std::io::Error) -> Error {
     }
 }
 
-/// Fan triangulation of one face; `None` when it has fewer than three vertices.
-fn fan(face: &[u32], out: &mut Vec<[u32; 3]>) -> bool {
+/// Fan triangulation of one face (its vertices, or any per-corner value); `false` when it has
+/// fewer than three corners.
+fn fan<T: Copy>(face: &[T], out: &mut Vec<[T; 3]>) -> bool {
     if face.len() < 3 {
         return false;
     }
@@ -156,7 +183,7 @@ fn fan(face: &[u32], out: &mut Vec<[u32; 3]>) -> bool {
 // ---------------------------------------------------------------------------------------------
 // OBJ
 
-fn load_obj_mesh(path: &Path) -> Result<(TriMesh, usize, usize)> {
+fn load_obj_mesh(path: &Path) -> Result<FileMesh> {
     let text = std::fs::read(path).map_err(|e| io_error(path, e))?;
     let text = String::from_utf8_lossy(&text);
     let scan = scan_obj(path, &text)?;
@@ -166,7 +193,23 @@ fn load_obj_mesh(path: &Path) -> Result<(TriMesh, usize, usize)> {
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, _materials) = tobj::load_obj_buf(&mut text.as_bytes(), &options, |_| {
+    // tobj insists on two numbers per `vt`; the scan has read them already (one to three, as
+    // OBJ allows), so tobj gets placeholders that keep the numbering.
+    let tobj_text: std::borrow::Cow<'_, str> = if scan.tex_coords.is_empty() {
+        text.as_ref().into()
+    } else {
+        text.lines()
+            .map(|l| {
+                if l.split_whitespace().next() == Some("vt") {
+                    "vt 0 0\n".to_owned()
+                } else {
+                    format!("{l}\n")
+                }
+            })
+            .collect::<String>()
+            .into()
+    };
+    let (models, _materials) = tobj::load_obj_buf(&mut tobj_text.as_bytes(), &options, |_| {
         // Materials do not matter for geometry; a missing .mtl must not fail the load.
         Err(tobj::LoadError::OpenFileFailed)
     })
@@ -226,11 +269,20 @@ fn load_obj_mesh(path: &Path) -> Result<(TriMesh, usize, usize)> {
         normals: None,
     };
     let mut fanned = 0;
-    for face in &scan.faces {
+    let mut corner_tex = Vec::new();
+    let any_tex = scan.face_tex_coords.iter().flatten().any(Option::is_some);
+    for (face, tex) in scan.faces.iter().zip(&scan.face_tex_coords) {
         if face.len() > 3 {
             fanned += 1;
         }
         fan(face, &mut mesh.triangles);
+        if any_tex {
+            let corners: Vec<Vec3> = tex
+                .iter()
+                .map(|vt| vt.map_or(Vec3::ZERO, |k| scan.tex_coords[k as usize]))
+                .collect();
+            fan(&corners, &mut corner_tex);
+        }
     }
     // Unreferenced vertices have no normal; they get zero so the list stays per vertex.
     if any_normal && normals_consistent {
@@ -242,7 +294,12 @@ fn load_obj_mesh(path: &Path) -> Result<(TriMesh, usize, usize)> {
         );
     }
     mesh.validate()?;
-    Ok((mesh, fanned, scan.faces.len()))
+    Ok(FileMesh {
+        mesh,
+        tex_coords: any_tex.then_some(corner_tex),
+        polygons_fanned: fanned,
+        faces: scan.faces.len(),
+    })
 }
 
 /// What [`scan_obj`] read: the file's vertices and faces in its own numbering (0-based).
@@ -252,6 +309,10 @@ pub struct ObjScan {
     pub positions: Vec<Vec3>,
     /// Faces as 0-based vertex numbers, negative references resolved.
     pub faces: Vec<Vec<u32>>,
+    /// Texture coordinates (u, v, w) of the `vt` statements, in file order; missing ones 0.
+    pub tex_coords: Vec<Vec3>,
+    /// Per face, per corner, the 0-based `vt` it names (`None` for `v` and `v//vn`).
+    pub face_tex_coords: Vec<Vec<Option<u32>>>,
 }
 
 /// Checks an OBJ text statement by statement, for the errors `tobj` would report without a
@@ -260,10 +321,13 @@ pub struct ObjScan {
 /// in the file's numbering.
 pub fn scan_obj(path: &Path, text: &str) -> Result<ObjScan> {
     let mut scan = ObjScan::default();
-    let vertex_total = text
-        .lines()
-        .filter(|l| l.split_whitespace().next() == Some("v"))
-        .count();
+    let count_statements = |keyword: &str| {
+        text.lines()
+            .filter(|l| l.split_whitespace().next() == Some(keyword))
+            .count()
+    };
+    let vertex_total = count_statements("v");
+    let tex_total = count_statements("vt");
     let mut vertices_so_far = 0usize;
     let syntax = |line: usize, statement: &str, expected: &'static str| Error::ObjSyntax {
         path: path.to_path_buf(),
@@ -292,11 +356,16 @@ pub fn scan_obj(path: &Path, text: &str) -> Result<ObjScan> {
                     if k < 3 {
                         xyz[k] = value;
                     }
-                    if keyword == "v" && k < 3 && !value.is_finite() {
+                    if keyword != "vn" && k < 3 && !value.is_finite() {
+                        let axes = if keyword == "v" {
+                            ['x', 'y', 'z']
+                        } else {
+                            ['u', 'v', 'w']
+                        };
                         return Err(Error::NonFinite {
                             path: path.to_path_buf(),
                             location: Location::Line(line),
-                            axis: ['x', 'y', 'z'][k],
+                            axis: axes[k],
                             value,
                         });
                     }
@@ -308,6 +377,8 @@ pub fn scan_obj(path: &Path, text: &str) -> Result<ObjScan> {
                 if keyword == "v" {
                     vertices_so_far += 1;
                     scan.positions.push(Vec3::from(xyz));
+                } else if keyword == "vt" {
+                    scan.tex_coords.push(Vec3::from(xyz));
                 }
             }
             "f" => {
@@ -320,8 +391,26 @@ pub fn scan_obj(path: &Path, text: &str) -> Result<ObjScan> {
                     });
                 }
                 let mut face = Vec::with_capacity(refs.len());
+                let mut face_tex = Vec::with_capacity(refs.len());
                 for r in refs {
-                    let first = r.split('/').next().unwrap_or("");
+                    let mut parts = r.split('/');
+                    let first = parts.next().unwrap_or("");
+                    face_tex.push(match parts.next().filter(|vt| !vt.is_empty()) {
+                        None => None,
+                        Some(vt) => Some(
+                            vt.parse::<i64>()
+                                .ok()
+                                .and_then(|k| resolve_reference(k, tex_total, scan.tex_coords.len()))
+                                .ok_or_else(|| {
+                                    syntax(
+                                        line,
+                                        raw,
+                                        "`vt` references naming a texture coordinate of the file \
+                                         (1..=count of `vt`, or negative counting back)",
+                                    )
+                                })?,
+                        ),
+                    });
                     let index: i64 = first.parse().map_err(|_| {
                         syntax(
                             line,
@@ -329,33 +418,35 @@ pub fn scan_obj(path: &Path, text: &str) -> Result<ObjScan> {
                             "vertex references `v`, `v/vt`, `v//vn` or `v/vt/vn` with integer v",
                         )
                     })?;
-                    // Positive references count from 1 over the whole file; negative ones count
-                    // back from the last vertex defined before the face.
-                    let ok = if index > 0 {
-                        index as usize <= vertex_total
-                    } else {
-                        index < 0 && index.unsigned_abs() as usize <= vertices_so_far
-                    };
-                    if !ok {
-                        return Err(Error::IndexOutOfRange {
+                    let resolved = resolve_reference(index, vertex_total, vertices_so_far)
+                        .ok_or_else(|| Error::IndexOutOfRange {
                             path: path.to_path_buf(),
                             location: Location::Line(line),
                             index,
                             vertex_count: vertex_total,
-                        });
-                    }
-                    face.push(if index > 0 {
-                        (index - 1) as u32
-                    } else {
-                        (vertices_so_far as i64 + index) as u32
-                    });
+                        })?;
+                    face.push(resolved);
                 }
                 scan.faces.push(face);
+                scan.face_tex_coords.push(face_tex);
             }
             _ => {}
         }
     }
     Ok(scan)
+}
+
+/// An OBJ reference as a 0-based index: positive references count from 1 over the whole
+/// file (`total` statements); negative ones count back from the last of the `so_far`
+/// statements before the face. `None` when it names none.
+fn resolve_reference(index: i64, total: usize, so_far: usize) -> Option<u32> {
+    if index > 0 && index as usize <= total {
+        u32::try_from(index - 1).ok()
+    } else if index < 0 && index.unsigned_abs() as usize <= so_far {
+        u32::try_from(so_far as i64 + index).ok()
+    } else {
+        None
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -364,11 +455,29 @@ pub fn scan_obj(path: &Path, text: &str) -> Result<ObjScan> {
 /// A `vertex` element as the parser fills it.
 #[derive(Default)]
 struct PlyVertex {
-    p: [f32; 6],
-    set: u8,
+    p: [f32; VERTEX_PROPS.len()],
+    set: u16,
 }
 
-const VERTEX_PROPS: [&str; 6] = ["x", "y", "z", "nx", "ny", "nz"];
+const VERTEX_PROPS: [&str; 14] = [
+    "x",
+    "y",
+    "z",
+    "nx",
+    "ny",
+    "nz",
+    "s",
+    "t",
+    "u",
+    "v",
+    "texture_u",
+    "texture_v",
+    "texture_s",
+    "texture_t",
+];
+/// Index in [`VERTEX_PROPS`] of the first texture-coordinate property; pairs follow in order of
+/// preference.
+const FIRST_TEX_PROP: usize = 6;
 
 impl PropertyAccess for PlyVertex {
     fn new() -> Self {
@@ -464,7 +573,7 @@ fn open_maybe_gz(path: &Path) -> Result<Box<dyn BufRead>> {
     }
 }
 
-fn load_ply_mesh(path: &Path) -> Result<(TriMesh, usize, usize)> {
+fn load_ply_mesh(path: &Path) -> Result<FileMesh> {
     let source = open_maybe_gz(path)?;
     read_ply_mesh(path, source)
 }
@@ -472,11 +581,10 @@ fn load_ply_mesh(path: &Path) -> Result<(TriMesh, usize, usize)> {
 /// Reads a PLY stream (already decompressed, e.g. from memory); `path` only names it in
 /// errors.
 pub fn read_ply(path: &Path, source: impl Read, options: &LoadOptions) -> Result<Loaded> {
-    let (mesh, fanned, faces) = read_ply_mesh(path, source)?;
-    finish(mesh, fanned, faces, options)
+    finish(read_ply_mesh(path, source)?, options)
 }
 
-fn read_ply_mesh(path: &Path, source: impl Read) -> Result<(TriMesh, usize, usize)> {
+fn read_ply_mesh(path: &Path, source: impl Read) -> Result<FileMesh> {
     let ply_err = |source| Error::Ply {
         path: path.to_path_buf(),
         source,
@@ -568,15 +676,23 @@ fn read_ply_mesh(path: &Path, source: impl Read) -> Result<(TriMesh, usize, usiz
     let has_normals = ["nx", "ny", "nz"]
         .iter()
         .all(|n| vertex_def.properties.contains_key(*n));
+    let tex_pair = (FIRST_TEX_PROP..VERTEX_PROPS.len()).step_by(2).find(|&k| {
+        vertex_def.properties.contains_key(VERTEX_PROPS[k])
+            && vertex_def.properties.contains_key(VERTEX_PROPS[k + 1])
+    });
     let mut mesh = TriMesh::default();
     let mut normals = Vec::new();
+    let mut tex_coords = Vec::new();
     for (i, v) in vertices.iter().enumerate() {
-        for k in 0..3 {
+        let checked = [(0, 'x'), (1, 'y'), (2, 'z')]
+            .into_iter()
+            .chain(tex_pair.map(|k| [(k, 's'), (k + 1, 't')]).into_iter().flatten());
+        for (k, axis) in checked {
             if !v.p[k].is_finite() {
                 return Err(Error::NonFinite {
                     path: path.to_path_buf(),
                     location: at("vertex", i, vertex_line),
-                    axis: ['x', 'y', 'z'][k],
+                    axis,
                     value: v.p[k],
                 });
             }
@@ -584,6 +700,9 @@ fn read_ply_mesh(path: &Path, source: impl Read) -> Result<(TriMesh, usize, usiz
         mesh.positions.push(Vec3::new(v.p[0], v.p[1], v.p[2]));
         if has_normals {
             normals.push(Vec3::new(v.p[3], v.p[4], v.p[5]));
+        }
+        if let Some(k) = tex_pair {
+            tex_coords.push(Vec3::new(v.p[k], v.p[k + 1], 0.0));
         }
     }
     if has_normals {
@@ -616,5 +735,16 @@ fn read_ply_mesh(path: &Path, source: impl Read) -> Result<(TriMesh, usize, usiz
             fanned += 1;
         }
     }
-    Ok((mesh, fanned, faces.len()))
+    let corner_tex = tex_pair.map(|_| {
+        mesh.triangles
+            .iter()
+            .map(|t| t.map(|v| tex_coords[v as usize]))
+            .collect()
+    });
+    Ok(FileMesh {
+        mesh,
+        tex_coords: corner_tex,
+        polygons_fanned: fanned,
+        faces: faces.len(),
+    })
 }

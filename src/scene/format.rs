@@ -567,6 +567,10 @@ pub struct ObjectSpec {
     pub orientation: Option<QuadricOrientation>,
     /// gluQuadricTexture: generate texture coordinates.
     pub texture_coords: Option<bool>,
+    /// Unit 0's texture coordinates: glTexCoord per listed vertex, or a mapping function.
+    pub tex_coords: Option<Spanned<TexCoordsSpec>>,
+    /// glMultiTexCoord: one `tex_coords` value per texture unit, from unit 0.
+    pub tex_coords_units: Option<Spanned<Vec<TexCoordsSpec>>>,
     /// One colour for a shape, or "normal" to show its normals as colours (n/2 + 1/2).
     pub color: Option<Spanned<ColorSpec>>,
     /// Whether a shape's glEdgeFlag calls are honoured (default true; false draws every
@@ -584,6 +588,17 @@ pub struct ObjectSpec {
     /// Vertex blending of the vertices.
     #[serde(default)]
     pub skin: Option<Spanned<SkinSpec>>,
+}
+
+/// `tex_coords = [[s], [s, t], [s, t, r], ...]` (one per vertex) or `tex_coords =
+/// "spherical" | "cylindrical"` (the textbook's mapping functions).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum TexCoordsSpec {
+    /// One coordinate list per vertex, 1 to 3 components.
+    List(Vec<Vec<f32>>),
+    /// A mapping function's name.
+    Mapping(String),
 }
 
 /// `color = [r, g, b(, a)]` or `color = "normal"`.

@@ -25,6 +25,8 @@ use crate::render::shading::{
 };
 use crate::render::{technique, Clear, FacePolygonModes, RasterState};
 
+mod tex_coords;
+
 /// Output size when neither the file nor `--size` gives one.
 pub const DEFAULT_SIZE: (u32, u32) = (256, 256);
 /// Largest output side a scene may ask for (devices may allow less; checked at render time).
@@ -1133,7 +1135,7 @@ fn object(
             None => Ok(()),
         }
     };
-    let draws = match (&spec.mesh, &spec.shape, spec.primitive, &spec.vertices) {
+    let mut draws = match (&spec.mesh, &spec.shape, spec.primitive, &spec.vertices) {
         (Some(mesh), None, None, None) => {
             refuse(
                 &[
@@ -1198,16 +1200,18 @@ fn object(
                     "listed vertices take `colors` (one per vertex or one for all); `color` and `edge_flags` belong to shapes",
                 ));
             }
-            let mut vertices = listed_vertices(ctx, spec, primitive, vertices, &key)?;
-            if let Some(skin) = &spec.skin {
-                blend(ctx, skin, &format!("{key}.skin"), &mut vertices)?;
-            }
-            vec![SceneDraw {
+            let mut draws = vec![SceneDraw {
                 primitive,
-                vertices,
+                vertices: listed_vertices(ctx, spec, primitive, vertices, &key)?,
                 edge_flags: None,
                 front_face: None,
-            }]
+            }];
+            // Mapped from the vertices as listed (the bind pose), then blended.
+            tex_coords::apply(ctx, spec, &key, &mut draws, true)?;
+            if let Some(skin) = &spec.skin {
+                blend(ctx, skin, &format!("{key}.skin"), &mut draws[0].vertices)?;
+            }
+            draws
         }
         (None, None, None, _) => {
             return Err(ctx.error(
@@ -1224,6 +1228,10 @@ fn object(
             ))
         }
     };
+    if spec.primitive.is_none() {
+        // A shape's or mesh's (listed vertices had theirs before blending).
+        tex_coords::apply(ctx, spec, &key, &mut draws, false)?;
+    }
     let model = transforms(ctx, &span, &format!("{key}.transform"), &spec.transform)?;
     let mut state = match &spec.state {
         Some(overrides) => state(ctx, overrides, *base, &format!("{key}.state"), view)?,
@@ -1304,7 +1312,8 @@ impl ShapeColor {
 }
 
 /// The triangles of an OBJ/PLY file (relative to the scene file) as one GL_TRIANGLES draw,
-/// with the file's normals, or smooth (area-weighted) normals when it has none.
+/// with the file's normals, or smooth (area-weighted) normals when it has none, and the
+/// file's texture coordinates on unit 0.
 fn mesh_draws(
     ctx: &Ctx<'_>,
     spec: &ObjectSpec,
@@ -1319,9 +1328,12 @@ fn mesh_draws(
         Some(dir) if given.is_relative() => dir.join(given),
         _ => given.to_path_buf(),
     };
-    let loaded = crate::mesh::load(&path, &crate::mesh::LoadOptions::default())
-        .map_err(|e| ctx.error(span.clone(), mkey.clone(), e.to_string()))?
-        .mesh;
+    let crate::mesh::Loaded {
+        mesh: loaded,
+        tex_coords,
+        ..
+    } = crate::mesh::load(&path, &crate::mesh::LoadOptions::default())
+        .map_err(|e| ctx.error(span.clone(), mkey.clone(), e.to_string()))?;
     if loaded.triangles.is_empty() {
         return Err(ctx.error(
             span,
@@ -1337,8 +1349,16 @@ fn mesh_draws(
     let vertices = loaded
         .triangles
         .iter()
-        .flatten()
-        .map(|&i| colors.vertex(loaded.positions[i as usize], normals[i as usize], None))
+        .enumerate()
+        .flat_map(|(t, triangle)| triangle.iter().enumerate().map(move |(c, &i)| (t, c, i)))
+        .map(|(t, corner, i)| {
+            let mut vertex = colors.vertex(loaded.positions[i as usize], normals[i as usize], None);
+            // The file's (s, t, r) of this corner, q = 1; without any, GL's initial value.
+            if let Some(st) = tex_coords.as_ref().map(|tex| tex[t][corner]) {
+                vertex.tex_coords[0] = [st.x, st.y, st.z, 1.0];
+            }
+            vertex
+        })
         .collect();
     Ok(vec![SceneDraw {
         primitive: Primitive::Triangles,
@@ -1570,7 +1590,11 @@ fn shape_draws(
                 .iter()
                 .map(|v| {
                     let own = d.attributes.color.then_some(v.color);
-                    colors.vertex(v.position, v.normal, own)
+                    // The generator's glTexCoord2f (s, t): GL's r = 0, q = 1; a generator that
+                    // sets none leaves GL's initial (0, 0, 0, 1), which is also Vertex's value.
+                    let mut vertex = colors.vertex(v.position, v.normal, own);
+                    vertex.tex_coords[0] = [v.tex_coord.x, v.tex_coord.y, 0.0, 1.0];
+                    vertex
                 })
                 .collect();
             SceneDraw {

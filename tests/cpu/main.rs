@@ -13,4 +13,5 @@ mod ray_oracle;
 mod scene_alpha_test;
 mod scene_lighting;
 mod shape_normals;
+mod shape_tex_coords;
 mod surface_distance;
