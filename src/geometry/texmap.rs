@@ -32,7 +32,7 @@ use std::ops::Range;
 
 use glam::{DVec3, Vec2, Vec3};
 
-use crate::geometry::Primitive;
+use crate::geometry::{Aabb, Primitive};
 
 /// Which of the textbook's mapping functions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -58,13 +58,11 @@ pub struct MappingFrame {
 impl MappingFrame {
     /// The frame of the axis-aligned bounding box of `positions`; `None` when there are none.
     pub fn bounding(positions: impl IntoIterator<Item = Vec3>) -> Option<Self> {
-        let mut positions = positions.into_iter();
-        let first = positions.next()?;
-        let (lo, hi) = positions.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p)));
+        let bounds = Aabb::from_points(positions)?;
         Some(Self {
-            centre: (lo + hi) * 0.5,
-            z_min: lo.z,
-            z_max: hi.z,
+            centre: (bounds.min + bounds.max) * 0.5,
+            z_min: bounds.min.z,
+            z_max: bounds.max.z,
         })
     }
 }
@@ -121,7 +119,9 @@ pub fn map_position(mapping: Mapping, frame: &MappingFrame, position: Vec3) -> M
 fn pieces(primitive: Primitive, count: usize) -> (Vec<Range<usize>>, bool) {
     let independent = |size: usize| {
         (
-            (0..count / size).map(|k| k * size..k * size + size).collect(),
+            (0..count / size)
+                .map(|k| k * size..k * size + size)
+                .collect(),
             size > 2,
         )
     };
@@ -130,11 +130,11 @@ fn pieces(primitive: Primitive, count: usize) -> (Vec<Range<usize>>, bool) {
         Primitive::Lines => independent(2),
         Primitive::Triangles => independent(3),
         Primitive::Quads => independent(4),
-        Primitive::LineLoop | Primitive::Polygon => (vec![0..count], true),
+        Primitive::LineLoop | Primitive::Polygon => (std::iter::once(0..count).collect(), true),
         Primitive::LineStrip
         | Primitive::TriangleStrip
         | Primitive::TriangleFan
-        | Primitive::QuadStrip => (vec![0..count], false),
+        | Primitive::QuadStrip => (std::iter::once(0..count).collect(), false),
     }
 }
 

@@ -400,7 +400,9 @@ pub fn scan_obj(path: &Path, text: &str) -> Result<ObjScan> {
                         Some(vt) => Some(
                             vt.parse::<i64>()
                                 .ok()
-                                .and_then(|k| resolve_reference(k, tex_total, scan.tex_coords.len()))
+                                .and_then(|k| {
+                                    resolve_reference(k, tex_total, scan.tex_coords.len())
+                                })
                                 .ok_or_else(|| {
                                     syntax(
                                         line,
@@ -684,9 +686,12 @@ fn read_ply_mesh(path: &Path, source: impl Read) -> Result<FileMesh> {
     let mut normals = Vec::new();
     let mut tex_coords = Vec::new();
     for (i, v) in vertices.iter().enumerate() {
-        let checked = [(0, 'x'), (1, 'y'), (2, 'z')]
-            .into_iter()
-            .chain(tex_pair.map(|k| [(k, 's'), (k + 1, 't')]).into_iter().flatten());
+        let checked = [(0, 'x'), (1, 'y'), (2, 'z')].into_iter().chain(
+            tex_pair
+                .map(|k| [(k, 's'), (k + 1, 't')])
+                .into_iter()
+                .flatten(),
+        );
         for (k, axis) in checked {
             if !v.p[k].is_finite() {
                 return Err(Error::NonFinite {

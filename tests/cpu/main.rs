@@ -15,3 +15,4 @@ mod scene_lighting;
 mod shape_normals;
 mod shape_tex_coords;
 mod surface_distance;
+mod tex_mapping;

@@ -62,7 +62,8 @@ fn glu_cylinder_mismatches(draws: &[SceneDraw], slices: usize, stacks: usize) ->
 
 #[test]
 fn glu_cylinder_carries_glu_quadric_texture_coordinates() {
-    let shape = "shape = { glu_cylinder = { base = 1, top = 1, height = 2, slices = 4, stacks = 2 } }";
+    let shape =
+        "shape = { glu_cylinder = { base = 1, top = 1, height = 2, slices = 4, stacks = 2 } }";
     let textured = draws_of(&format!("{shape}\ntexture_coords = true"));
     assert_eq!(glu_cylinder_mismatches(&textured, 4, 2), 0);
     // This test can fail: without gluQuadricTexture every vertex keeps GL's (0, 0, 0, 1),
@@ -133,8 +134,14 @@ fn glut_teapot_maps_each_patch_over_its_grid() {
     let mut seen = [[false; 8]; 8];
     for t in draws.iter().flat_map(unit0) {
         let (i, j) = ((t[0] * grid).round(), (t[1] * grid).round());
-        assert!((t[0] * grid - i).abs() < 1e-4 && (t[1] * grid - j).abs() < 1e-4, "{t:?}");
-        assert!((0.0..=grid).contains(&i) && (0.0..=grid).contains(&j), "{t:?}");
+        assert!(
+            (t[0] * grid - i).abs() < 1e-4 && (t[1] * grid - j).abs() < 1e-4,
+            "{t:?}"
+        );
+        assert!(
+            (0.0..=grid).contains(&i) && (0.0..=grid).contains(&j),
+            "{t:?}"
+        );
         assert_eq!((t[2], t[3]), (0.0, 1.0));
         seen[i as usize][j as usize] = true;
     }
@@ -245,13 +252,8 @@ fn obj_corner_coordinates_survive_welding() {
                f 1/1 2/2 3/3\nf 4/4 5/5 6/6\n";
     let path = dir.join("two.obj");
     std::fs::write(&path, obj).expect("write");
-    let loaded = ashlar::mesh::load(
-        &path,
-        &ashlar::mesh::LoadOptions {
-            weld: Some(1e-6),
-        },
-    )
-    .expect("load");
+    let loaded =
+        ashlar::mesh::load(&path, &ashlar::mesh::LoadOptions { weld: Some(1e-6) }).expect("load");
     assert_eq!(loaded.mesh.positions.len(), 4);
     assert_eq!(loaded.mesh.triangles.len(), 2);
     let tex = loaded.tex_coords.expect("the file has vt");
