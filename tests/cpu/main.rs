@@ -14,7 +14,9 @@ mod sampler_mapping;
 mod scene_alpha_test;
 mod scene_lighting;
 mod shape_normals;
+mod shape_tex_coords;
 mod surface_distance;
+mod tex_mapping;
 mod texture_formats;
 mod texture_load;
 #[path = "../common/texture_oracle.rs"]
