@@ -70,14 +70,6 @@ impl Immediate {
         self.materials.pieces(self.primitive, self.vertices.len())
     }
 
-    /// The calls that make the material versions after `version` up to the `count` − 1th
-    /// slot of a piece.
-    fn slot_calls(&self, version: usize, count: usize) -> Vec<Vec<ShadingOp>> {
-        (version + 1..version + count)
-            .map(|v| self.materials.calls_of(v).collect())
-            .collect()
-    }
-
     /// Under the phong shade model with lighting, a material change inside a primitive is
     /// an error: per-fragment lighting lights a primitive with one material.
     fn check_phong(&self, state: &RasterState) -> Result<()> {
@@ -367,7 +359,7 @@ impl GlContext {
         let mut advance_to = |gl: &mut Self, version: usize| {
             while applied < version {
                 applied += 1;
-                for op in batch.materials.calls_of(applied) {
+                for &op in batch.materials.calls_of(applied) {
                     gl.state.shading.apply(op, modelview);
                 }
             }
@@ -375,8 +367,10 @@ impl GlContext {
         for piece in &pieces {
             advance_to(self, piece.first_version);
             if result.is_ok() && !piece.vertices.is_empty() {
-                let calls = batch.slot_calls(piece.first_version, piece.versions);
-                let slots = slot_materials(&self.state.shading, calls.iter().map(Vec::as_slice));
+                let calls = batch
+                    .materials
+                    .slot_calls(piece.first_version, piece.versions);
+                let slots = slot_materials(&self.state.shading, calls);
                 let piece_flags = flags.map(|f| &f[piece.vertices.clone()]);
                 let vertices = batch.materials.stamped(&batch.vertices, piece);
                 let draw = self.draw_of(batch.primitive, &vertices, piece_flags);
@@ -406,7 +400,13 @@ impl GlContext {
         let mut advance_to = |ops: &mut Vec<ListOp>, version: usize| {
             while recorded < version {
                 recorded += 1;
-                ops.extend(batch.materials.calls_of(recorded).map(ListOp::Shading));
+                ops.extend(
+                    batch
+                        .materials
+                        .calls_of(recorded)
+                        .iter()
+                        .map(|&op| ListOp::Shading(op)),
+                );
             }
         };
         for piece in &pieces {
@@ -417,7 +417,10 @@ impl GlContext {
             if piece.versions > 1 {
                 list.ops
                     .push(ListOp::VertexMaterials(Box::new(VertexMaterialCalls {
-                        slots: batch.slot_calls(piece.first_version, piece.versions),
+                        slots: (batch.materials)
+                            .slot_calls(piece.first_version, piece.versions)
+                            .map(<[ShadingOp]>::to_vec)
+                            .collect(),
                         mixes_within_primitives,
                     })));
             }

@@ -377,7 +377,7 @@ mod tests {
             gl.material(Faces::Front, red).expect("accepted");
             let batch = gl.immediate.take().expect("open batch");
             // Before the first vertex the call acts at once; after it, it waits for glEnd.
-            let kept = batch.materials.calls().first().map(|&(at, _)| at);
+            let kept = batch.materials.first_change();
             let expected = (vertices_before > 0).then_some(vertices_before);
             assert_eq!(kept, expected, "{primitive:?} after {vertices_before}");
         }

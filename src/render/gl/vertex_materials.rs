@@ -56,10 +56,13 @@ pub(super) fn splits_between_primitives(primitive: Primitive, at: usize) -> bool
     }
 }
 
-/// The glMaterial calls of one batch, each with the number of vertices before it.
+/// The glMaterial calls of one batch, grouped into the versions they make.
 #[derive(Clone, Debug, Default)]
 pub(super) struct BatchMaterials {
-    calls: Vec<(usize, ShadingOp)>,
+    /// The calls in call order.
+    calls: Vec<ShadingOp>,
+    /// Per version from 1: the vertex index it starts at (ascending) and its first call.
+    versions: Vec<(usize, usize)>,
 }
 
 /// One draw of a batch: its vertices and the version its material slot 0 holds.
@@ -80,9 +83,9 @@ impl BatchMaterials {
         at: usize,
         op: ShadingOp,
     ) -> Result<(), String> {
-        let new_version = self.calls.last().is_none_or(|&(last, _)| last != at);
+        let new_version = self.versions.last().is_none_or(|&(last, _)| last != at);
         if new_version && split_units(primitive).is_none() {
-            let changes = self.changes().len() + 1;
+            let changes = self.versions.len() + 1;
             if changes >= MATERIAL_SLOTS {
                 return Err(format!(
                     "material inside begin({}) … end after vertex {at}: a line strip, line \
@@ -96,20 +99,21 @@ impl BatchMaterials {
                 ));
             }
         }
-        self.calls.push((at, op));
+        if new_version {
+            self.versions.push((at, self.calls.len()));
+        }
+        self.calls.push(op);
         Ok(())
     }
 
-    /// The vertex indices at which versions 1, 2, … start, ascending.
-    fn changes(&self) -> Vec<usize> {
-        let mut changes: Vec<usize> = self.calls.iter().map(|&(at, _)| at).collect();
-        changes.dedup();
-        changes
+    /// The version of vertex `vertex`: the versions started at or before it.
+    fn version_of(&self, vertex: usize) -> usize {
+        self.versions.partition_point(|&(at, _)| at <= vertex)
     }
 
     /// Whether some primitive has vertices lit with different materials.
     pub(super) fn mixes_within_primitives(&self, primitive: Primitive, len: usize) -> bool {
-        self.calls
+        self.versions
             .iter()
             .any(|&(at, _)| at < len && !splits_between_primitives(primitive, at))
     }
@@ -117,13 +121,13 @@ impl BatchMaterials {
     /// The draws of a batch of `len` vertices (calls after the last vertex start no version
     /// any vertex uses). Pieces of strips share the vertices between them.
     pub(super) fn pieces(&self, primitive: Primitive, len: usize) -> Vec<MaterialPiece> {
-        let changes: Vec<usize> = self.changes().into_iter().filter(|&at| at < len).collect();
-        let version = |vertex: usize| changes.partition_point(|&at| at <= vertex);
-        let Some((size, step)) = split_units(primitive).filter(|_| !changes.is_empty()) else {
+        let version = |vertex: usize| self.version_of(vertex);
+        let used = self.versions.partition_point(|&(at, _)| at < len);
+        let Some((size, step)) = split_units(primitive).filter(|_| used > 0) else {
             return vec![MaterialPiece {
                 vertices: 0..len,
                 first_version: 0,
-                versions: changes.len() + 1,
+                versions: used + 1,
             }];
         };
         let mut pieces: Vec<MaterialPiece> = Vec::new();
@@ -163,12 +167,11 @@ impl BatchMaterials {
         if self.calls.is_empty() {
             return Cow::Borrowed(&vertices[range]);
         }
-        let changes = self.changes();
         range
             .clone()
             .zip(&vertices[range])
             .map(|(i, &v)| {
-                let slot = (changes.partition_point(|&at| at <= i) - piece.first_version) as u32;
+                let slot = (self.version_of(i) - piece.first_version) as u32;
                 Vertex {
                     flags: (v.flags & !MATERIAL_SLOT_MASK) | (slot << MATERIAL_SLOT_SHIFT),
                     ..v
@@ -179,25 +182,37 @@ impl BatchMaterials {
 
     /// The calls that make version `version` from the one before (version ≥ 1), and, for
     /// `version` one past the last, the calls after the last vertex.
-    pub(super) fn calls_of(&self, version: usize) -> impl Iterator<Item = ShadingOp> + '_ {
-        let changes = self.changes();
-        let at = changes.get(version.wrapping_sub(1)).copied();
-        self.calls
-            .iter()
-            .filter(move |&&(a, _)| Some(a) == at)
-            .map(|&(_, op)| op)
+    pub(super) fn calls_of(&self, version: usize) -> &[ShadingOp] {
+        let Some(&(_, first)) = version.checked_sub(1).and_then(|v| self.versions.get(v)) else {
+            return &[];
+        };
+        let end = self
+            .versions
+            .get(version)
+            .map_or(self.calls.len(), |&(_, f)| f);
+        &self.calls[first..end]
+    }
+
+    /// The calls of versions `first + 1 .. first + count`: what makes slots 1… of a piece
+    /// whose slot 0 holds version `first`.
+    pub(super) fn slot_calls(
+        &self,
+        first: usize,
+        count: usize,
+    ) -> impl Iterator<Item = &[ShadingOp]> + '_ {
+        (first + 1..first + count).map(|v| self.calls_of(v))
     }
 
     /// The number of versions after version 0 (including one made only by calls after the
     /// last vertex).
     pub(super) fn version_count(&self) -> usize {
-        self.changes().len()
+        self.versions.len()
     }
 
-    /// The calls as (vertex index, call), in call order.
+    /// The vertex index of the first version, if any (the calls before it act at once).
     #[cfg(test)]
-    pub(super) fn calls(&self) -> &[(usize, ShadingOp)] {
-        &self.calls
+    pub(super) fn first_change(&self) -> Option<usize> {
+        self.versions.first().map(|&(at, _)| at)
     }
 }
 
@@ -273,8 +288,8 @@ mod tests {
         }
         // Two calls at vertex 2 make one version.
         assert_eq!(m.version_count(), 3);
-        assert_eq!(m.calls_of(1).count(), 2);
-        assert_eq!(m.calls_of(3).count(), 1);
+        assert_eq!(m.calls_of(1).len(), 2);
+        assert_eq!(m.calls_of(3).len(), 1);
         let error = m
             .push(Primitive::TriangleFan, 6, op(9.0))
             .expect_err("a fourth change");
