@@ -201,3 +201,20 @@ pub fn render_all(
     let stencil = renderer.read_stencil(target).expect("stencil readback");
     (color, depth, stencil)
 }
+
+/// glCallList(name) into `pass`: replayed into the primary (`replayed` false), or from a
+/// pre-recorded secondary where the list allows it (`call_list_replayed`).
+pub fn call_list(
+    gl: &mut ashlar::render::GlContext,
+    pass: &mut ashlar::render::Pass<'_>,
+    lists: &mut ashlar::render::DisplayLists,
+    name: u32,
+    replayed: bool,
+) {
+    if replayed {
+        gl.call_list_replayed(pass, lists, name)
+            .expect("replayed call");
+    } else {
+        gl.call_list(pass, lists, name).expect("primary call");
+    }
+}

@@ -680,12 +680,7 @@ fn display_lists_record_the_alpha_function_and_honour_the_current_one() {
             lists.begin_frame(r).expect("begin frame");
             let color = {
                 let mut pass = r.begin_pass(&target, &CLEAR).expect("pass");
-                if replayed {
-                    gl.call_list_replayed(&mut pass, lists, name)
-                        .expect("replayed call");
-                } else {
-                    gl.call_list(&mut pass, lists, name).expect("call");
-                }
+                common::call_list(gl, &mut pass, lists, name, replayed);
                 pass.end().expect("end");
                 r.read_color(&target).expect("readback")
             };

@@ -375,12 +375,7 @@ fn secondary_replay_equals_primary_replay_and_records_once() {
                 gl.state.shade_model = ShadeModel::Smooth;
                 for k in 0..300 {
                     place(gl, k);
-                    if replayed {
-                        gl.call_list_replayed(pass, &mut lists, name)
-                            .expect("replayed call");
-                    } else {
-                        gl.call_list(pass, &lists, name).expect("primary call");
-                    }
+                    common::call_list(gl, pass, &mut lists, name, replayed);
                     if k % 50 == 0 {
                         // Inline work between list calls (the pass switches instances).
                         triangle(gl);
@@ -463,12 +458,7 @@ fn clip_planes_apply_to_replayed_list_calls() {
             lists.begin_frame(r).expect("begin frame");
             images.push(frame(r, &target, &mut gl, |gl, pass| {
                 gl.load_identity().expect("identity");
-                if replayed {
-                    gl.call_list_replayed(pass, &mut lists, name)
-                        .expect("replayed call");
-                } else {
-                    gl.call_list(pass, &lists, name).expect("primary call");
-                }
+                common::call_list(gl, pass, &mut lists, name, replayed);
             }));
         }
         for image in &images {
@@ -521,12 +511,7 @@ fn replayed_calls_follow_point_smooth_and_stipple_changes() {
                 lists.begin_frame(r).expect("begin frame");
                 images.push(frame(r, &target, &mut gl, |gl, pass| {
                     gl.load_identity().expect("identity");
-                    if replayed {
-                        gl.call_list_replayed(pass, &mut lists, name)
-                            .expect("replayed call");
-                    } else {
-                        gl.call_list(pass, &lists, name).expect("primary call");
-                    }
+                    common::call_list(gl, pass, &mut lists, name, replayed);
                 }));
             }
             for (k, image) in images.iter().enumerate().skip(1) {

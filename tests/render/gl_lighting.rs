@@ -166,22 +166,6 @@ fn compile_list(
     name
 }
 
-/// glCallList(name): replayed into the primary, or from a secondary where it can be.
-fn call(
-    gl: &mut GlContext,
-    pass: &mut Pass<'_>,
-    lists: &mut DisplayLists,
-    name: u32,
-    replayed: bool,
-) {
-    if replayed {
-        gl.call_list_replayed(pass, lists, name)
-            .expect("replayed call");
-    } else {
-        gl.call_list(pass, lists, name).expect("call");
-    }
-}
-
 // ---------------------------------------------------------------------------------------
 // One lit sphere through every data path.
 // ---------------------------------------------------------------------------------------
@@ -550,7 +534,7 @@ fn lit_sphere_renders_one_image_through_every_data_path() {
                     if !setup_in_list {
                         light_the_scene(gl);
                     }
-                    call(gl, pass, &mut lists, name, replayed);
+                    call_list(gl, pass, &mut lists, name, replayed);
                 });
                 let how = if replayed {
                     "call_list_replayed"
@@ -1114,7 +1098,7 @@ fn material_between_begin_and_end_changes_the_following_primitives() {
         for replayed in [false, true] {
             lists.begin_frame(r).expect("begin frame");
             let image = quad_frame(r, &target, pixel_ortho(W, H), |gl, pass| {
-                call(gl, pass, &mut lists, name, replayed);
+                call_list(gl, pass, &mut lists, name, replayed);
                 assert_eq!(gl.state.shading.materials[0].diffuse, rgb4(GREEN_DIFFUSE));
             });
             assert_eq!(
@@ -1307,7 +1291,7 @@ fn material_inside_a_primitive_lights_each_vertex_with_its_own() {
             for replayed in [false, true] {
                 lists.begin_frame(r).expect("begin frame");
                 let image = quad_frame(r, &target, ortho, |gl, pass| {
-                    call(gl, pass, &mut lists, name, replayed);
+                    call_list(gl, pass, &mut lists, name, replayed);
                 });
                 assert_eq!(
                     differing(&by_material, &image),
@@ -1350,7 +1334,7 @@ fn a_list_that_turns_lighting_on_is_lit_however_it_is_called() {
         for replayed in [false, true] {
             lists.begin_frame(r).expect("begin frame");
             let image = quad_frame(r, &target, pixel_ortho(W, H), |gl, pass| {
-                call(gl, pass, &mut lists, name, replayed);
+                call_list(gl, pass, &mut lists, name, replayed);
                 assert!(gl.is_enabled(Capability::Lighting));
             });
             check_quad(&image, 1, &format!("replayed: {replayed}"), |_, _| red);
@@ -1433,7 +1417,7 @@ fn attributes_a_list_sets_are_current_after_the_call() {
         for replayed in [false, true] {
             lists.begin_frame(r).expect("begin frame");
             quad_frame(r, &target, pixel_ortho(W, H), |gl, pass| {
-                call(gl, pass, &mut lists, name, replayed);
+                call_list(gl, pass, &mut lists, name, replayed);
                 assert_eq!(gl.current_normal(), [1.0, 0.0, 0.0], "replayed: {replayed}");
                 assert_eq!(gl.current_color(), [0.0, 0.5, 1.0, 1.0]);
                 assert_eq!(gl.current_fog_coord(), 3.0);
@@ -1473,7 +1457,7 @@ fn list_vertices_take_the_attributes_the_list_does_not_set_from_the_call() {
             let recorded = lists.secondaries_recorded();
             let image = quad_frame(r, &target, pixel_ortho(W, H), |gl, pass| {
                 gl.color4(call_time[0], call_time[1], call_time[2], call_time[3]);
-                call(gl, pass, &mut lists, name, replayed);
+                call_list(gl, pass, &mut lists, name, replayed);
                 assert_eq!(gl.current_color(), RED, "the list leaves its colour");
             });
             let what = format!("call-time colour {call_time:?}, replayed: {replayed}");
