@@ -279,18 +279,36 @@ impl Image {
     /// the same, because the accesses may still conflict (write after write).
     pub(crate) fn transition(&self, cmd: vk::CommandBuffer, new_layout: vk::ImageLayout) {
         let old_layout = self.layout();
-        let (src_stage, src_access) = conv::layout_sync(old_layout);
-        let (dst_stage, dst_access) = conv::layout_sync(new_layout);
+        self.barrier(
+            cmd,
+            self.full_range(),
+            (old_layout, conv::layout_sync(old_layout)),
+            (new_layout, conv::layout_sync(new_layout)),
+        );
+        self.assume_layout(new_layout);
+    }
+
+    /// Records a barrier on `range`: layout and scope (stages, accesses) `from` to `to`. The
+    /// caller knows `range` is in layout `from.0`; the tracked layout is not changed.
+    pub(crate) fn barrier(
+        &self,
+        cmd: vk::CommandBuffer,
+        range: vk::ImageSubresourceRange,
+        from: (vk::ImageLayout, super::transfer::Scope),
+        to: (vk::ImageLayout, super::transfer::Scope),
+    ) {
+        let ((src_stage, src_access), (dst_stage, dst_access)) = (from.1, to.1);
         let barrier = vk::ImageMemoryBarrier::default()
             .src_access_mask(src_access)
             .dst_access_mask(dst_access)
-            .old_layout(old_layout)
-            .new_layout(new_layout)
+            .old_layout(from.0)
+            .new_layout(to.0)
             .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
             .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
             .image(self.raw)
-            .subresource_range(self.full_range());
-        // SAFETY: `cmd` is recording outside a render pass; the barrier names this image.
+            .subresource_range(range);
+        // SAFETY: `cmd` is recording outside a render pass; the barrier names this image's
+        // subresources, which are in `from.0` (the caller's sequence of barriers says so).
         unsafe {
             self.device.handle().cmd_pipeline_barrier(
                 cmd,
@@ -302,7 +320,6 @@ impl Image {
                 std::slice::from_ref(&barrier),
             )
         };
-        self.assume_layout(new_layout);
     }
 }
 

@@ -667,28 +667,8 @@ impl Texture {
         from: (vk::ImageLayout, Scope),
         to: (vk::ImageLayout, Scope),
     ) {
-        let barrier = vk::ImageMemoryBarrier::default()
-            .src_access_mask(from.1 .1)
-            .dst_access_mask(to.1 .1)
-            .old_layout(from.0)
-            .new_layout(to.0)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .image(self.image.raw())
-            .subresource_range(levels_range(self.image.aspect(), base, count));
-        // SAFETY: `cmd` records outside a render pass; the barrier names levels of this
-        // image, which are in `from.0` (the callers' sequence of barriers says so).
-        unsafe {
-            self.image.device().handle().cmd_pipeline_barrier(
-                cmd,
-                from.1 .0,
-                to.1 .0,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
-                std::slice::from_ref(&barrier),
-            )
-        };
+        let range = levels_range(self.image.aspect(), base, count);
+        self.image.barrier(cmd, range, from, to);
     }
 }
 
