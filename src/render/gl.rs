@@ -634,14 +634,9 @@ impl GlContext {
         let Some(list) = lists.get(name) else {
             return Ok(None);
         };
-        // The instanced program of secondaries has no clip planes (and their object-space
-        // planes depend on the call-time modelview), and secondaries read the default draw
-        // block, which holds no alpha reference: replay into the primary instead.
-        if !DisplayLists::replayable(list)
-            || self.state.clips()
-            || self.state.shading.is_active()
-            || self.state.active_alpha_test().is_some()
-        {
+        // Secondaries read the default blocks (no lights, fog, clip planes in call-time
+        // object space, alpha reference): calls needing their own replay into the primary.
+        if !DisplayLists::replayable(list) || self.state.needs_own_draw_block() {
             return Ok(None);
         }
         let flat = self.state.shade_model == crate::gpu::state::ShadeModel::Flat;

@@ -276,11 +276,10 @@ pub(crate) fn state_key(
         .clip_planes
         .map(|p| p.map(|c| c.map(f32::to_bits)))
         .hash(&mut h);
-    // Lit, fogged or alpha-tested calls are replayed into the primary (the secondaries'
+    // Calls that need their own draw block are replayed into the primary (the secondaries'
     // program reads the default blocks): a plan made for an unlit call must not serve a lit
     // one.
-    state.shading.is_active().hash(&mut h);
-    state.active_alpha_test().is_some().hash(&mut h);
+    state.needs_own_draw_block().hash(&mut h);
     formats.hash(&mut h);
     // The default viewport and scissor are the target's size.
     (width, height).hash(&mut h);

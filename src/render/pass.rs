@@ -368,7 +368,7 @@ pub(crate) fn draw_blocks(
     let read = true;
     let shading = &state.shading;
     let alpha = state.active_alpha_test();
-    let own_draw = read && (shading.is_active() || state.clips() || alpha.is_some());
+    let own_draw = read && state.needs_own_draw_block();
     DrawBlocks {
         read,
         draw: own_draw.then(|| {

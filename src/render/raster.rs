@@ -122,6 +122,14 @@ impl RasterState {
         self.clip_planes.iter().any(Option::is_some)
     }
 
+    /// Whether draws under this state read their own draw block (lighting, fog, clip planes,
+    /// the alpha test's reference) rather than the default one: what the uniform ring
+    /// streams, and what keeps list calls out of pre-recorded secondaries, which read the
+    /// default blocks.
+    pub fn needs_own_draw_block(&self) -> bool {
+        self.shading.is_active() || self.clips() || self.active_alpha_test().is_some()
+    }
+
     /// The alpha test a draw runs: glAlphaFunc's while GL_ALPHA_TEST is enabled and its
     /// function can discard (GL_ALWAYS tests nothing).
     pub fn active_alpha_test(&self) -> Option<AlphaFunc> {
